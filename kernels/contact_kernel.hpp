@@ -1,0 +1,47 @@
+// Owns: the signature every grain-grain contact-force kernel implements, and the registry API.
+// Not here: neighbour search (src/cell_list.hpp), the force law (src/contact_model.hpp), walls.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cell_list.hpp"
+#include "contact_model.hpp"
+#include "particles.hpp"
+
+namespace dem {
+
+// One active grain-grain contact: force on i from j (j gets the opposite). Indices are memory order.
+struct PairContact {
+  uint32_t i, j;
+  double fx, fy;
+};
+
+// Adds the grain-grain forces and torques of every pair in `nl` with overlap > 0 to p.fx, p.fy, p.torque
+// (the caller zeroes them and adds gravity). When `log` is non-null, appends every active contact
+// (in an order that is deterministic for a given kernel and thread count).
+using ContactKernelFn = void (*)(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
+                                 std::vector<PairContact>* log);
+
+namespace isa {
+constexpr uint32_t kAvx2Fma = 1u << 0;
+constexpr uint32_t kAvx512 = 1u << 1;  // F + DQ + VL
+}  // namespace isa
+
+struct KernelInfo {
+  std::string_view name;         // "avx2"; also the value of --kernel and DEM_KERNEL
+  std::string_view description;  // "AVX2+FMA, 4 doubles per register"
+  uint32_t required_isa;         // isa:: bitmask; 0 = runs anywhere
+  ContactKernelFn fn;
+};
+
+uint32_t cpu_isa();                              // isa:: bits this CPU (and OS) supports
+bool kernel_supported(const KernelInfo& k);
+std::span<const KernelInfo> available_kernels();  // every kernel, best first
+// "" or "auto": the DEM_KERNEL environment variable if set, else the first supported kernel.
+// Throws std::invalid_argument naming the kernel when it is unknown or unsupported here.
+const KernelInfo& select_kernel(std::string_view requested);
+
+}  // namespace dem

@@ -1,0 +1,52 @@
+// Owns: the kernel table (best first), CPU feature detection and the selection rule.
+// Not here: kernel code. A new kernel is one file plus one row here.
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include "contact_kernel.hpp"
+#include "kernel_list.hpp"
+
+namespace dem {
+namespace {
+
+constexpr KernelInfo kKernels[] = {
+    {"scalar", "reference: plain loop over the half list, no intrinsics", 0, &kernels::scalar::compute},
+};
+
+}  // namespace
+
+uint32_t cpu_isa() {
+  uint32_t bits = 0;
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) bits |= isa::kAvx2Fma;
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
+    bits |= isa::kAvx512;
+  return bits;
+}
+
+bool kernel_supported(const KernelInfo& k) { return (k.required_isa & ~cpu_isa()) == 0; }
+
+std::span<const KernelInfo> available_kernels() { return kKernels; }
+
+const KernelInfo& select_kernel(std::string_view requested) {
+  std::string want(requested);
+  if (want.empty() || want == "auto") {
+    if (const char* env = std::getenv("DEM_KERNEL"); env && *env) want = env;
+  }
+  if (want.empty() || want == "auto") {
+    for (const auto& k : kKernels)
+      if (kernel_supported(k)) return k;
+  }
+  for (const auto& k : kKernels) {
+    if (k.name == want) {
+      if (!kernel_supported(k)) throw std::invalid_argument("kernel '" + want + "' is not supported on this CPU");
+      return k;
+    }
+  }
+  std::string names;
+  for (const auto& k : kKernels) names += (names.empty() ? "" : ", ") + std::string(k.name);
+  throw std::invalid_argument("unknown kernel '" + want + "' (known: auto, " + names + ")");
+}
+
+}  // namespace dem

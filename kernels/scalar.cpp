@@ -1,0 +1,36 @@
+// Owns: the scalar reference contact kernel: the plainest correct loop over the half neighbour list.
+// Not here: anything clever. Every other kernel is tested against this one; keep it short and obvious.
+#include <cmath>
+
+#include "contact_kernel.hpp"
+
+namespace dem::kernels::scalar {
+
+void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log) {
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) {
+      const uint32_t j = nl.neighbors[k];
+      const double dx = p.x[i] - p.x[j];
+      const double dy = p.y[i] - p.y[j];
+      const double rsum = p.radius[i] + p.radius[j];
+      const double rsq = dx * dx + dy * dy;
+      if (rsq >= rsum * rsum) continue;
+      const double dist = std::sqrt(rsq);
+      const double nx = dx / dist, ny = dy / dist;
+      const double m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+      const double w_sum = p.omega[i] * p.radius[i] + p.omega[j] * p.radius[j];
+      const ContactForce f = contact_force(rsum - dist, nx, ny, p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], w_sum,
+                                           m_eff, cp.beta_p, cp.mu_p, cp);
+      p.fx[i] += f.fx;
+      p.fy[i] += f.fy;
+      p.fx[j] -= f.fx;
+      p.fy[j] -= f.fy;
+      p.torque[i] += -p.radius[i] * f.t_cross;
+      p.torque[j] += -p.radius[j] * f.t_cross;
+      if (log) log->push_back({static_cast<uint32_t>(i), j, f.fx, f.fy});
+    }
+  }
+}
+
+}  // namespace dem::kernels::scalar

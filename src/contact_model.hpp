@@ -1,0 +1,61 @@
+// Owns: ContactParams and the force law of SPEC.md as pure inline functions, written once and
+// called by the scalar reference kernel and the wall contacts. Not here: loops over contacts (kernels/).
+//
+// Contact with overlap delta > 0, unit normal n (from j to i), radii r_i, r_j:
+//   v_rel = (v_i - v_j) + (omega_i r_i + omega_j r_j) (n x z),  n x z = (n_y, -n_x)
+//   F_n   = k_n delta - eta_n (v_rel . n)                       along n (force on i)
+//   eta_n = 2 beta sqrt(m_eff k_n),  beta = -ln e / sqrt(pi^2 + ln^2 e)   (restitution exactly e)
+//   F_t   = -min(eta_t |v_t|, mu |F_n|) v_t/|v_t|,  eta_t = eta_t_ratio * eta_n,  v_t = v_rel - (v_rel.n) n
+//   torque on i = -r_i (n x F_t)_z, on j = -r_j (n x F_t)_z (both oppose the slip)
+// A wall is a j with infinite mass, zero velocity and zero radius: m_eff = m_i.
+#pragma once
+#include <cmath>
+#include <numbers>
+
+namespace dem {
+
+struct ContactParams {
+  double k_n;          // normal stiffness [rho g d]
+  double beta_p;       // -ln e_p / sqrt(pi^2 + ln^2 e_p), grain-grain
+  double beta_w;       // same for e_w, grain-wall
+  double mu_p, mu_w;   // Coulomb friction coefficients
+  double eta_t_ratio;  // eta_t / eta_n
+  bool clip_normal;    // F_n = max(F_n, 0) when set
+};
+
+inline double damping_beta(double e) {
+  const double le = std::log(e);
+  return -le / std::sqrt(std::numbers::pi * std::numbers::pi + le * le);
+}
+
+// Force on i (fx, fy) and the torque factor: the caller adds torque_i = -r_i * t_cross, torque_j = -r_j * t_cross.
+struct ContactForce {
+  double fx, fy;    // total force on i [rho g d^2]
+  double t_cross;   // (n x F_t)_z
+  double f_n;       // signed normal force magnitude (for the collisional stress and guards)
+};
+
+// The whole force law for one contact. nx, ny: unit normal from j to i. vrx, vry: v_i - v_j.
+// w_sum = omega_i r_i + omega_j r_j. m_eff: reduced mass. beta, mu: per contact kind.
+inline ContactForce contact_force(double delta, double nx, double ny, double vrx, double vry, double w_sum,
+                                  double m_eff, double beta, double mu, const ContactParams& p) {
+  // contact-point relative velocity
+  const double ux = vrx + w_sum * ny;
+  const double uy = vry - w_sum * nx;
+  const double vn = ux * nx + uy * ny;
+  const double eta_n = 2.0 * beta * std::sqrt(m_eff * p.k_n);
+  double f_n = p.k_n * delta - eta_n * vn;
+  if (p.clip_normal && f_n < 0.0) f_n = 0.0;
+  const double vtx = ux - vn * nx;
+  const double vty = uy - vn * ny;
+  const double vt = std::sqrt(vtx * vtx + vty * vty);
+  double ftx = 0.0, fty = 0.0;
+  if (vt > 0.0) {
+    const double ft = std::min(p.eta_t_ratio * eta_n * vt, mu * std::fabs(f_n));
+    ftx = -ft * vtx / vt;
+    fty = -ft * vty / vt;
+  }
+  return {f_n * nx + ftx, f_n * ny + fty, nx * fty - ny * ftx, f_n};
+}
+
+}  // namespace dem

@@ -1,0 +1,18 @@
+// Owns: the silodem command line entry point: subcommand dispatch and exit status.
+// Not here: any subcommand's work (cli_*.cpp).
+#include "cli.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"silodem: 2-D silo discharge DEM and its coarse-grained analysis"};
+  app.require_subcommand(1);
+  dem::cli::Action action;
+  dem::cli::register_run(app, action);
+  dem::cli::register_kernels(app, action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : dem::cli::kExitBadInput;
+  }
+  return dem::cli::guarded(action);
+}
