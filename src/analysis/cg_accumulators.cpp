@@ -1,0 +1,172 @@
+// Owns: the sampling loops (grain membership, bilinear weights, branch-segment splitting), merging and
+// serialisation of the sums. Not here: the mean fields and stresses computed from them (derived_fields).
+#include "analysis/cg_accumulators.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <stdexcept>
+
+namespace dem::analysis {
+
+void CgAccumulators::reset(const BinGrid& g) {
+  grid = g;
+  samples = 0;
+  for (auto& a : s) a.assign(g.size(), 0.0);
+  quad.assign(g.size() * kQuadPerBin, 0.0);
+}
+
+void CgAccumulators::add_grain(double x, double y, double ux, double uy, double radius, double mass) {
+  const int ix = grid.column_of(x), iy = grid.row_of(y);
+  if (ix < 0 || iy < 0) return;
+  const std::size_t b = grid.index(ix, iy);
+  s[kCount][b] += 1.0;
+  s[kArea][b] += std::numbers::pi * radius * radius;
+  s[kUx][b] += ux;
+  s[kUy][b] += uy;
+  s[kMass][b] += mass;
+  s[kMux][b] += mass * ux;
+  s[kMuy][b] += mass * uy;
+  s[kMuxux][b] += mass * ux * ux;
+  s[kMuxuy][b] += mass * ux * uy;
+  s[kMuyuy][b] += mass * uy * uy;
+  // Local position in bin units, in [-1/2, 1/2); the quadrant fixes the interpolation cell.
+  const double xi = x / grid.w - (grid.k_min + ix), eta = y / grid.w - (grid.l_min + iy);
+  const int qx = xi >= 0.0 ? 1 : 0, qy = eta >= 0.0 ? 1 : 0;
+  const double sx = qx ? xi : 1.0 + xi, sy = qy ? eta : 1.0 + eta;  // from the left / lower node, in [0, 1)
+  const double wx[2] = {1.0 - sx, sx}, wy[2] = {1.0 - sy, sy};
+  const double wa[4] = {wx[0] * wy[0], wx[1] * wy[0], wx[0] * wy[1], wx[1] * wy[1]};
+  double* q = quad.data() + b * kQuadPerBin + (qx + 2 * qy) * kQuadPerQuadrant;
+  for (int k = 0; k < kQuadPairs; ++k) q[k] += mass * wa[kQuadPairNodes[k][0]] * wa[kQuadPairNodes[k][1]];
+  for (int a = 0; a < 4; ++a) {
+    q[kQuadPairs + 2 * a] += mass * wa[a] * ux;
+    q[kQuadPairs + 2 * a + 1] += mass * wa[a] * uy;
+  }
+}
+
+void CgAccumulators::add_branch(double ax, double ay, double bx, double by, double fx, double fy) {
+  const double dx = bx - ax, dy = by - ay;
+  // Segment parameter t in [0, 1]; bin edges sit at half-integer multiples of w. A branch (<= d_max) crosses
+  // at most a few edges for w >= d/2; the fixed buffer holds 2 + 2 (|dx| + |dy|)/w + 2 entries.
+  constexpr int kMaxCuts = 64;  // [1] enough for branches up to ~30 bin widths
+  double t[kMaxCuts];
+  int n = 0;
+  t[n++] = 0.0;
+  auto add_cuts = [&](double a, double d) {
+    if (d == 0.0) return;
+    const double u0 = a / grid.w + 0.5, u1 = (a + d) / grid.w + 0.5;  // edges at integer u
+    const double lo = std::min(u0, u1), hi = std::max(u0, u1);
+    for (double e = std::floor(lo) + 1.0; e < hi && n < kMaxCuts - 1; e += 1.0) t[n++] = (e - u0) / (u1 - u0);
+  };
+  add_cuts(ax, dx);
+  add_cuts(ay, dy);
+  t[n++] = 1.0;
+  std::sort(t, t + n);
+  for (int k = 0; k + 1 < n; ++k) {
+    const double frac = t[k + 1] - t[k];
+    if (frac <= 0.0) continue;
+    const double tm = 0.5 * (t[k] + t[k + 1]);
+    const int ix = grid.column_of(ax + tm * dx), iy = grid.row_of(ay + tm * dy);
+    if (ix < 0 || iy < 0) continue;
+    const std::size_t b = grid.index(ix, iy);
+    s[kCxx][b] += frac * fx * dx;
+    s[kCxy][b] += frac * fx * dy;
+    s[kCyx][b] += frac * fy * dx;
+    s[kCyy][b] += frac * fy * dy;
+  }
+}
+
+void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
+                                const std::vector<WallContact>& walls) {
+  for (std::size_t i = 0; i < p.size(); ++i) add_grain(p.x[i], p.y[i], p.vx[i], p.vy[i], p.radius[i], p.mass[i]);
+  // f_ij (x) (x_i - x_j): the segment runs from j to i.
+  for (const PairContact& c : pairs) add_branch(p.x[c.j], p.y[c.j], p.x[c.i], p.y[c.i], c.fx, c.fy);
+  // f_iw (x) (x_i - c): from the contact point to the centre.
+  for (const WallContact& c : walls) add_branch(c.cx, c.cy, p.x[c.i], p.y[c.i], c.fx, c.fy);
+  ++samples;
+}
+
+void CgAccumulators::grow_to(const BinGrid& taller) {
+  if (!grid.compatible(taller) || taller.ny < grid.ny)
+    throw std::runtime_error("analysis: cannot regrid accumulators onto an incompatible grid");
+  if (taller.ny == grid.ny) return;
+  // Row-major (iy, ix) with the same nx: the old data is a prefix of the new arrays.
+  for (auto& a : s) a.resize(taller.size(), 0.0);
+  quad.resize(taller.size() * kQuadPerBin, 0.0);
+  grid = taller;
+}
+
+void CgAccumulators::merge(const CgAccumulators& o) {
+  if (!grid.compatible(o.grid)) throw std::runtime_error("analysis: merging accumulators of different grids");
+  if (o.grid.ny > grid.ny) grow_to(o.grid);
+  for (int k = 0; k < kNumScalar; ++k)
+    for (std::size_t b = 0; b < o.s[k].size(); ++b) s[k][b] += o.s[k][b];
+  for (std::size_t b = 0; b < o.quad.size(); ++b) quad[b] += o.quad[b];
+  samples += o.samples;
+}
+
+namespace {
+
+constexpr char kMagic[8] = {'S', 'D', 'C', 'G', 'A', 'C', 'C', '1'};
+
+template <class T>
+void put(std::string& out, const T& v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <class T>
+T get(std::string_view blob, std::size_t& pos) {
+  if (pos + sizeof(T) > blob.size()) throw std::runtime_error("analysis state: truncated");
+  T v;
+  std::memcpy(&v, blob.data() + pos, sizeof v);
+  pos += sizeof v;
+  return v;
+}
+
+}  // namespace
+
+std::string CgAccumulators::serialize() const {
+  std::string out(kMagic, sizeof kMagic);
+  put(out, grid.w);
+  put(out, static_cast<int64_t>(grid.k_min));
+  put(out, static_cast<int64_t>(grid.nx));
+  put(out, static_cast<int64_t>(grid.l_min));
+  put(out, static_cast<int64_t>(grid.ny));
+  put(out, grid.width);
+  put(out, grid.orifice_width);
+  put(out, grid.exit_depth);
+  put(out, samples);
+  for (const auto& a : s) out.append(reinterpret_cast<const char*>(a.data()), a.size() * sizeof(double));
+  out.append(reinterpret_cast<const char*>(quad.data()), quad.size() * sizeof(double));
+  return out;
+}
+
+CgAccumulators CgAccumulators::deserialize(std::string_view blob) {
+  if (blob.size() < sizeof kMagic || std::memcmp(blob.data(), kMagic, sizeof kMagic) != 0)
+    throw std::runtime_error("analysis state: not a silodem accumulator blob");
+  std::size_t pos = sizeof kMagic;
+  BinGrid g;
+  g.w = get<double>(blob, pos);
+  g.k_min = static_cast<int>(get<int64_t>(blob, pos));
+  g.nx = static_cast<int>(get<int64_t>(blob, pos));
+  g.l_min = static_cast<int>(get<int64_t>(blob, pos));
+  g.ny = static_cast<int>(get<int64_t>(blob, pos));
+  g.width = get<double>(blob, pos);
+  g.orifice_width = get<double>(blob, pos);
+  g.exit_depth = get<double>(blob, pos);
+  if (g.nx < 0 || g.ny < 0 || g.nx > (1 << 20) || g.ny > (1 << 20))
+    throw std::runtime_error("analysis state: implausible grid size");
+  CgAccumulators acc;
+  acc.reset(g);
+  acc.samples = get<int64_t>(blob, pos);
+  const std::size_t need = (kNumScalar + kQuadPerBin) * g.size() * sizeof(double);
+  if (blob.size() - pos != need) throw std::runtime_error("analysis state: size does not match its grid");
+  for (auto& a : acc.s) {
+    std::memcpy(a.data(), blob.data() + pos, a.size() * sizeof(double));
+    pos += a.size() * sizeof(double);
+  }
+  std::memcpy(acc.quad.data(), blob.data() + pos, acc.quad.size() * sizeof(double));
+  return acc;
+}
+
+}  // namespace dem::analysis

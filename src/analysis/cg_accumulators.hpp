@@ -1,0 +1,70 @@
+// Owns: CgAccumulators, the per-bin sums over samples (counts, area, velocity, mass-weighted velocity
+// moments, collisional stress, the bilinear-weight sums that make the streaming stress exact at the end),
+// exact merging and byte serialisation. Not here: anything divided or differentiated (derived_fields).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "analysis/cg_grid.hpp"
+#include "contact_kernel.hpp"
+#include "particles.hpp"
+#include "silo_geometry.hpp"
+
+namespace dem::analysis {
+
+// Streaming stress without a second pass. With V(x) = sum_a w_a(x) V_a the bilinear interpolation of the
+// final bin means V_a at the four bin centres around x, the fluctuation u' = u - V(x) gives
+//   sum m u'u' = sum m u u - sum_a [ (sum m w_a u) V_a + V_a (sum m w_a u) ] + sum_ab (sum m w_a w_b) V_a V_b,
+// so accumulating, per bin and per quadrant of the bin (which fixes the four centres), the sums
+// m w_a w_b (10 symmetric pairs) and m w_a u (4 nodes x 2 components) next to sum m u u makes sigma_s
+// exact at the end, whatever the number of samples or members (all are plain sums).
+constexpr int kQuadPairs = 10;                              // a <= b over the four nodes
+constexpr int kQuadPerQuadrant = kQuadPairs + 8;            // + m w_a u_x, m w_a u_y for a = 0..3
+constexpr int kQuadPerBin = 4 * kQuadPerQuadrant;           // four quadrants
+constexpr std::array<std::array<int, 2>, kQuadPairs> kQuadPairNodes = {
+    {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {1, 1}, {1, 2}, {1, 3}, {2, 2}, {2, 3}, {3, 3}}};
+// Node a of quadrant q = qx + 2 qy (qx = 1: grain right of its bin centre) sits at column offset
+// (a & 1) - 1 + qx and row offset (a >> 1) - 1 + qy from the bin.
+inline int quad_node_dx(int q, int a) { return (a & 1) - 1 + (q & 1); }
+inline int quad_node_dy(int q, int a) { return (a >> 1) - 1 + (q >> 1); }
+
+struct CgAccumulators {
+  enum Scalar : int {
+    kCount,   // grain-samples in the bin [1]
+    kArea,    // sum of grain areas pi r^2 [d^2]
+    kUx, kUy,                    // sum u [sqrt(g d)] (number average: the paper's v)
+    kMass,                       // sum m [rho d^2]
+    kMux, kMuy,                  // sum m u
+    kMuxux, kMuxuy, kMuyuy,      // sum m u u
+    kCxx, kCxy, kCyx, kCyy,      // sum f_a b_b x (branch fraction in the bin) [rho g d^3]; f on i, b towards i
+    kNumScalar
+  };
+  static constexpr std::array<const char*, kNumScalar> kScalarNames = {
+      "count", "area", "sum_ux", "sum_uy", "sum_m", "sum_m_ux", "sum_m_uy", "sum_m_ux_ux", "sum_m_ux_uy",
+      "sum_m_uy_uy", "sum_fb_xx", "sum_fb_xy", "sum_fb_yx", "sum_fb_yy"};
+
+  BinGrid grid;
+  int64_t samples = 0;                               // snapshots accumulated
+  std::array<std::vector<double>, kNumScalar> s;     // each grid.size(), row-major (iy, ix)
+  std::vector<double> quad;                          // grid.size() * kQuadPerBin
+
+  void reset(const BinGrid& g);
+  // One snapshot: every grain in the grid, every contact (pairs centre to centre, walls centre to contact).
+  void add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
+                  const std::vector<WallContact>& walls);
+  void add_grain(double x, double y, double ux, double uy, double radius, double mass);
+  // Splits f (x) (b_end - a) over the bins the segment a -> b_end crosses, by length fraction.
+  void add_branch(double ax, double ay, double bx, double by, double fx, double fy);
+  // Adds another set of sums (same layout; heights may differ: the result covers both).
+  void merge(const CgAccumulators& o);
+  // The same sums on a taller grid (same layout below); new rows are zero.
+  void grow_to(const BinGrid& taller);
+
+  std::string serialize() const;
+  static CgAccumulators deserialize(std::string_view blob);  // throws std::runtime_error when malformed
+};
+
+}  // namespace dem::analysis

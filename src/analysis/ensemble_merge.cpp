@@ -1,0 +1,106 @@
+// Owns: merge_members and analyze_directory (ensemble_merge.hpp), and write_analysis_outputs
+// (run_outputs.hpp). Not here: the arithmetic of fields and tables.
+#include "analysis/ensemble_merge.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "analysis/paper_quantities.hpp"
+#include "analysis/run_outputs.hpp"
+#include "config.hpp"
+#include "io.hpp"
+
+namespace dem::analysis {
+
+void write_analysis_outputs(const std::filesystem::path& dir, const StoredFields& stored) {
+  AnalysisSet set;
+  set.params = stored.params;
+  set.merged = derive_fields(stored.acc, stored.params);
+  if (stored.members > 1) set.members = stored.member_fields;
+  else set.members = {member_fields(set.merged, stored.acc.grid)};
+  ensure_directory(dir);
+  write_fields_h5(dir / "fields.h5", stored, set.merged);
+  write_tables(dir, set);
+}
+
+namespace {
+
+double summary_number(const nlohmann::json& j, const char* key, const std::filesystem::path& file) {
+  if (!j.contains(key) || !j[key].is_number()) throw ConfigError(file.string() + ": no number '" + key + "'");
+  return j[key].get<double>();
+}
+
+}  // namespace
+
+void merge_members(const std::vector<std::filesystem::path>& member_dirs, const std::filesystem::path& merged_dir) {
+  if (member_dirs.empty()) throw ConfigError(merged_dir.string() + ": no members to merge");
+  // Read and check everything first: a bad member leaves nothing written.
+  std::vector<StoredFields> members;
+  std::vector<double> rates, mass_rates, overheads;
+  for (const auto& dir : member_dirs) {
+    members.push_back(read_fields_h5(dir / "fields.h5"));
+    if (members.back().members != 1)
+      throw ConfigError((dir / "fields.h5").string() + ": holds a merged ensemble, not one member");
+    const auto summary_path = dir / "summary.json";
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(read_file(summary_path));
+    } catch (const std::exception& e) {
+      throw ConfigError(summary_path.string() + ": missing or not valid JSON (" + e.what() + ")");
+    }
+    rates.push_back(summary_number(j, "discharge_rate", summary_path));
+    mass_rates.push_back(j.contains("discharge_mass_rate") && j["discharge_mass_rate"].is_number()
+                             ? j["discharge_mass_rate"].get<double>() : NAN);
+    overheads.push_back(j.contains("sampling_overhead") && j["sampling_overhead"].is_number()
+                            ? j["sampling_overhead"].get<double>() : NAN);
+  }
+  StoredFields merged;
+  merged.acc = members.front().acc;
+  merged.params = members.front().params;
+  merged.config_toml = members.front().config_toml;
+  for (std::size_t k = 1; k < members.size(); ++k) {
+    const auto& m = members[k];
+    if (!merged.acc.grid.compatible(m.acc.grid) || m.params.min_samples != merged.params.min_samples ||
+        m.params.diameter != merged.params.diameter || m.params.density != merged.params.density ||
+        m.params.gravity != merged.params.gravity)
+      throw ConfigError((member_dirs[k] / "fields.h5").string() +
+                        ": grid or parameters differ from " + (member_dirs[0] / "fields.h5").string());
+    merged.acc.merge(m.acc);
+  }
+  merged.members = static_cast<int64_t>(members.size());
+  for (const auto& m : members)
+    merged.member_fields.push_back(member_fields(derive_fields(m.acc, m.params), merged.acc.grid));
+  merged.member_discharge_rates = rates;
+
+  write_analysis_outputs(merged_dir, merged);
+  const MeanSe rate = mean_se(rates), mass = mean_se(mass_rates), over = mean_se(overheads);
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  nlohmann::json summary = {{"members", members.size()},
+                            {"discharge_rate", num(rate.mean)},
+                            {"discharge_rate_se", num(rate.se)},
+                            {"discharge_mass_rate", num(mass.mean)},
+                            {"discharge_mass_rate_se", num(mass.se)},
+                            {"sampling_overhead", num(over.mean)},
+                            {"samples", merged.acc.samples}};
+  nlohmann::json dirs = nlohmann::json::array();
+  for (const auto& d : member_dirs) dirs.push_back(d.string());
+  summary["member_dirs"] = dirs;
+  write_file_atomic(merged_dir / "summary.json", summary.dump(2) + "\n");
+}
+
+void analyze_directory(const std::filesystem::path& dir) {
+  if (!std::filesystem::is_directory(dir)) throw ConfigError(dir.string() + ": not a directory");
+  std::vector<std::filesystem::path> member_dirs;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.is_directory() && e.path().filename().string().rfind("member-", 0) == 0) member_dirs.push_back(e.path());
+  std::sort(member_dirs.begin(), member_dirs.end());
+  if (!member_dirs.empty()) {
+    merge_members(member_dirs, dir / "merged");
+    return;
+  }
+  const StoredFields stored = read_fields_h5(dir / "fields.h5");
+  write_analysis_outputs(dir, stored);
+}
+
+}  // namespace dem::analysis

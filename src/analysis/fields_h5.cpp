@@ -1,0 +1,248 @@
+// Owns: the HDF5 C-API calls for fields.h5 (a thin RAII layer, attributes, datasets, error mapping).
+// Not here: the content's arithmetic.
+#include "analysis/fields_h5.hpp"
+
+#include <fcntl.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <utility>
+
+#include "config.hpp"
+#include "io.hpp"
+
+namespace dem::analysis {
+namespace {
+
+constexpr const char* kFormat = "silodem-fields-1";
+
+struct Id {  // closes an HDF5 handle with the matching H5*close
+  hid_t id = -1;
+  herr_t (*close)(hid_t) = nullptr;
+  Id(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
+  Id(const Id&) = delete;
+  Id& operator=(const Id&) = delete;
+  ~Id() { if (id >= 0 && close) close(id); }
+  operator hid_t() const { return id; }
+};
+
+// Silences HDF5's own error printing while a file is read or written; our messages name the file.
+struct QuietHdf5 {
+  H5E_auto2_t func = nullptr;
+  void* data = nullptr;
+  QuietHdf5() { H5Eget_auto2(H5E_DEFAULT, &func, &data); H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func, data); }
+};
+
+// ---- writing ----
+struct Writer {
+  std::string file;
+  void check(herr_t st, const std::string& what) const {
+    if (st < 0) throw OutputError(file + ": HDF5 write failed (" + what + ")");
+  }
+  void attr_double(hid_t loc, const char* name, double v) const {
+    Id sp(H5Screate(H5S_SCALAR), H5Sclose);
+    Id a(H5Acreate2(loc, name, H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    check(a.id < 0 ? -1 : H5Awrite(a, H5T_NATIVE_DOUBLE, &v), name);
+  }
+  void attr_int(hid_t loc, const char* name, int64_t v) const {
+    Id sp(H5Screate(H5S_SCALAR), H5Sclose);
+    Id a(H5Acreate2(loc, name, H5T_STD_I64LE, sp, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    check(a.id < 0 ? -1 : H5Awrite(a, H5T_NATIVE_INT64, &v), name);
+  }
+  void attr_string(hid_t loc, const char* name, const std::string& v) const {
+    Id t(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    Id sp(H5Screate(H5S_SCALAR), H5Sclose);
+    Id a(H5Acreate2(loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    const char* p = v.c_str();
+    check(a.id < 0 ? -1 : H5Awrite(a, t, &p), name);
+  }
+  void dataset(hid_t loc, const char* name, const double* data, std::initializer_list<hsize_t> dims,
+               const char* units = nullptr) const {
+    std::vector<hsize_t> d(dims);
+    Id sp(H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr), H5Sclose);
+    Id ds(H5Dcreate2(loc, name, H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+    check(ds.id < 0 ? -1 : H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+    if (units) attr_string(ds, "units", units);
+  }
+};
+
+// ---- reading ----
+struct Reader {
+  std::string file;
+  [[noreturn]] void fail(const std::string& what) const {
+    throw ConfigError(file + ": not a readable silodem fields.h5 (missing, truncated or corrupt): " + what);
+  }
+  double attr_double(hid_t loc, const char* name) const {
+    double v = 0;
+    Id a(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+    if (a.id < 0 || H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0) fail(std::string("attribute ") + name);
+    return v;
+  }
+  int64_t attr_int(hid_t loc, const char* name) const {
+    int64_t v = 0;
+    Id a(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+    if (a.id < 0 || H5Aread(a, H5T_NATIVE_INT64, &v) < 0) fail(std::string("attribute ") + name);
+    return v;
+  }
+  std::string attr_string(hid_t loc, const char* name) const {
+    Id a(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+    if (a.id < 0) fail(std::string("attribute ") + name);
+    Id t(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    char* p = nullptr;
+    if (H5Aread(a, t, &p) < 0 || !p) fail(std::string("attribute ") + name);
+    std::string s(p);
+    H5free_memory(p);
+    return s;
+  }
+  std::vector<double> dataset(hid_t loc, const char* name, std::initializer_list<hsize_t> expect) const {
+    Id ds(H5Dopen2(loc, name, H5P_DEFAULT), H5Dclose);
+    if (ds.id < 0) fail(std::string("dataset ") + name);
+    Id sp(H5Dget_space(ds), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(sp);
+    std::vector<hsize_t> dims(rank > 0 ? rank : 0);
+    if (rank != static_cast<int>(expect.size()) || H5Sget_simple_extent_dims(sp, dims.data(), nullptr) < 0 ||
+        !std::equal(dims.begin(), dims.end(), expect.begin()))
+      fail(std::string("dataset ") + name + " has the wrong shape");
+    std::size_t n = 1;
+    for (hsize_t d : dims) n *= d;
+    std::vector<double> out(n);
+    if (H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+      fail(std::string("dataset ") + name + " cannot be read");
+    return out;
+  }
+};
+
+void fsync_path(const std::filesystem::path& p) {
+  const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw OutputError(p.string() + ": cannot reopen to flush");
+  const int st = ::fsync(fd);
+  ::close(fd);
+  if (st != 0) throw OutputError(p.string() + ": cannot flush");
+}
+
+}  // namespace
+
+void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, const DerivedFields& derived) {
+  QuietHdf5 quiet;
+  const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  const BinGrid& g = st.acc.grid;
+  const hsize_t ny = static_cast<hsize_t>(g.ny), nx = static_cast<hsize_t>(g.nx);
+  Writer w{path.string()};
+  try {
+    Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (f.id < 0) throw OutputError(path.string() + ": cannot create " + tmp.string());
+    w.attr_string(f, "format", kFormat);
+    w.attr_string(f, "units", "non-dimensional: d = rho = g = 1 (lengths [d], velocities [sqrt(g d)], "
+                              "stresses [rho g d], rates [sqrt(g/d)]); datasets are (y, x) row-major");
+    w.attr_double(f, "bin_width", g.w);
+    w.attr_int(f, "k_min", g.k_min);
+    w.attr_int(f, "nx", g.nx);
+    w.attr_int(f, "l_min", g.l_min);
+    w.attr_int(f, "ny", g.ny);
+    w.attr_double(f, "width", g.width);
+    w.attr_double(f, "orifice_width", g.orifice_width);
+    w.attr_double(f, "exit_depth", g.exit_depth);
+    w.attr_double(f, "diameter", st.params.diameter);
+    w.attr_double(f, "density", st.params.density);
+    w.attr_double(f, "gravity", st.params.gravity);
+    w.attr_int(f, "min_samples", st.params.min_samples);
+    w.attr_int(f, "samples", st.acc.samples);
+    w.attr_int(f, "members", st.members);
+    w.attr_string(f, "config", st.config_toml);
+    std::vector<double> xs(nx), ys(ny);
+    for (int ix = 0; ix < g.nx; ++ix) xs[ix] = g.x_centre(ix);
+    for (int iy = 0; iy < g.ny; ++iy) ys[iy] = g.y_centre(iy);
+    w.dataset(f, "x", xs.data(), {nx}, "d");
+    w.dataset(f, "y", ys.data(), {ny}, "d");
+    {
+      Id grp(H5Gcreate2(f, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      for (const auto& nf : derived.named()) w.dataset(grp, nf.name, nf.data->data(), {ny, nx}, nf.units);
+    }
+    {
+      Id grp(H5Gcreate2(f, "accumulators", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      for (int k = 0; k < CgAccumulators::kNumScalar; ++k)
+        w.dataset(grp, CgAccumulators::kScalarNames[k], st.acc.s[k].data(), {ny, nx});
+      w.dataset(grp, "stream_quadrants", st.acc.quad.data(), {ny, nx, static_cast<hsize_t>(kQuadPerBin)});
+    }
+    if (st.members > 1) {
+      Id grp(H5Gcreate2(f, "members", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      const hsize_t m = st.member_fields.size();
+      std::vector<double> buf;
+      for (auto [name, field] : {std::pair{"v", &MemberFields::v}, std::pair{"P", &MemberFields::P},
+                                 std::pair{"gammadot", &MemberFields::gammadot}, std::pair{"I", &MemberFields::I}}) {
+        buf.clear();
+        for (const auto& mf : st.member_fields) buf.insert(buf.end(), (mf.*field).begin(), (mf.*field).end());
+        w.dataset(grp, name, buf.data(), {m, ny, nx});
+      }
+      w.dataset(grp, "discharge_rate", st.member_discharge_rates.data(), {st.member_discharge_rates.size()});
+    }
+    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) throw OutputError(path.string() + ": HDF5 flush failed");
+  } catch (...) {
+    std::filesystem::remove(tmp);
+    throw;
+  }
+  fsync_path(tmp);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::filesystem::remove(tmp);
+    throw OutputError(path.string() + ": cannot rename into place");
+  }
+}
+
+StoredFields read_fields_h5(const std::filesystem::path& path) {
+  QuietHdf5 quiet;
+  Reader r{path.string()};
+  if (!std::filesystem::exists(path)) r.fail("no such file");
+  Id f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (f.id < 0) r.fail("not an HDF5 file");
+  if (r.attr_string(f, "format") != kFormat) r.fail("format is not " + std::string(kFormat));
+  StoredFields st;
+  BinGrid g;
+  g.w = r.attr_double(f, "bin_width");
+  g.k_min = static_cast<int>(r.attr_int(f, "k_min"));
+  g.nx = static_cast<int>(r.attr_int(f, "nx"));
+  g.l_min = static_cast<int>(r.attr_int(f, "l_min"));
+  g.ny = static_cast<int>(r.attr_int(f, "ny"));
+  g.width = r.attr_double(f, "width");
+  g.orifice_width = r.attr_double(f, "orifice_width");
+  g.exit_depth = r.attr_double(f, "exit_depth");
+  if (!(g.w > 0) || g.nx <= 0 || g.ny <= 0 || g.nx > (1 << 20) || g.ny > (1 << 20)) r.fail("implausible grid");
+  st.params.diameter = r.attr_double(f, "diameter");
+  st.params.density = r.attr_double(f, "density");
+  st.params.gravity = r.attr_double(f, "gravity");
+  st.params.min_samples = r.attr_int(f, "min_samples");
+  st.members = r.attr_int(f, "members");
+  st.config_toml = r.attr_string(f, "config");
+  st.acc.reset(g);
+  st.acc.samples = r.attr_int(f, "samples");
+  const hsize_t ny = static_cast<hsize_t>(g.ny), nx = static_cast<hsize_t>(g.nx);
+  {
+    Id grp(H5Gopen2(f, "accumulators", H5P_DEFAULT), H5Gclose);
+    if (grp.id < 0) r.fail("group accumulators");
+    for (int k = 0; k < CgAccumulators::kNumScalar; ++k)
+      st.acc.s[k] = r.dataset(grp, CgAccumulators::kScalarNames[k], {ny, nx});
+    st.acc.quad = r.dataset(grp, "stream_quadrants", {ny, nx, static_cast<hsize_t>(kQuadPerBin)});
+  }
+  if (st.members > 1) {
+    Id grp(H5Gopen2(f, "members", H5P_DEFAULT), H5Gclose);
+    if (grp.id < 0) r.fail("group members");
+    const hsize_t m = static_cast<hsize_t>(st.members);
+    st.member_fields.resize(m);
+    for (auto [name, field] : {std::pair{"v", &MemberFields::v}, std::pair{"P", &MemberFields::P},
+                               std::pair{"gammadot", &MemberFields::gammadot}, std::pair{"I", &MemberFields::I}}) {
+      const std::vector<double> all = r.dataset(grp, name, {m, ny, nx});
+      for (hsize_t k = 0; k < m; ++k)
+        (st.member_fields[k].*field).assign(all.begin() + k * ny * nx, all.begin() + (k + 1) * ny * nx);
+    }
+    st.member_discharge_rates = r.dataset(grp, "discharge_rate", {m});
+  }
+  return st;
+}
+
+}  // namespace dem::analysis
