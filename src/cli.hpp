@@ -14,6 +14,9 @@ constexpr int kExitBadInput = 2;    // bad config, command line or file
 using Action = std::function<int()>;
 void register_run(CLI::App& app, Action& action);
 void register_kernels(CLI::App& app, Action& action);
+void register_ensemble(CLI::App& app, Action& action);
+void register_study(CLI::App& app, Action& action);
+void register_figures(CLI::App& app, Action& action);
 
 // Runs `body`, mapping exceptions to exit codes with a message on stderr.
 int guarded(const std::function<int()>& body);

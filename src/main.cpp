@@ -8,6 +8,9 @@ int main(int argc, char** argv) {
   dem::cli::Action action;
   dem::cli::register_run(app, action);
   dem::cli::register_kernels(app, action);
+  dem::cli::register_ensemble(app, action);
+  dem::cli::register_study(app, action);
+  dem::cli::register_figures(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,22 @@
+// Owns: the MPI seam of the ensemble: whether this process is one rank of an mpirun job, its rank and size,
+// and the few collectives the ensemble needs. Not here: what the ranks do (ensemble.cpp).
+#pragma once
+#include <string>
+
+namespace dem {
+
+struct MpiWorld {
+  int rank = 0;
+  int size = 1;
+  bool active = false;  // true only when built with MPI and started by mpirun (or another PMI launcher)
+};
+
+// Initializes MPI on the first call when this process was started by a launcher (environment of Open MPI,
+// PMIx or PMI); MPI_Finalize runs at exit. Without MPI in the build, or outside mpirun: {0, 1, false}.
+const MpiWorld& mpi_world();
+// True on every rank iff `ok` is true on every rank (a logical AND over ranks); `ok` itself without MPI.
+bool mpi_all_ok(bool ok);
+// True iff built with MPI support (SILODEM_HAVE_MPI).
+bool mpi_built();
+
+}  // namespace dem
