@@ -17,6 +17,7 @@ void register_kernels(CLI::App& app, Action& action);
 void register_ensemble(CLI::App& app, Action& action);
 void register_study(CLI::App& app, Action& action);
 void register_figures(CLI::App& app, Action& action);
+void register_analyze(CLI::App& app, Action& action);
 
 // Runs `body`, mapping exceptions to exit codes with a message on stderr.
 int guarded(const std::function<int()>& body);

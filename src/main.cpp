@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   dem::cli::register_ensemble(app, action);
   dem::cli::register_study(app, action);
   dem::cli::register_figures(app, action);
+  dem::cli::register_analyze(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
