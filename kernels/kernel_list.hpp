@@ -5,4 +5,7 @@
 
 namespace dem::kernels {
 namespace scalar { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*); }
+namespace compact { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*); }
+namespace avx2 { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*); }
+namespace avx512 { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*); }
 }  // namespace dem::kernels

@@ -10,7 +10,14 @@
 namespace dem {
 namespace {
 
+// Best first: the order is the benchmark's (README "Performance"), not the ISA width's.
 constexpr KernelInfo kKernels[] = {
+    {"avx512", "AVX-512: 8-wide distance pass + vcompress to dense contacts, 8-wide forces; OpenMP", isa::kAvx512,
+     &kernels::avx512::compute},
+    {"avx2", "AVX2: 4-wide distance pass + table compress to dense contacts, 4-wide forces; OpenMP", isa::kAvx2Fma,
+     &kernels::avx2::compute},
+    {"compact", "portable: branch-free compaction to dense contacts, scalar forces; OpenMP", 0,
+     &kernels::compact::compute},
     {"scalar", "reference: plain loop over the half list, no intrinsics", 0, &kernels::scalar::compute},
 };
 

@@ -60,6 +60,7 @@ void build_neighbor_list(ParticleArrays& p, const SiloGeometry& g, double d_max,
   nl.skin = skin;
   nl.offsets.assign(n + 1, 0);
   nl.neighbors.clear();
+  nl.pair_i.clear();
   nl.wall_candidates.clear();
   static constexpr int kStencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
   for (int cy = 0; cy < grid.ny; ++cy) {
@@ -70,7 +71,10 @@ void build_neighbor_list(ParticleArrays& p, const SiloGeometry& g, double d_max,
         auto consider = [&](uint32_t j) {
           const double dx = xi - p.x[j], dy = yi - p.y[j];
           const double cut = ri + p.radius[j] + skin;
-          if (dx * dx + dy * dy < cut * cut) nl.neighbors.push_back(j);
+          if (dx * dx + dy * dy < cut * cut) {
+            nl.neighbors.push_back(j);
+            nl.pair_i.push_back(i);
+          }
         };
         for (uint32_t j = i + 1; j < grid.cell_start[c + 1]; ++j) consider(j);
         for (const auto& s : kStencil) {

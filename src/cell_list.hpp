@@ -16,6 +16,7 @@ constexpr double kCellSizeFactor = 1.0;  // [1] cell edge / (d_max + skin); belo
 struct NeighborList {
   std::vector<uint32_t> offsets;           // size N+1
   AlignedVector<uint32_t> neighbors;       // j indices
+  AlignedVector<uint32_t> pair_i;          // i of each entry of neighbors (its CSR row), for pair-streaming kernels
   std::vector<uint32_t> wall_candidates;   // grains within d_max/2 + skin of a wall, base or edge
   AlignedVector<double> x_at_build, y_at_build;
   double skin = 0.2;

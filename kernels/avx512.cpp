@@ -1,0 +1,97 @@
+// Owns: the AVX-512 stages of the two-pass pipeline (8 doubles per register): gather + compress distance pass,
+// full-lane force pass. Not here: blocks, threads, accumulation, the log (pair_pipeline.cpp): no STL in this file.
+//
+// Changes relative to the reference (scalar.cpp), same arithmetic otherwise:
+//  - candidates streamed 8 at a time across grains; touching ones compacted with vcompress (no branches)
+//  - the force law of contact_model.hpp restated in intrinsics, in the same operation order, with FMA
+//    contraction off: each contact's force is bitwise the reference's (the equivalence test holds it to that)
+// Names: rsq = |x_i - x_j|^2, rsum = r_i + r_j, m_eff = m_i m_j / (m_i + m_j), w_sum = w_i r_i + w_j r_j.
+#pragma GCC optimize("fp-contract=off")
+// GCC 12 flags the gathers' unused source operand (an intrinsics-header false positive)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+
+#include "pair_pipeline.hpp"
+
+namespace dem::kernels::avx512 {
+namespace {
+
+uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
+  uint32_t nc = 0;
+  for (uint32_t k = k0; k < k1; k += 8) {
+    const uint32_t left = k1 - k;
+    const __mmask8 valid = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
+    // masked-off lanes load index 0: the gathers read grain 0, harmlessly, and the lanes are masked below
+    const __m256i vi = _mm256_maskz_loadu_epi32(valid, in.pair_i + k);
+    const __m256i vj = _mm256_maskz_loadu_epi32(valid, in.pair_j + k);
+    const __m512d xi = _mm512_i32gather_pd(vi, in.x, 8), xj = _mm512_i32gather_pd(vj, in.x, 8);
+    const __m512d yi = _mm512_i32gather_pd(vi, in.y, 8), yj = _mm512_i32gather_pd(vj, in.y, 8);
+    const __m512d ri = _mm512_i32gather_pd(vi, in.radius, 8), rj = _mm512_i32gather_pd(vj, in.radius, 8);
+    const __m512d dx = _mm512_sub_pd(xi, xj), dy = _mm512_sub_pd(yi, yj);
+    const __m512d rsum = _mm512_add_pd(ri, rj);
+    const __m512d rsq = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    const __mmask8 touch = _mm512_mask_cmp_pd_mask(valid, rsq, _mm512_mul_pd(rsum, rsum), _CMP_LT_OQ);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.ci + nc), _mm256_maskz_compress_epi32(touch, vi));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.cj + nc), _mm256_maskz_compress_epi32(touch, vj));
+    _mm512_storeu_pd(b.dx + nc, _mm512_maskz_compress_pd(touch, dx));
+    _mm512_storeu_pd(b.dy + nc, _mm512_maskz_compress_pd(touch, dy));
+    _mm512_storeu_pd(b.rsq + nc, _mm512_maskz_compress_pd(touch, rsq));
+    nc += static_cast<uint32_t>(__builtin_popcount(touch));
+  }
+  return nc;
+}
+
+void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
+  const __m512d k_n = _mm512_set1_pd(cp.k_n);
+  const __m512d two_beta = _mm512_set1_pd(2.0 * cp.beta_p);  // eta_n = 2 beta sqrt(m_eff k_n), as 2.0 * beta first
+  const __m512d mu = _mm512_set1_pd(cp.mu_p);
+  const __m512d eta_t_ratio = _mm512_set1_pd(cp.eta_t_ratio);
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d sign = _mm512_set1_pd(-0.0);
+  for (uint32_t c = 0; c < nc; c += 8) {
+    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.ci + c));
+    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.cj + c));
+    const __m512d ri = _mm512_i32gather_pd(vi, in.radius, 8), rj = _mm512_i32gather_pd(vj, in.radius, 8);
+    const __m512d mi = _mm512_i32gather_pd(vi, in.mass, 8), mj = _mm512_i32gather_pd(vj, in.mass, 8);
+    const __m512d wi = _mm512_i32gather_pd(vi, in.omega, 8), wj = _mm512_i32gather_pd(vj, in.omega, 8);
+    const __m512d vrx = _mm512_sub_pd(_mm512_i32gather_pd(vi, in.vx, 8), _mm512_i32gather_pd(vj, in.vx, 8));
+    const __m512d vry = _mm512_sub_pd(_mm512_i32gather_pd(vi, in.vy, 8), _mm512_i32gather_pd(vj, in.vy, 8));
+    const __m512d dist = _mm512_sqrt_pd(_mm512_loadu_pd(b.rsq + c));
+    const __m512d nx = _mm512_div_pd(_mm512_loadu_pd(b.dx + c), dist);
+    const __m512d ny = _mm512_div_pd(_mm512_loadu_pd(b.dy + c), dist);
+    const __m512d delta = _mm512_sub_pd(_mm512_add_pd(ri, rj), dist);
+    const __m512d m_eff = _mm512_div_pd(_mm512_mul_pd(mi, mj), _mm512_add_pd(mi, mj));
+    const __m512d w_sum = _mm512_add_pd(_mm512_mul_pd(wi, ri), _mm512_mul_pd(wj, rj));
+    // contact_force(): contact-point relative velocity, normal and tangential parts
+    const __m512d ux = _mm512_add_pd(vrx, _mm512_mul_pd(w_sum, ny));
+    const __m512d uy = _mm512_sub_pd(vry, _mm512_mul_pd(w_sum, nx));
+    const __m512d vn = _mm512_add_pd(_mm512_mul_pd(ux, nx), _mm512_mul_pd(uy, ny));
+    const __m512d eta_n = _mm512_mul_pd(two_beta, _mm512_sqrt_pd(_mm512_mul_pd(m_eff, k_n)));
+    __m512d f_n = _mm512_sub_pd(_mm512_mul_pd(k_n, delta), _mm512_mul_pd(eta_n, vn));
+    if (cp.clip_normal) f_n = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(f_n, zero, _CMP_LT_OQ), f_n, zero);
+    const __m512d vtx = _mm512_sub_pd(ux, _mm512_mul_pd(vn, nx));
+    const __m512d vty = _mm512_sub_pd(uy, _mm512_mul_pd(vn, ny));
+    const __m512d vt = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(vtx, vtx), _mm512_mul_pd(vty, vty)));
+    const __m512d cap = _mm512_mul_pd(mu, _mm512_andnot_pd(sign, f_n));
+    const __m512d visc = _mm512_mul_pd(_mm512_mul_pd(eta_t_ratio, eta_n), vt);
+    // std::min(visc, cap) = cap < visc ? cap : visc
+    const __m512d ft = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(cap, visc, _CMP_LT_OQ), visc, cap);
+    const __mmask8 slip = _mm512_cmp_pd_mask(vt, zero, _CMP_GT_OQ);  // F_t = 0 when v_t = 0
+    const __m512d neg_ft = _mm512_xor_pd(ft, sign);
+    const __m512d ftx = _mm512_maskz_div_pd(slip, _mm512_mul_pd(neg_ft, vtx), vt);
+    const __m512d fty = _mm512_maskz_div_pd(slip, _mm512_mul_pd(neg_ft, vty), vt);
+    const __m512d t_cross = _mm512_sub_pd(_mm512_mul_pd(nx, fty), _mm512_mul_pd(ny, ftx));
+    _mm512_storeu_pd(b.fx + c, _mm512_add_pd(_mm512_mul_pd(f_n, nx), ftx));
+    _mm512_storeu_pd(b.fy + c, _mm512_add_pd(_mm512_mul_pd(f_n, ny), fty));
+    _mm512_storeu_pd(b.ti + c, _mm512_mul_pd(_mm512_xor_pd(ri, sign), t_cross));
+    _mm512_storeu_pd(b.tj + c, _mm512_mul_pd(_mm512_xor_pd(rj, sign), t_cross));
+  }
+}
+
+}  // namespace
+
+void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log) {
+  run_pair_pipeline(p, nl, cp, log, PairStages{&find_contacts, &contact_forces});
+}
+
+}  // namespace dem::kernels::avx512

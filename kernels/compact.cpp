@@ -1,0 +1,54 @@
+// Owns: the portable stages of the two-pass pipeline (no intrinsics, no ISA flags): a branch-free compaction
+// of touching candidates, then contact_force() per contact. Not here: blocks, threads, accumulation (pair_pipeline.cpp).
+//
+// Changes relative to the reference (scalar.cpp): candidates of a block are tested in one stream and the
+// touching ones appended without a branch (write always, advance by the test), so the ~40 % contact rate of
+// a dense pile costs no mispredictions; the force law is contact_model.hpp's, called as the reference calls it.
+#include <cmath>
+
+#include "pair_pipeline.hpp"
+
+namespace dem::kernels::compact {
+namespace {
+
+uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
+  uint32_t nc = 0;
+  for (uint32_t k = k0; k < k1; ++k) {
+    const uint32_t i = in.pair_i[k], j = in.pair_j[k];
+    const double dx = in.x[i] - in.x[j];
+    const double dy = in.y[i] - in.y[j];
+    const double rsum = in.radius[i] + in.radius[j];
+    const double rsq = dx * dx + dy * dy;
+    b.ci[nc] = i;
+    b.cj[nc] = j;
+    b.dx[nc] = dx;
+    b.dy[nc] = dy;
+    b.rsq[nc] = rsq;
+    nc += rsq < rsum * rsum ? 1u : 0u;
+  }
+  return nc;
+}
+
+void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
+  for (uint32_t c = 0; c < nc; ++c) {
+    const uint32_t i = b.ci[c], j = b.cj[c];
+    const double dist = std::sqrt(b.rsq[c]);
+    const double nx = b.dx[c] / dist, ny = b.dy[c] / dist;
+    const double m_eff = in.mass[i] * in.mass[j] / (in.mass[i] + in.mass[j]);
+    const double w_sum = in.omega[i] * in.radius[i] + in.omega[j] * in.radius[j];
+    const ContactForce f = contact_force(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j],
+                                         in.vy[i] - in.vy[j], w_sum, m_eff, cp.beta_p, cp.mu_p, cp);
+    b.fx[c] = f.fx;
+    b.fy[c] = f.fy;
+    b.ti[c] = -in.radius[i] * f.t_cross;
+    b.tj[c] = -in.radius[j] * f.t_cross;
+  }
+}
+
+}  // namespace
+
+void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log) {
+  run_pair_pipeline(p, nl, cp, log, PairStages{&find_contacts, &contact_forces});
+}
+
+}  // namespace dem::kernels::compact

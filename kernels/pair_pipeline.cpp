@@ -1,0 +1,137 @@
+// Owns: the driver of the two-pass contact pipeline (blocks, scratch, threads, accumulation, contact log).
+// Not here: SIMD code (avx2.cpp, avx512.cpp); nothing in this file is built with ISA flags.
+#include "pair_pipeline.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+
+namespace dem::kernels {
+namespace {
+
+// [pairs] below this many candidates per thread a fork/join (~1-2 us) costs more than it saves
+constexpr uint32_t kMinPairsPerThread = 8192;
+
+struct Spill {  // the j-side of a contact whose j belongs to a later thread's range
+  uint32_t j;
+  double fx, fy, tj;
+};
+
+// Per-thread scratch. Only capacity survives between calls: every entry is written before it is read, so
+// results never depend on it (it is not state, just memory kept to avoid page faults every step).
+struct Scratch {
+  AlignedVector<uint32_t> ci, cj;
+  AlignedVector<double> dx, dy, rsq, fx, fy, ti, tj;
+  std::vector<Spill> spill;
+  std::vector<PairContact> log;
+  ContactBlock block() {
+    if (ci.size() < kBlockPairs + kLanePad) {
+      const std::size_t cap = kBlockPairs + kLanePad;
+      ci.resize(cap); cj.resize(cap);
+      dx.resize(cap); dy.resize(cap); rsq.resize(cap); fx.resize(cap); fy.resize(cap); ti.resize(cap); tj.resize(cap);
+    }
+    return {ci.data(), cj.data(), dx.data(), dy.data(), rsq.data(), fx.data(), fy.data(), ti.data(), tj.data()};
+  }
+};
+thread_local Scratch tls_scratch;
+thread_local AlignedVector<uint32_t> tls_pair_i;  // CSR row of each candidate, when the list carries none
+
+// Pairs of grains [i0, i1): distance pass, force pass, accumulation of everything that lands in [i0, i1).
+void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, const PairInputs& in,
+                  const ForceInputs& fin, const PairStages& stages, uint32_t i0, uint32_t i1, bool want_log,
+                  Scratch& s) {
+  s.spill.clear();
+  s.log.clear();
+  ContactBlock b = s.block();
+  double* fx = p.fx.data();
+  double* fy = p.fy.data();
+  double* tq = p.torque.data();
+  const uint32_t k_end = nl.offsets[i1];
+  for (uint32_t kb = nl.offsets[i0]; kb < k_end; kb += kBlockPairs) {
+    const uint32_t ke = std::min(kb + kBlockPairs, k_end);
+    const uint32_t nc = stages.find_contacts(in, kb, ke, b);
+    if (nc == 0) continue;
+    for (uint32_t c = nc; c < (nc + kLanePad - 1) / kLanePad * kLanePad; ++c) {
+      b.ci[c] = b.cj[c] = 0;
+      b.dx[c] = 1.0; b.dy[c] = 0.0; b.rsq[c] = 1.0;
+    }
+    stages.contact_forces(fin, cp, b, nc);
+    // the reference's order of additions, contact by contact
+    for (uint32_t c = 0; c < nc; ++c) {
+      const uint32_t i = b.ci[c], j = b.cj[c];
+      fx[i] += b.fx[c];
+      fy[i] += b.fy[c];
+      tq[i] += b.ti[c];
+      if (j < i1) {
+        fx[j] -= b.fx[c];
+        fy[j] -= b.fy[c];
+        tq[j] += b.tj[c];
+      } else {
+        s.spill.push_back({j, b.fx[c], b.fy[c], b.tj[c]});
+      }
+    }
+    if (want_log)
+      for (uint32_t c = 0; c < nc; ++c) s.log.push_back({b.ci[c], b.cj[c], b.fx[c], b.fy[c]});
+  }
+}
+
+void apply_spills(ParticleArrays& p, const Scratch& s) {
+  for (const Spill& e : s.spill) {
+    p.fx[e.j] -= e.fx;
+    p.fy[e.j] -= e.fy;
+    p.torque[e.j] += e.tj;
+  }
+}
+
+}  // namespace
+
+void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
+                       std::vector<PairContact>* log, const PairStages& stages) {
+  const uint32_t n = static_cast<uint32_t>(p.size());
+  const uint32_t npairs = static_cast<uint32_t>(nl.neighbors.size());
+  if (n == 0 || npairs == 0) return;
+  const uint32_t* pair_i = nl.pair_i.data();
+  if (nl.pair_i.size() != npairs) {  // a list built elsewhere (tests): derive the rows here
+    tls_pair_i.resize(npairs);
+    for (uint32_t i = 0; i < n; ++i)
+      for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) tls_pair_i[k] = i;
+    pair_i = tls_pair_i.data();
+  }
+  const PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data()};
+  const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data()};
+  const bool want_log = log != nullptr;
+
+  const int threads = std::clamp(static_cast<int>(npairs / kMinPairsPerThread), 1, omp_get_max_threads());
+  if (threads == 1) {
+    Scratch& s = tls_scratch;
+    process_rows(p, nl, cp, in, fin, stages, 0, n, want_log, s);
+    if (want_log) log->insert(log->end(), s.log.begin(), s.log.end());
+    return;
+  }
+  // thread t owns grains [bounds[t], bounds[t+1]): equal shares of candidates, cut at row starts
+  std::vector<uint32_t> bounds(threads + 1);
+  for (int t = 0; t <= threads; ++t) {
+    const uint64_t target = static_cast<uint64_t>(npairs) * static_cast<uint64_t>(t) / static_cast<uint64_t>(threads);
+    bounds[t] = t == threads ? n
+                             : static_cast<uint32_t>(std::lower_bound(nl.offsets.begin(), nl.offsets.begin() + n,
+                                                                      static_cast<uint32_t>(target)) -
+                                                     nl.offsets.begin());
+  }
+  std::vector<Scratch*> scratch(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    Scratch& s = tls_scratch;
+    scratch[t] = &s;
+    process_rows(p, nl, cp, in, fin, stages, bounds[t], bounds[t + 1], want_log, s);
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int u = 0; u < threads; ++u) apply_spills(p, *scratch[u]);
+      if (want_log)
+        for (int u = 0; u < threads; ++u) log->insert(log->end(), scratch[u]->log.begin(), scratch[u]->log.end());
+    }
+  }
+}
+
+}  // namespace dem::kernels

@@ -1,0 +1,57 @@
+// Owns: the two-pass contact pipeline the SIMD kernels share: candidate pairs in L2-sized blocks -> dense
+// contact list (ISA stage) -> one force per contact (ISA stage) -> accumulation in list order; OpenMP split.
+// Not here: arithmetic on pairs (the ISA files' stages), the force law itself (contact_model.hpp).
+//
+// Why two passes: a settled or flowing pile has ~2.5 half-list candidates and ~0.9 contacts per grain, so
+// SIMD over one grain's neighbours leaves most lanes empty. The distance pass streams all candidates of a
+// block 8 (or 4) at a time and compacts the touching ones; the force pass then runs full lanes over them.
+//
+// Accumulation is scalar, in the scalar reference's order (i ascending, then list order), so one thread
+// reproduces the reference's sums exactly. With T threads, thread t owns the grains [b_t, b_{t+1}) and the
+// candidates of their rows (balanced by candidate count); a contact whose j lies past b_{t+1} defers its
+// j-side to a serial pass in thread order after a barrier: race-free and deterministic for a given T.
+// This file is compiled without ISA flags; the ISA files see only the plain structs below.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "contact_kernel.hpp"
+
+namespace dem::kernels {
+
+constexpr uint32_t kBlockPairs = 2048;  // [pairs] candidates per block: ~100 kB of scratch, stays in L2
+constexpr uint32_t kLanePad = 16;       // [entries] a stage may write this far past its count (full-vector stores)
+
+// What the distance pass reads. pair_i[k], pair_j[k]: the k-th candidate of the half list.
+struct PairInputs {
+  const double *x, *y, *radius;
+  const uint32_t *pair_i, *pair_j;
+};
+
+// What the force pass reads, by grain index.
+struct ForceInputs {
+  const double *vx, *vy, *omega, *radius, *mass;
+};
+
+// One block's dense contacts. The distance pass fills ci, cj, dx, dy, rsq (dx = x_i - x_j, rsq = dx^2 + dy^2,
+// bitwise as the reference computes them, so contact onset is decided identically); the force pass fills
+// fx, fy (force on i from j), ti = -r_i (n x F_t)_z and tj = -r_j (n x F_t)_z.
+struct ContactBlock {
+  uint32_t *ci, *cj;
+  double *dx, *dy, *rsq;
+  double *fx, *fy, *ti, *tj;
+};
+
+struct PairStages {
+  // Writes every candidate k in [k0, k1) with rsq < (r_i + r_j)^2 densely to b, in k order; returns the count.
+  uint32_t (*find_contacts)(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b);
+  // Computes the forces of contacts [0, nc) of b. Entries [nc, nc rounded up to kLanePad) hold a harmless
+  // padding contact (grain 0 with itself at distance 1), so a stage may run full vectors over them.
+  void (*contact_forces)(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc);
+};
+
+// The ContactKernelFn contract (see contact_kernel.hpp), with the threads of omp_get_max_threads().
+void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
+                       std::vector<PairContact>* log, const PairStages& stages);
+
+}  // namespace dem::kernels
