@@ -18,11 +18,30 @@ struct RunError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct RunOptions {
-  bool quiet = false;  // no progress lines (ensemble members)
+// The run stopped on request (SIGINT/SIGTERM or RunOptions::stop_at_step) after writing a checkpoint.
+struct Interrupted : RunError {
+  Interrupted(const std::string& what, int sig) : RunError(what), signal(sig) {}
+  int signal;  // SIGINT, SIGTERM, or 0 for stop_at_step
 };
 
-// Runs cfg into out_dir (created); returns summary.json's content. Throws RunError / OutputError.
+struct CheckpointData;
+
+struct RunOptions {
+  bool quiet = false;  // no progress lines (ensemble members)
+  const CheckpointData* resume = nullptr;  // continue from this checkpoint (already checked against cfg)
+  bool checkpoints = true;  // write out_dir/checkpoint.bin per run.checkpoint_every, and on a stop
+  int64_t stop_at_step = -1;  // >= 0: checkpoint at the first checkpoint-grid step >= this, then Interrupted
+};
+
+// Checkpoints are taken only at multiples of this many steps, and at each of them every run (resumed or not)
+// forces a neighbour rebuild, so a resumed run sorts and sums exactly as an uninterrupted one. At ~1 ms per
+// step for N = 1e4 a stop signal is answered within ~1 s; the forced rebuilds add ~1 per 1000 steps to
+// the skin rule's (about one per 100-200 steps). Changing it changes every run's trajectory in the last bits.
+constexpr int64_t kCheckpointGridSteps = 1000;  // [steps]
+constexpr double kCheckpointWallSeconds = 600.0;  // [s] interval when run.checkpoint_every = 0
+
+// Runs cfg into out_dir (created); returns summary.json's content. Throws RunError / OutputError, and
+// Interrupted after writing a checkpoint on SIGINT/SIGTERM (when a StopSignalScope is alive).
 nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
                           std::vector<std::unique_ptr<RunObserver>> observers);
 
