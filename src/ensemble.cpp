@@ -10,7 +10,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -30,6 +32,31 @@ constexpr double kProgressEverySeconds = 30.0;  // [s] heartbeat line while memb
 constexpr int kPollMillis = 200;                // [ms] child polling period; only latency of the scheduler
 
 using Clock = std::chrono::steady_clock;
+
+// SIGINT/SIGTERM while members run: the scheduler forwards the signal to its members (each checkpoints and
+// stops), waits for them, and exits; a rerun resumes from those checkpoints. Without this, Ctrl-C would kill
+// the scheduler first and PR_SET_PDEATHSIG would kill the members before their checkpoint was written.
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+class ForwardStopSignals {
+ public:
+  ForwardStopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~ForwardStopSignals() {
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
 
 double seconds_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -74,6 +101,17 @@ void lock_directory(const fs::path& dir) {
   // fd stays open (and locked) until exit.
 }
 
+// An interrupted attempt that left a checkpoint (and the very input it was started from) is continued.
+bool resumable(const SimConfig& base, const fs::path& dir, int k) {
+  const fs::path tmp = member_tmp(dir, k);
+  if (!fs::exists(tmp / "checkpoint.bin") || !fs::exists(tmp / "input.toml")) return false;
+  try {
+    return read_file(tmp / "input.toml") == member_config(base, k).to_toml();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 void write_member_input(const SimConfig& base, const fs::path& dir, int k) {
   const fs::path tmp = member_tmp(dir, k);
   fs::remove_all(tmp);  // a crashed attempt's leftovers
@@ -87,6 +125,7 @@ void publish_member(const fs::path& dir, int k) {
   if (!fs::exists(tmp / "summary.json"))
     throw RunError(member_name(k) + ": finished without summary.json (log: " + (tmp / "log.txt").string() + ")");
   fs::remove(tmp / "input.toml");
+  fs::remove(tmp / "checkpoint.bin");  // a resume point, not a result
   const fs::path final_dir = member_dir(dir, k);
   fs::remove_all(final_dir);  // only an unfinished folder can be here (finished ones are never rerun)
   std::error_code ec;
@@ -102,7 +141,7 @@ void publish_member(const fs::path& dir, int k) {
 
 // Starts `silodem run input.toml --out tmp` with stdout and stderr in tmp/log.txt. The child dies with
 // the scheduler (PR_SET_PDEATHSIG), so a killed ensemble leaves no orphan writing into its folder.
-pid_t spawn_member(const fs::path& exe, const fs::path& dir, int k) {
+pid_t spawn_member(const fs::path& exe, const fs::path& dir, int k, bool resume) {
   const fs::path tmp = member_tmp(dir, k);
   const std::string exe_s = exe.string(), input = (tmp / "input.toml").string(), out = tmp.string(),
                     log = (tmp / "log.txt").string();
@@ -113,14 +152,15 @@ pid_t spawn_member(const fs::path& exe, const fs::path& dir, int k) {
     // Child: only async-signal-safe calls until exec.
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (::getppid() != parent) ::_exit(127);
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | (resume ? O_APPEND : O_TRUNC), 0644);
     if (fd >= 0) {
       ::dup2(fd, STDOUT_FILENO);
       ::dup2(fd, STDERR_FILENO);
       ::close(fd);
     }
-    const char* argv[] = {exe_s.c_str(), "run", input.c_str(), "--out", out.c_str(), nullptr};
-    ::execv(exe_s.c_str(), const_cast<char* const*>(argv));
+    const char* fresh[] = {exe_s.c_str(), "run", input.c_str(), "--out", out.c_str(), nullptr};
+    const char* cont[] = {exe_s.c_str(), "run", "--resume", out.c_str(), nullptr};
+    ::execv(exe_s.c_str(), const_cast<char* const*>(resume ? cont : fresh));
     ::_exit(127);
   }
   return pid;
@@ -179,20 +219,33 @@ class ProgressLine {
 void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int>& todo, int jobs,
                ProgressLine& progress) {
   const fs::path exe = self_executable();
-  std::map<pid_t, std::pair<int, Clock::time_point>> running;
-  std::size_t next = 0;
+  struct Running {
+    int k;
+    Clock::time_point t0;
+    bool resumed;
+  };
+  std::map<pid_t, Running> running;
+  std::vector<int> queue(todo.rbegin(), todo.rend());  // back = next
   std::string failure;
-  while (next < todo.size() || !running.empty()) {
-    while (failure.empty() && next < todo.size() && static_cast<int>(running.size()) < jobs) {
-      const int k = todo[next++];
-      write_member_input(base, dir, k);
-      running[spawn_member(exe, dir, k)] = {k, Clock::now()};
+  ForwardStopSignals signals;
+  bool forwarded = false;
+  while (!queue.empty() || !running.empty()) {
+    while (failure.empty() && !g_stop_signal && !queue.empty() && static_cast<int>(running.size()) < jobs) {
+      const int k = queue.back();
+      queue.pop_back();
+      const bool resume = resumable(base, dir, k);
+      if (!resume) write_member_input(base, dir, k);
+      running[spawn_member(exe, dir, k, resume)] = {k, Clock::now(), resume};
       progress.print(static_cast<int>(running.size()), true);
     }
     if (running.empty()) break;
+    if (g_stop_signal && !forwarded) {
+      for (const auto& [pid, r] : running) ::kill(pid, g_stop_signal);
+      forwarded = true;
+    }
     int status = 0;
     const pid_t pid = ::waitpid(-1, &status, WNOHANG);
-    if (pid == 0) {
+    if (pid == 0 || (pid < 0 && errno == EINTR)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(kPollMillis));
       progress.print(static_cast<int>(running.size()), false);
       continue;
@@ -200,12 +253,21 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
     if (pid < 0) throw RunError("waitpid failed while members were running");
     const auto it = running.find(pid);
     if (it == running.end()) continue;
-    const auto [k, t0] = it->second;
+    const Running r = it->second;
+    const int k = r.k;
     running.erase(it);
     const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (ok) {
       publish_member(dir, k);
-      progress.member_finished(seconds_between(t0, Clock::now()));
+      progress.member_finished(seconds_between(r.t0, Clock::now()));
+    } else if (g_stop_signal) {
+      // Stopped on request: its checkpoint (if any) stays in member-NNN.tmp for the rerun.
+    } else if (r.resumed) {
+      // A checkpoint that cannot be continued (format change, corruption): start the member afresh.
+      std::fprintf(stderr, "ensemble: %s: resuming its checkpoint failed; starting it again (log %s)\n",
+                   member_name(k).c_str(), (member_tmp(dir, k) / "log.txt").string().c_str());
+      fs::remove(member_tmp(dir, k) / "checkpoint.bin");
+      queue.push_back(k);
     } else if (failure.empty()) {
       std::ostringstream s;
       s << member_name(k) << " failed ("
@@ -218,6 +280,10 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
     progress.print(static_cast<int>(running.size()), true);
   }
   if (!failure.empty()) throw RunError(failure);
+  if (g_stop_signal)
+    throw RunError(std::string("stopped by ") + (g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM") +
+                   "; finished members are kept and interrupted ones resume from their checkpoints: rerun the "
+                   "same command");
 }
 
 // MPI rank: its members one at a time, in this process (a rank is already an isolated process). Goes through

@@ -15,7 +15,7 @@ SnapshotObserver::SnapshotObserver(const SimConfig& cfg) : every_(cfg.output_sna
 void SnapshotObserver::on_recording_start(const Simulation& sim) {
   start_step_ = sim.step_count();
   open_step_ = sim.open_step();
-  next_at_ = 0;  // the first sample of the recorded steps is a snapshot
+  next_at_ = every_;  // snapshots after every_, 2 every_, ... recorded steps (the last at the end)
 }
 
 void SnapshotObserver::capture(const ParticleArrays& p, int64_t step) {
