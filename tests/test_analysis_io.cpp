@@ -97,6 +97,7 @@ TEST(AnalysisIo, MergingMemberFoldersOnDiskEqualsSummedAccumulators) {
   write_analysis_outputs(dir / "member-1", stored_of(b));
   write_file_atomic(dir / "member-0" / "summary.json", R"({"discharge_rate": 70.0})");
   write_file_atomic(dir / "member-1" / "summary.json", R"({"discharge_rate": 74.0})");
+  fs::create_directories(dir / "member-002.tmp");  // an unfinished member (the ensemble's naming): ignored
   analyze_directory(dir);
   const StoredFields merged = read_fields_h5(dir / "merged" / "fields.h5");
   CgAccumulators want = a;

@@ -18,21 +18,27 @@ void CgAccumulators::reset(const BinGrid& g) {
 }
 
 void CgAccumulators::add_grain(double x, double y, double ux, double uy, double radius, double mass) {
-  const int ix = grid.column_of(x), iy = grid.row_of(y);
-  if (ix < 0 || iy < 0) return;
+  const double inv_w = 1.0 / grid.w;
+  // u = x/w + 1/2: bin edges at integer u, so floor(u) is the Heaviside bin and u - floor(u) - 1/2 in
+  // [-1/2, 1/2) the position inside it, in bin units.
+  const double u = x * inv_w + 0.5, v = y * inv_w + 0.5;
+  const double fu = std::floor(u), fv = std::floor(v);
+  const int ix = static_cast<int>(fu) - grid.k_min, iy = static_cast<int>(fv) - grid.l_min;
+  if (ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) return;
   const std::size_t b = grid.index(ix, iy);
+  const double mux = mass * ux, muy = mass * uy;
   s[kCount][b] += 1.0;
   s[kArea][b] += std::numbers::pi * radius * radius;
   s[kUx][b] += ux;
   s[kUy][b] += uy;
   s[kMass][b] += mass;
-  s[kMux][b] += mass * ux;
-  s[kMuy][b] += mass * uy;
-  s[kMuxux][b] += mass * ux * ux;
-  s[kMuxuy][b] += mass * ux * uy;
-  s[kMuyuy][b] += mass * uy * uy;
-  // Local position in bin units, in [-1/2, 1/2); the quadrant fixes the interpolation cell.
-  const double xi = x / grid.w - (grid.k_min + ix), eta = y / grid.w - (grid.l_min + iy);
+  s[kMux][b] += mux;
+  s[kMuy][b] += muy;
+  s[kMuxux][b] += mux * ux;
+  s[kMuxuy][b] += mux * uy;
+  s[kMuyuy][b] += muy * uy;
+  // The quadrant fixes the interpolation cell (the four bin centres around the grain).
+  const double xi = u - fu - 0.5, eta = v - fv - 0.5;
   const int qx = xi >= 0.0 ? 1 : 0, qy = eta >= 0.0 ? 1 : 0;
   const double sx = qx ? xi : 1.0 + xi, sy = qy ? eta : 1.0 + eta;  // from the left / lower node, in [0, 1)
   const double wx[2] = {1.0 - sx, sx}, wy[2] = {1.0 - sy, sy};
@@ -40,41 +46,44 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
   double* q = quad.data() + b * kQuadPerBin + (qx + 2 * qy) * kQuadPerQuadrant;
   for (int k = 0; k < kQuadPairs; ++k) q[k] += mass * wa[kQuadPairNodes[k][0]] * wa[kQuadPairNodes[k][1]];
   for (int a = 0; a < 4; ++a) {
-    q[kQuadPairs + 2 * a] += mass * wa[a] * ux;
-    q[kQuadPairs + 2 * a + 1] += mass * wa[a] * uy;
+    q[kQuadPairs + 2 * a] += wa[a] * mux;
+    q[kQuadPairs + 2 * a + 1] += wa[a] * muy;
   }
 }
 
 void CgAccumulators::add_branch(double ax, double ay, double bx, double by, double fx, double fy) {
   const double dx = bx - ax, dy = by - ay;
-  // Segment parameter t in [0, 1]; bin edges sit at half-integer multiples of w. A branch (<= d_max) crosses
-  // at most a few edges for w >= d/2; the fixed buffer holds 2 + 2 (|dx| + |dy|)/w + 2 entries.
-  constexpr int kMaxCuts = 64;  // [1] enough for branches up to ~30 bin widths
-  double t[kMaxCuts];
-  int n = 0;
-  t[n++] = 0.0;
-  auto add_cuts = [&](double a, double d) {
-    if (d == 0.0) return;
-    const double u0 = a / grid.w + 0.5, u1 = (a + d) / grid.w + 0.5;  // edges at integer u
-    const double lo = std::min(u0, u1), hi = std::max(u0, u1);
-    for (double e = std::floor(lo) + 1.0; e < hi && n < kMaxCuts - 1; e += 1.0) t[n++] = (e - u0) / (u1 - u0);
-  };
-  add_cuts(ax, dx);
-  add_cuts(ay, dy);
-  t[n++] = 1.0;
-  std::sort(t, t + n);
-  for (int k = 0; k + 1 < n; ++k) {
-    const double frac = t[k + 1] - t[k];
-    if (frac <= 0.0) continue;
-    const double tm = 0.5 * (t[k] + t[k + 1]);
-    const int ix = grid.column_of(ax + tm * dx), iy = grid.row_of(ay + tm * dy);
-    if (ix < 0 || iy < 0) continue;
+  const double cxx = fx * dx, cxy = fx * dy, cyx = fy * dx, cyy = fy * dy;
+  const double inv_w = 1.0 / grid.w;
+  // Grid traversal (Amanatides & Woo) in bin units u = x/w + 1/2, where bin edges are the integers: walk
+  // from a's bin to b's, crossing the edge whose parameter t is next, and give each piece its length share.
+  const double ua = ax * inv_w + 0.5, va = ay * inv_w + 0.5, ub = bx * inv_w + 0.5, vb = by * inv_w + 0.5;
+  int i = static_cast<int>(std::floor(ua)), j = static_cast<int>(std::floor(va));
+  const int ib = static_cast<int>(std::floor(ub)), jb = static_cast<int>(std::floor(vb));
+  int nx_left = std::abs(ib - i), ny_left = std::abs(jb - j);
+  const int si = ib > i ? 1 : -1, sj = jb > j ? 1 : -1;
+  const double du = ub - ua, dv = vb - va;
+  double tx = nx_left ? ((si > 0 ? i + 1 : i) - ua) / du : 2.0, dtx = nx_left ? 1.0 / std::fabs(du) : 0.0;
+  double ty = ny_left ? ((sj > 0 ? j + 1 : j) - va) / dv : 2.0, dty = ny_left ? 1.0 / std::fabs(dv) : 0.0;
+  double t0 = 0.0;
+  auto deposit = [&](double frac) {
+    const int ix = i - grid.k_min, iy = j - grid.l_min;
+    if (frac <= 0.0 || ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) return;
     const std::size_t b = grid.index(ix, iy);
-    s[kCxx][b] += frac * fx * dx;
-    s[kCxy][b] += frac * fx * dy;
-    s[kCyx][b] += frac * fy * dx;
-    s[kCyy][b] += frac * fy * dy;
+    s[kCxx][b] += frac * cxx;
+    s[kCxy][b] += frac * cxy;
+    s[kCyx][b] += frac * cyx;
+    s[kCyy][b] += frac * cyy;
+  };
+  while (nx_left + ny_left > 0) {
+    const bool step_x = nx_left > 0 && (ny_left == 0 || tx <= ty);
+    const double t1 = std::min(1.0, std::max(t0, step_x ? tx : ty));
+    deposit(t1 - t0);
+    t0 = t1;
+    if (step_x) { i += si; tx += dtx; --nx_left; }
+    else { j += sj; ty += dty; --ny_left; }
   }
+  deposit(1.0 - t0);
 }
 
 void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,

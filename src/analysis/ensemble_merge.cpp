@@ -92,8 +92,13 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
 void analyze_directory(const std::filesystem::path& dir) {
   if (!std::filesystem::is_directory(dir)) throw ConfigError(dir.string() + ": not a directory");
   std::vector<std::filesystem::path> member_dirs;
+  // Finished members only: member-<digits>, never an unfinished member-NNN.tmp.
+  auto is_member = [](const std::string& name) {
+    return name.size() > 7 && name.rfind("member-", 0) == 0 &&
+           std::all_of(name.begin() + 7, name.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
   for (const auto& e : std::filesystem::directory_iterator(dir))
-    if (e.is_directory() && e.path().filename().string().rfind("member-", 0) == 0) member_dirs.push_back(e.path());
+    if (e.is_directory() && is_member(e.path().filename().string())) member_dirs.push_back(e.path());
   std::sort(member_dirs.begin(), member_dirs.end());
   if (!member_dirs.empty()) {
     merge_members(member_dirs, dir / "merged");
