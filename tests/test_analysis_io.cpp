@@ -142,3 +142,44 @@ TEST(AnalysisIo, ObserverCheckpointBlobRestoresEverySum) {
 
 }  // namespace
 }  // namespace dem::analysis
+
+namespace dem::analysis {
+namespace {
+
+std::string first_line(const std::filesystem::path& p) {
+  const std::string s = read_file(p);
+  return s.substr(0, s.find('\n'));
+}
+
+// The whole chain on the tiny silo: `silodem run` writes fields.h5, the tables with the interface's
+// column names and the summary keys; `analyze` then reproduces the tables from the stored sums.
+TEST(AnalysisIo, RunWritesFieldsTablesAndSummaryKeys) {
+  const auto dir = test::fresh_dir("analysis_run");
+  const auto r = test::run_silodem("run " + test::source_path("configs/silo_tiny.toml") + " --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto t = dir / "tables";
+  EXPECT_EQ(first_line(t / "outlet_velocity.csv").rfind("x_bar,v_o,v_o_se,v_bar_o,v_bar_o_se", 0), 0u);
+  EXPECT_EQ(first_line(t / "centreline.csv").rfind("y,v,v_se,v_bar,P,gammadot,I", 0), 0u);
+  EXPECT_EQ(first_line(t / "field.csv").rfind("x,y,n_samples,phi,vx,vy,v,P,gammadot,I,mu", 0), 0u);
+  const std::string eq = first_line(t / "equi_inertial.csv");
+  for (const char* c : {"I_star", "x_bar", "h_e", "h_e_se", "v_e", "v_e_se", "v_hat_e", "v_bar_e", "v_r", "v_hat_r",
+                        "v_bar_r"})
+    EXPECT_NE(eq.find(c), std::string::npos) << c;
+  const auto summary = nlohmann::json::parse(read_file(dir / "summary.json"));
+  ASSERT_TRUE(summary.contains("discharge_rate_se"));
+  ASSERT_TRUE(summary["sampling_overhead"].is_number());
+  EXPECT_GT(summary["sampling_overhead"].get<double>(), 0.0);
+  EXPECT_LT(summary["sampling_overhead"].get<double>(), 1.0);
+  const StoredFields st = read_fields_h5(dir / "fields.h5");
+  const SimConfig cfg = load_config(test::source_path("configs/silo_tiny.toml"));
+  EXPECT_EQ(st.acc.samples, cfg.run_steps / cfg.analysis_sample_every);
+  const std::string field = read_file(t / "field.csv"), equi = read_file(t / "equi_inertial.csv");
+  std::filesystem::remove_all(t);
+  ASSERT_EQ(test::run_silodem("analyze " + dir.string()).status, 0);
+  EXPECT_EQ(read_file(t / "field.csv"), field);
+  EXPECT_EQ(read_file(t / "equi_inertial.csv"), equi);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace dem::analysis
