@@ -16,26 +16,52 @@
 namespace dem::kernels::avx512 {
 namespace {
 
+// x_i, y_i, r_i of 8 candidates. Their rows i are sorted and ~3 candidates share a row, so the 8 rows usually
+// lie within 16 consecutive grains: two contiguous loads and a permute replace a gather (which costs ~1 load
+// per lane). Near the end of the arrays, or for a sparse stretch, it falls back to the gather.
+inline void load_i_side(const double* x, const double* y, const double* r, uint32_t n, const uint32_t* pi,
+                        uint32_t k, uint32_t left, __m256i vi, __m512d& xi, __m512d& yi, __m512d& ri) {
+  const uint32_t i0 = pi[k], i_last = pi[k + (left >= 8 ? 7 : left - 1)];
+  if (i_last - i0 < 16 && i0 + 16 <= n) {
+    const __m512i idx = _mm512_cvtepu32_epi64(_mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
+    xi = _mm512_permutex2var_pd(_mm512_loadu_pd(x + i0), idx, _mm512_loadu_pd(x + i0 + 8));
+    yi = _mm512_permutex2var_pd(_mm512_loadu_pd(y + i0), idx, _mm512_loadu_pd(y + i0 + 8));
+    ri = _mm512_permutex2var_pd(_mm512_loadu_pd(r + i0), idx, _mm512_loadu_pd(r + i0 + 8));
+  } else {
+    xi = _mm512_i32gather_pd(vi, x, 8);
+    yi = _mm512_i32gather_pd(vi, y, 8);
+    ri = _mm512_i32gather_pd(vi, r, 8);
+  }
+}
+
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
+  // locals, so the stores below cannot be taken to alias the inputs
+  const double *x = in.x, *y = in.y, *r = in.radius;
+  const uint32_t *pi = in.pair_i, *pj = in.pair_j;
+  const uint32_t n = in.n;
+  uint32_t *ci = b.ci, *cj = b.cj;
+  double *bdx = b.dx, *bdy = b.dy, *brsq = b.rsq;
   uint32_t nc = 0;
   for (uint32_t k = k0; k < k1; k += 8) {
     const uint32_t left = k1 - k;
     const __mmask8 valid = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
     // masked-off lanes load index 0: the gathers read grain 0, harmlessly, and the lanes are masked below
-    const __m256i vi = _mm256_maskz_loadu_epi32(valid, in.pair_i + k);
-    const __m256i vj = _mm256_maskz_loadu_epi32(valid, in.pair_j + k);
-    const __m512d xi = _mm512_i32gather_pd(vi, in.x, 8), xj = _mm512_i32gather_pd(vj, in.x, 8);
-    const __m512d yi = _mm512_i32gather_pd(vi, in.y, 8), yj = _mm512_i32gather_pd(vj, in.y, 8);
-    const __m512d ri = _mm512_i32gather_pd(vi, in.radius, 8), rj = _mm512_i32gather_pd(vj, in.radius, 8);
+    const __m256i vi = _mm256_maskz_loadu_epi32(valid, pi + k);
+    const __m256i vj = _mm256_maskz_loadu_epi32(valid, pj + k);
+    __m512d xi, yi, ri;
+    load_i_side(x, y, r, n, pi, k, left, left >= 8 ? vi : _mm256_mask_blend_epi32(valid, _mm256_set1_epi32(static_cast<int>(pi[k])), vi), xi, yi, ri);
+    const __m512d xj = _mm512_i32gather_pd(vj, x, 8);
+    const __m512d yj = _mm512_i32gather_pd(vj, y, 8);
+    const __m512d rj = _mm512_i32gather_pd(vj, r, 8);
     const __m512d dx = _mm512_sub_pd(xi, xj), dy = _mm512_sub_pd(yi, yj);
     const __m512d rsum = _mm512_add_pd(ri, rj);
     const __m512d rsq = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
     const __mmask8 touch = _mm512_mask_cmp_pd_mask(valid, rsq, _mm512_mul_pd(rsum, rsum), _CMP_LT_OQ);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.ci + nc), _mm256_maskz_compress_epi32(touch, vi));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.cj + nc), _mm256_maskz_compress_epi32(touch, vj));
-    _mm512_storeu_pd(b.dx + nc, _mm512_maskz_compress_pd(touch, dx));
-    _mm512_storeu_pd(b.dy + nc, _mm512_maskz_compress_pd(touch, dy));
-    _mm512_storeu_pd(b.rsq + nc, _mm512_maskz_compress_pd(touch, rsq));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(ci + nc), _mm256_maskz_compress_epi32(touch, vi));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(cj + nc), _mm256_maskz_compress_epi32(touch, vj));
+    _mm512_storeu_pd(bdx + nc, _mm512_maskz_compress_pd(touch, dx));
+    _mm512_storeu_pd(bdy + nc, _mm512_maskz_compress_pd(touch, dy));
+    _mm512_storeu_pd(brsq + nc, _mm512_maskz_compress_pd(touch, rsq));
     nc += static_cast<uint32_t>(__builtin_popcount(touch));
   }
   return nc;

@@ -97,7 +97,7 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
       for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) tls_pair_i[k] = i;
     pair_i = tls_pair_i.data();
   }
-  const PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data()};
+  const PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data(), n};
   const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data()};
   const bool want_log = log != nullptr;
 

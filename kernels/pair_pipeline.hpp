@@ -24,8 +24,9 @@ constexpr uint32_t kLanePad = 16;       // [entries] a stage may write this far 
 
 // What the distance pass reads. pair_i[k], pair_j[k]: the k-th candidate of the half list.
 struct PairInputs {
-  const double *x, *y, *radius;
+  const double *x, *y, *radius;  // n entries each
   const uint32_t *pair_i, *pair_j;
+  uint32_t n;
 };
 
 // What the force pass reads, by grain index.

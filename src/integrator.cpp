@@ -1,6 +1,10 @@
-// Owns: the velocity-Verlet loops (plain SoA loops the compiler vectorises).
-// Not here: the step order (simulation.cpp).
+// Owns: the velocity-Verlet loops: elementwise SoA loops, vectorised, OpenMP over grains (so bitwise alike at any
+// thread count). Not here: the step order (simulation.cpp).
 #include "integrator.hpp"
+
+#include <omp.h>
+
+#include <limits>
 
 namespace dem {
 
@@ -21,6 +25,50 @@ void kick_drift(ParticleArrays& p, double dt) {
   }
 }
 
+namespace {
+// [grains] below this per thread, a fork/join (~1-2 us) costs more than the loop it splits
+constexpr std::size_t kMinGrainsPerThread = 4096;
+int loop_threads(std::size_t n) {
+  const int by_size = static_cast<int>(n / kMinGrainsPerThread);
+  const int max = omp_get_max_threads();
+  return by_size < 1 ? 1 : (by_size < max ? by_size : max);
+}
+}  // namespace
+
+DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb, const double* yb) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  const double h = 0.5 * dt;
+  double *x = p.x.data(), *y = p.y.data(), *vx = p.vx.data(), *vy = p.vy.data(), *w = p.omega.data();
+  double *fx = p.fx.data(), *fy = p.fy.data(), *t = p.torque.data();
+  double *fxo = p.fx_old.data(), *fyo = p.fy_old.data(), *to = p.torque_old.data();
+  const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data(), *m = p.mass.data();
+  double y_min = std::numeric_limits<double>::infinity();
+  double disp_sq = xb ? 0.0 : std::numeric_limits<double>::infinity();
+  const int threads = loop_threads(p.size());
+#pragma omp parallel for simd schedule(static) num_threads(threads) reduction(min : y_min) reduction(max : disp_sq) if (threads > 1)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double ax = fx[i] * im[i], ay = fy[i] * im[i];
+    x[i] += dt * (vx[i] + h * ax);
+    y[i] += dt * (vy[i] + h * ay);
+    vx[i] += dt * ax;
+    vy[i] += dt * ay;
+    w[i] += dt * t[i] * ij[i];
+    fxo[i] = fx[i];
+    fyo[i] = fy[i];
+    to[i] = t[i];
+    fx[i] = 0.0;
+    fy[i] = -m[i] * gravity;
+    t[i] = 0.0;
+    y_min = y[i] < y_min ? y[i] : y_min;
+    if (xb) {
+      const double dx = x[i] - xb[i], dy = y[i] - yb[i];
+      const double d2 = dx * dx + dy * dy;
+      disp_sq = d2 > disp_sq ? d2 : disp_sq;
+    }
+  }
+  return {y_min, disp_sq};
+}
+
 void kick(ParticleArrays& p, double dt) {
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
@@ -28,7 +76,8 @@ void kick(ParticleArrays& p, double dt) {
   const double *fx = p.fx.data(), *fy = p.fy.data(), *t = p.torque.data();
   const double *fxo = p.fx_old.data(), *fyo = p.fy_old.data(), *to = p.torque_old.data();
   const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data();
-#pragma omp simd
+  const int threads = loop_threads(n);
+#pragma omp parallel for simd schedule(static) num_threads(threads) if (threads > 1)
   for (std::size_t i = 0; i < n; ++i) {
     vx[i] += h * (fx[i] - fxo[i]) * im[i];
     vy[i] += h * (fy[i] - fyo[i]) * im[i];

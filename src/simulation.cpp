@@ -73,8 +73,8 @@ void Simulation::handle_exits() {
   }
 }
 
-void Simulation::compute_forces(bool sample) {
-  reset_forces(p_, cfg_.time_gravity);
+void Simulation::compute_forces(bool sample, bool reset) {
+  if (reset) reset_forces(p_, cfg_.time_gravity);
   pair_log_.clear();
   wall_log_.clear();
   kernel_->fn(p_, nl_, cp_, sample ? &pair_log_ : nullptr);
@@ -85,16 +85,21 @@ void Simulation::step() {
   if (step_ == 0 && nl_.builds == 0) {  // forces of the initial state, for the first half kick
     build_neighbor_list(p_, geom_, d_max_, cfg_.neighbor_skin, nl_, grid_);
     rebuild_pending_ = false;
-    compute_forces(false);
+    compute_forces(false, true);
   }
-  kick_drift(p_, cfg_.time_dt);
-  handle_exits();
-  if (rebuild_pending_ || nl_.needs_rebuild(p_)) {
+  // One pass: kick-drift, the force reset (F -> F_old, gravity), and the scans that decide whether exits
+  // need handling and the list a rebuild (the same tests as handle_exits and NeighborList::needs_rebuild).
+  const bool have_build = nl_.x_at_build.size() == p_.size();
+  const DriftScan scan = kick_drift_reset(p_, cfg_.time_dt, cfg_.time_gravity,
+                                          have_build ? nl_.x_at_build.data() : nullptr,
+                                          have_build ? nl_.y_at_build.data() : nullptr);
+  if (scan.y_min < -geom_.exit_depth) handle_exits();
+  if (rebuild_pending_ || scan.disp_sq > 0.25 * nl_.skin * nl_.skin) {
     build_neighbor_list(p_, geom_, d_max_, cfg_.neighbor_skin, nl_, grid_);
     rebuild_pending_ = false;
   }
   const bool sample = sampler_ && sample_every_ > 0 && (step_ + 1) % sample_every_ == 0;
-  compute_forces(sample);
+  compute_forces(sample, false);
   kick(p_, cfg_.time_dt);
   ++step_;
   if (sample) sampler_(SampleView{p_, pair_log_, wall_log_, step_});

@@ -63,7 +63,7 @@ class Simulation {
   void restore_counters(int64_t step, bool open, int64_t open_step, double band_lo, std::vector<ExitEvent> exits);
 
  private:
-  void compute_forces(bool sample);
+  void compute_forces(bool sample, bool reset);  // reset: zero F, T and add gravity first
   void handle_exits();
 
   SimConfig cfg_;
