@@ -690,8 +690,8 @@ std::optional<FigureOut> fig_beverloo(const Study& st) {
   plot << "plot 'fig_beverloo.csv' skip 1 using 1:2:3 with yerrorbars pt 7 ps 1 lc 1 title 'simulation (mean ± s.e.)'";
   if (can_fit) {
     char fit_title[200];
-    std::snprintf(fit_title, sizeof fit_title, "{/:Italic W} = %.3f √{/:Italic g} ({/:Italic D} − %.2f {/:Italic d})^{3/2}",
-                  fit.C, fit.k);
+    std::snprintf(fit_title, sizeof fit_title, "{/:Italic W} = %.3f √{/:Italic g} ({/:Italic D} %s %.2f {/:Italic d})^{3/2}",
+                  fit.C, fit.k < 0 ? "+" : "−", std::fabs(fit.k));
     plot << ", \\\n     " << num(fit.C) << "*(x-(" << num(fit.k) << "))**1.5 with lines lw 2 lc 2 title '"
          << fit_title << "'";
     p.xrange = "[" + num(std::max(0.0, Ds.front() - 1.0)) + ":" + num(Ds.back() + 1.0) + "]";
