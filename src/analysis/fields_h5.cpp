@@ -176,7 +176,8 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
       const hsize_t m = st.member_fields.size();
       std::vector<double> buf;
       for (auto [name, field] : {std::pair{"v", &MemberFields::v}, std::pair{"P", &MemberFields::P},
-                                 std::pair{"gammadot", &MemberFields::gammadot}, std::pair{"I", &MemberFields::I}}) {
+                                 std::pair{"gammadot", &MemberFields::gammadot}, std::pair{"I", &MemberFields::I},
+                                 std::pair{"phi", &MemberFields::phi}}) {
         buf.clear();
         for (const auto& mf : st.member_fields) buf.insert(buf.end(), (mf.*field).begin(), (mf.*field).end());
         w.dataset(grp, name, buf.data(), {m, ny, nx});
@@ -235,7 +236,8 @@ StoredFields read_fields_h5(const std::filesystem::path& path) {
     const hsize_t m = static_cast<hsize_t>(st.members);
     st.member_fields.resize(m);
     for (auto [name, field] : {std::pair{"v", &MemberFields::v}, std::pair{"P", &MemberFields::P},
-                               std::pair{"gammadot", &MemberFields::gammadot}, std::pair{"I", &MemberFields::I}}) {
+                               std::pair{"gammadot", &MemberFields::gammadot}, std::pair{"I", &MemberFields::I},
+                                 std::pair{"phi", &MemberFields::phi}}) {
       const std::vector<double> all = r.dataset(grp, name, {m, ny, nx});
       for (hsize_t k = 0; k < m; ++k)
         (st.member_fields[k].*field).assign(all.begin() + k * ny * nx, all.begin() + (k + 1) * ny * nx);

@@ -25,7 +25,7 @@ struct StoredFields {
 // Layout: root attributes (format, units, bin_width, k_min, nx, l_min, ny, width, orifice_width,
 // exit_depth, diameter, density, gravity, min_samples, samples, members, config); /x (nx) and /y (ny) bin
 // centres; /fields/<name> (ny, nx) with a `units` attribute; /accumulators/<sum> (ny, nx) and
-// /accumulators/stream_quadrants (ny, nx, 72); for members > 1, /members/{v,P,gammadot,I} (M, ny, nx)
+// /accumulators/stream_quadrants (ny, nx, 72); for members > 1, /members/{v,P,gammadot,I,phi} (M, ny, nx)
 // and /members/discharge_rate (M).
 void write_fields_h5(const std::filesystem::path& path, const StoredFields& stored, const DerivedFields& derived);
 StoredFields read_fields_h5(const std::filesystem::path& path);

@@ -18,9 +18,11 @@ std::vector<int> central_columns(const BinGrid& g) {
   return cols;
 }
 
-EquiCrossing find_equi_crossing(std::span<const double> y, std::span<const double> I, double I_star, double y_from) {
+EquiCrossing find_equi_crossing(std::span<const double> y, std::span<const double> I, double I_star, double y_from,
+                                double y_to) {
   auto usable = [&](std::size_t k) { return std::isfinite(I[k]) && I[k] > 0.0; };
   for (std::size_t k = 0; k + 1 < y.size(); ++k) {
+    if (y[k + 1] > y_to) break;
     if (y[k] < y_from || !usable(k) || !usable(k + 1)) continue;
     if (I[k] >= I_star && I[k + 1] < I_star) {
       const double frac = (std::log(I[k]) - std::log(I_star)) / (std::log(I[k]) - std::log(I[k + 1]));
@@ -31,7 +33,7 @@ EquiCrossing find_equi_crossing(std::span<const double> y, std::span<const doubl
 }
 
 std::vector<EquiPoint> equi_inertial(const BinGrid& g, const std::vector<double>& I, const std::vector<double>& v,
-                                     double gravity) {
+                                     const std::vector<double>& phi, double gravity) {
   const std::vector<int> cols = central_columns(g);
   const double sqrt_gD = std::sqrt(gravity * g.orifice_width);
   std::vector<EquiPoint> out(kIStar.size() * cols.size());
@@ -39,10 +41,14 @@ std::vector<EquiPoint> equi_inertial(const BinGrid& g, const std::vector<double>
   for (int iy = 0; iy < g.ny; ++iy) ys[iy] = g.y_centre(iy);
   for (std::size_t c = 0; c < cols.size(); ++c) {
     const int ix = cols[c];
-    for (int iy = 0; iy < g.ny; ++iy) Ic[iy] = I[g.index(ix, iy)];
+    double top = -1e300;  // the column's pile surface [d]
+    for (int iy = 0; iy < g.ny; ++iy) {
+      Ic[iy] = I[g.index(ix, iy)];
+      if (phi[g.index(ix, iy)] >= kSurfacePhi) top = ys[iy];  // NaN compares false
+    }
     const double v_o = v[g.index(ix, g.row_of_base())];
     for (std::size_t s = 0; s < kIStar.size(); ++s) {
-      const EquiCrossing x = find_equi_crossing(ys, Ic, kIStar[s], 0.0);
+      const EquiCrossing x = find_equi_crossing(ys, Ic, kIStar[s], 0.0, top - kSurfaceMargin);
       EquiPoint p{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
       p.h_e = x.h;
       if (x.lower >= 0) {

@@ -52,7 +52,7 @@ double se_of(const std::vector<MemberFields>& members, std::vector<double> Membe
 
 MemberFields member_fields(const DerivedFields& f, const BinGrid& target) {
   MemberFields m;
-  for (auto* v : {&m.v, &m.P, &m.gammadot, &m.I}) v->assign(target.size(), kNaN);
+  for (auto* v : {&m.v, &m.P, &m.gammadot, &m.I, &m.phi}) v->assign(target.size(), kNaN);
   const int rows = std::min(f.grid.ny, target.ny);
   for (int iy = 0; iy < rows; ++iy)
     for (int ix = 0; ix < target.nx; ++ix) {
@@ -61,6 +61,7 @@ MemberFields member_fields(const DerivedFields& f, const BinGrid& target) {
       m.P[b] = f.P[src];
       m.gammadot[b] = f.gammadot[src];
       m.I[b] = f.I[src];
+      m.phi[b] = f.phi[src];
     }
   return m;
 }
@@ -112,7 +113,7 @@ std::map<std::string, std::string> build_tables(const AnalysisSet& set) {
   }
   {  // Figs. 7-10, S1, S2: equi-inertial curves, per member, then mean and standard error across members.
     std::vector<std::vector<EquiPoint>> per_member;
-    for (const auto& m : mem) per_member.push_back(equi_inertial(g, m.I, m.v, set.params.gravity));
+    for (const auto& m : mem) per_member.push_back(equi_inertial(g, m.I, m.v, m.phi, set.params.gravity));
     Csv t({"I_star", "x_bar", "h_e", "h_e_se", "v_e", "v_e_se", "v_hat_e", "v_hat_e_se", "v_bar_e", "v_bar_e_se",
            "v_r", "v_r_se", "v_hat_r", "v_hat_r_se", "v_bar_r", "v_bar_r_se", "members"});
     Csv centre({"I_star", "h_e", "h_e_se", "v_hat_r", "v_hat_r_se", "v_bar_r", "v_bar_r_se", "v_r", "v_r_se",

@@ -13,7 +13,7 @@ namespace dem::analysis {
 // The per-bin fields of one member that carry standard errors, on the merged grid (NaN-padded above a
 // member's top row).
 struct MemberFields {
-  std::vector<double> v, P, gammadot, I;
+  std::vector<double> v, P, gammadot, I, phi;
 };
 MemberFields member_fields(const DerivedFields& f, const BinGrid& target);
 
