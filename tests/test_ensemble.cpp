@@ -100,6 +100,55 @@ TEST(Ensemble, ResumesAfterSigkillWithoutRecomputingAndMatchesAnUninterruptedRun
   for (const auto& d : {dir, ref, again}) fs::remove_all(d);
 }
 
+TEST(Ensemble, SigintCheckpointsRunningMembersAndTheRerunContinuesThemBitwise) {
+  const fs::path dir = test::fresh_dir("ens_sigint"), ref = test::fresh_dir("ens_sigint_ref");
+  // Long enough recorded phase that the members are still running when the first checkpoint exists.
+  const std::vector<std::string> sets = {"run.steps=20000", "run.transient_steps=2000", "run.checkpoint_every=2000"};
+  std::string set_args;
+  for (const auto& s : sets) set_args += " --set " + s;
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out = dir.string();
+    std::vector<std::string> args = {SILODEM_BINARY, "ensemble", tiny_config(), "--runs", "2", "--jobs", "2", "--quiet",
+                                     "--out", out};
+    for (const auto& s : sets) args.insert(args.end(), {"--set", s});
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(SILODEM_BINARY, argv.data());
+    ::_exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(dir / "member-000.tmp" / "checkpoint.bin") && !fs::exists(dir / "member-001.tmp" / "checkpoint.bin") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ::kill(pid, SIGINT);  // the scheduler only: it must forward the stop to its members
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_NE(WEXITSTATUS(status), 0);
+  int checkpointed = 0;
+  for (int k = 0; k < 2; ++k) checkpointed += fs::exists(dir / (member_name(k) + ".tmp") / "checkpoint.bin");
+  ASSERT_GE(checkpointed, 1) << "no member left a checkpoint after SIGINT";
+
+  const auto rerun = test::run_silodem("ensemble " + tiny_config() + " --runs 2 --jobs 2 --out " + dir.string() + set_args);
+  ASSERT_EQ(rerun.status, 0) << rerun.output;
+  bool resumed = false;
+  for (int k = 0; k < 2; ++k)
+    resumed = resumed || read_file(dir / member_name(k) / "log.txt").find("resuming at step") != std::string::npos;
+  EXPECT_TRUE(resumed) << "no member continued from its checkpoint";
+  EXPECT_FALSE(fs::exists(dir / "member-000" / "checkpoint.bin"));  // a resume point, not a result
+
+  const auto fresh = test::run_silodem("ensemble " + tiny_config() + " --runs 2 --quiet --out " + ref.string() + set_args);
+  ASSERT_EQ(fresh.status, 0) << fresh.output;
+  for (int k = 0; k < 2; ++k)
+    EXPECT_EQ(state_hash(dir / member_name(k)), state_hash(ref / member_name(k))) << member_name(k);
+  EXPECT_EQ(merged_fingerprint(dir), merged_fingerprint(ref));
+  fs::remove_all(dir);
+  fs::remove_all(ref);
+}
+
 TEST(Ensemble, MemberSeedsAreDistinctAndSingleThreaded) {
   SimConfig base;
   base.run_seed = 7;
