@@ -29,7 +29,9 @@ TEST(AnalysisColumn, SettledColumnCarriesTheWeightAbove) {
   CgAccumulators acc;
   acc.reset(BinGrid::make(w, cfg.silo_width, cfg.silo_orifice_width, cfg.silo_exit_depth, top));
   std::vector<double> expected(acc.grid.ny, 0.0);  // band-averaged force across each row, summed over samples
-  sim.set_sampler(20, [&](const SampleView& v) {
+  // The settled pile still rings in its elastic modes (period ~ 4 H / sqrt(k_n/m) ~ 0.1 time units): average
+  // over ~20 periods, sampling every 200 steps, or the mean acceleration of the ringing biases the balance.
+  sim.set_sampler(200, [&](const SampleView& v) {
     acc.add_sample(v.particles, v.pair_contacts, v.wall_contacts);
     const auto& p = v.particles;
     for (int iy = 0; iy < acc.grid.ny; ++iy) {
@@ -41,8 +43,8 @@ TEST(AnalysisColumn, SettledColumnCarriesTheWeightAbove) {
       expected[iy] += f;
     }
   });
-  for (int k = 0; k < 400; ++k) sim.step();
-  ASSERT_EQ(acc.samples, 20);
+  for (int k = 0; k < 20000; ++k) sim.step();
+  ASSERT_EQ(acc.samples, 100);
   FieldParams fp;
   fp.min_samples = 1;
   const DerivedFields f = derive_fields(acc, fp);
@@ -59,7 +61,7 @@ TEST(AnalysisColumn, SettledColumnCarriesTheWeightAbove) {
       if (f.trusted[b] > 0.0) carried += f.ss_yy[b] * acc.grid.accessible_area(ix, iy) / w;
     }
     const double want = expected[iy] / static_cast<double>(acc.samples);
-    // Residual accelerations of a pile with mean kinetic energy < fill.ke_threshold: ~0.1 % seen, 1 % allowed.
+    // Residual accelerations of a pile with mean kinetic energy < fill.ke_threshold: ~0.3 % seen, 1 % allowed.
     EXPECT_NEAR(carried / want, 1.0, 0.01) << "row y = " << y;
     ++rows;
   }

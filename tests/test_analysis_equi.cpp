@@ -46,8 +46,7 @@ TEST(AnalysisEqui, EquiInertialCurveAndScalingsOnSyntheticFields) {
     }
   const std::vector<int> cols = central_columns(g);
   ASSERT_EQ(cols.size(), 15u);  // x = -7..7 for D = 14, w = 1
-  const std::vector<double> phi(g.size(), 0.8);
-  const std::vector<EquiPoint> e = equi_inertial(g, I, v, phi, 1.0);
+  const std::vector<EquiPoint> e = equi_inertial(g, I, v, 1.0);
   ASSERT_EQ(e.size(), kIStar.size() * cols.size());
   for (std::size_t s = 0; s < kIStar.size(); ++s)
     for (std::size_t c = 0; c < cols.size(); ++c) {
@@ -64,28 +63,26 @@ TEST(AnalysisEqui, EquiInertialCurveAndScalingsOnSyntheticFields) {
     }
 }
 
-// At the free surface P -> 0 and I rises and falls again: that is not the equi-inertial curve.
+// At the free surface P -> 0 and I rises (and falls, with noise) again: that is not the equi-inertial curve.
 TEST(AnalysisEqui, FreeSurfaceLayerIsNotTakenForTheCurve) {
   const BinGrid g = BinGrid::make(1.0, 40.0, 14.0, 5.0, 40.0);
-  std::vector<double> I(g.size(), 0.2), v(g.size(), 1.0);  // below I* = 0.3 from the outlet up
-  std::vector<double> phi(g.size(), 0.8);
-  for (int ix = 0; ix < g.nx; ++ix) {
-    I[g.index(ix, g.row_of(26.0))] = 0.5;  // surface noise: up above 0.3, then down again
-    I[g.index(ix, g.row_of(27.0))] = 0.1;
-    for (int iy = g.row_of(31.0); iy < g.ny; ++iy) phi[g.index(ix, iy)] = 0.3;  // grains falling onto a surface at y = 30
-  }
-  const std::vector<EquiPoint> e = equi_inertial(g, I, v, phi, 1.0);
-  const std::size_t s = 9;  // I* = 0.3
-  ASSERT_DOUBLE_EQ(kIStar[s], 0.3);
+  std::vector<double> I(g.size()), v(g.size(), 1.0);
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int ix = 0; ix < g.nx; ++ix) {
+      const double y = g.y_centre(iy);
+      double value = 0.2 * std::exp(-y / 5.0);           // below I* = 0.3 from the outlet up
+      if (y >= 30.0) value = 0.05 * std::exp(y - 30.0);  // the surface layer: rising towards the top
+      if (y == 36.0) value = 0.1;                        // ... with a dip: 0.3 is crossed downward at 35 -> 36
+      I[g.index(ix, iy)] = value;
+    }
+  const std::vector<EquiPoint> e = equi_inertial(g, I, v, 1.0);
   const std::size_t nc = central_columns(g).size();
-  for (std::size_t c = 0; c < nc; ++c) EXPECT_TRUE(std::isnan(e[s * nc + c].h_e));
-  // The same rise and fall far below the top is found.
-  std::vector<double> y(41), col(41, 0.2);
-  for (int k = 0; k <= 40; ++k) y[k] = k;
-  col[20] = 0.5;
-  col[21] = 0.1;
-  EXPECT_NEAR(find_equi_crossing(y, col, 0.3, 0.0, 40.0 - kSurfaceMargin).h,
-              20.0 + std::log(0.5 / 0.3) / std::log(0.5 / 0.1), 1e-12);
+  for (std::size_t s = 0; s < kIStar.size(); ++s)
+    for (std::size_t c = 0; c < nc; ++c) {
+      const double h = e[s * nc + c].h_e;
+      if (kIStar[s] > 0.2) EXPECT_TRUE(std::isnan(h)) << "I* = " << kIStar[s] << " h_e = " << h;
+      else EXPECT_NEAR(h, 5.0 * std::log(0.2 / kIStar[s]), 1e-12) << "I* = " << kIStar[s];
+    }
 }
 
 TEST(AnalysisEqui, MeanAndStandardErrorSkipNaN) {

@@ -33,7 +33,7 @@ EquiCrossing find_equi_crossing(std::span<const double> y, std::span<const doubl
 }
 
 std::vector<EquiPoint> equi_inertial(const BinGrid& g, const std::vector<double>& I, const std::vector<double>& v,
-                                     const std::vector<double>& phi, double gravity) {
+                                     double gravity) {
   const std::vector<int> cols = central_columns(g);
   const double sqrt_gD = std::sqrt(gravity * g.orifice_width);
   std::vector<EquiPoint> out(kIStar.size() * cols.size());
@@ -41,14 +41,14 @@ std::vector<EquiPoint> equi_inertial(const BinGrid& g, const std::vector<double>
   for (int iy = 0; iy < g.ny; ++iy) ys[iy] = g.y_centre(iy);
   for (std::size_t c = 0; c < cols.size(); ++c) {
     const int ix = cols[c];
-    double top = -1e300;  // the column's pile surface [d]
+    double top = -1e300, I_min = 1e300;  // height of the column's minimum of I above the outlet [d]
     for (int iy = 0; iy < g.ny; ++iy) {
       Ic[iy] = I[g.index(ix, iy)];
-      if (phi[g.index(ix, iy)] >= kSurfacePhi) top = ys[iy];  // NaN compares false
+      if (ys[iy] >= 0.0 && std::isfinite(Ic[iy]) && Ic[iy] > 0.0 && Ic[iy] < I_min) { I_min = Ic[iy]; top = ys[iy]; }
     }
     const double v_o = v[g.index(ix, g.row_of_base())];
     for (std::size_t s = 0; s < kIStar.size(); ++s) {
-      const EquiCrossing x = find_equi_crossing(ys, Ic, kIStar[s], 0.0, top - kSurfaceMargin);
+      const EquiCrossing x = find_equi_crossing(ys, Ic, kIStar[s], 0.0, top);
       EquiPoint p{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
       p.h_e = x.h;
       if (x.lower >= 0) {

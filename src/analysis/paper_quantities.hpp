@@ -27,12 +27,6 @@ struct EquiCrossing {
 EquiCrossing find_equi_crossing(std::span<const double> y, std::span<const double> I, double I_star,
                                 double y_from = 0.0, double y_to = 1e300);
 
-// Equi-inertial crossings are not searched within kSurfaceMargin of a column's pile surface (its highest bin
-// with phi >= kSurfacePhi): at the free surface P -> 0 and I rises again, and its noisy up-and-down there
-// would be taken for the curve (seen at H = 250: a spurious h_e ~ 247 for I* = 0.3). Above the surface the
-// grains falling from the insertion band have phi ~ 0.3; the dense pile has phi ~ 0.8.
-constexpr double kSurfaceMargin = 10.0;  // [d] the rising-I layer is ~8 d thick in the H = 50 and 250 runs
-constexpr double kSurfacePhi = 0.5;      // [1] between falling grains (~0.3) and the pile (~0.8)
 
 struct EquiPoint {
   double h_e, v_e, v_hat_e, v_bar_e, v_r, v_hat_r, v_bar_r;
@@ -46,11 +40,14 @@ inline double equi_get(const EquiPoint& p, int k) {
 }
 
 // For one member's fields (I and |v| per bin on grid g): result[i_star * cols.size() + c] for every I* and
-// central column c, searched from y = 0 up to kSurfaceMargin below the column's pile surface. v_e is |v|
+// central column c, searched from y = 0 up to the column's minimum of I (at y >= 0). Above that minimum I
+// rises again only towards the free surface, where P -> 0; its noisy up-and-down there would otherwise be
+// taken for the curve (seen at H = 250: a spurious h_e ~ 247 for I* = 0.3). The first downward crossing
+// below the minimum is never cut off: I must fall below I* before (or at) its minimum. v_e is |v|
 // interpolated linearly in y between the same two bin centres; v_o is |v| in the base row of the same
 // column; v_r = v_e - v_o.
 std::vector<EquiPoint> equi_inertial(const BinGrid& g, const std::vector<double>& I, const std::vector<double>& v,
-                                     const std::vector<double>& phi, double gravity);
+                                     double gravity);
 
 struct MeanSe {
   double mean, se;  // se = sd / sqrt(n) over the finite values (n - 1 in sd); NaN when n < 2

@@ -113,7 +113,7 @@ std::map<std::string, std::string> build_tables(const AnalysisSet& set) {
   }
   {  // Figs. 7-10, S1, S2: equi-inertial curves, per member, then mean and standard error across members.
     std::vector<std::vector<EquiPoint>> per_member;
-    for (const auto& m : mem) per_member.push_back(equi_inertial(g, m.I, m.v, m.phi, set.params.gravity));
+    for (const auto& m : mem) per_member.push_back(equi_inertial(g, m.I, m.v, set.params.gravity));
     Csv t({"I_star", "x_bar", "h_e", "h_e_se", "v_e", "v_e_se", "v_hat_e", "v_hat_e_se", "v_bar_e", "v_bar_e_se",
            "v_r", "v_r_se", "v_hat_r", "v_hat_r_se", "v_bar_r", "v_bar_r_se", "members"});
     Csv centre({"I_star", "h_e", "h_e_se", "v_hat_r", "v_hat_r_se", "v_bar_r", "v_bar_r_se", "v_r", "v_r_se",
