@@ -1,5 +1,7 @@
 // Owns: the velocity-Verlet loops: elementwise SoA loops, vectorised, OpenMP over grains (so bitwise alike at any
 // thread count). Not here: the step order (simulation.cpp).
+// No FMA contraction: every clone below (and every CPU) then rounds exactly as the baseline build does.
+#pragma GCC optimize("fp-contract=off")
 #include "integrator.hpp"
 
 #include <omp.h>
@@ -26,6 +28,10 @@ void kick_drift(ParticleArrays& p, double dt) {
 }
 
 namespace {
+// Each loop is compiled for AVX-512, AVX2 and baseline x86-64, picked at load time by the CPU (GCC function
+// multi-versioning): one binary for any x86-64, and no ISA flags on this file. The arithmetic has no
+// reductions across grains, so every version gives bitwise the same state.
+#define DEM_INTEGRATOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 // [grains] below this per thread, a fork/join (~1-2 us) costs more than the loop it splits
 constexpr std::size_t kMinGrainsPerThread = 4096;
 int loop_threads(std::size_t n) {
@@ -35,7 +41,7 @@ int loop_threads(std::size_t n) {
 }
 }  // namespace
 
-DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb, const double* yb) {
+DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb, const double* yb) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   const double h = 0.5 * dt;
   double *x = p.x.data(), *y = p.y.data(), *vx = p.vx.data(), *vy = p.vy.data(), *w = p.omega.data();
@@ -45,7 +51,7 @@ DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const d
   double y_min = std::numeric_limits<double>::infinity();
   double disp_sq = xb ? 0.0 : std::numeric_limits<double>::infinity();
   const int threads = loop_threads(p.size());
-#pragma omp parallel for simd schedule(static) num_threads(threads) reduction(min : y_min) reduction(max : disp_sq) if (threads > 1)
+#pragma omp parallel for simd schedule(static) num_threads(threads) reduction(min : y_min) reduction(max : disp_sq) if (parallel : threads > 1)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double ax = fx[i] * im[i], ay = fy[i] * im[i];
     x[i] += dt * (vx[i] + h * ax);
@@ -69,7 +75,7 @@ DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const d
   return {y_min, disp_sq};
 }
 
-void kick(ParticleArrays& p, double dt) {
+DEM_INTEGRATOR_CLONES void kick(ParticleArrays& p, double dt) {
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
   double *vx = p.vx.data(), *vy = p.vy.data(), *w = p.omega.data();
@@ -77,7 +83,7 @@ void kick(ParticleArrays& p, double dt) {
   const double *fxo = p.fx_old.data(), *fyo = p.fy_old.data(), *to = p.torque_old.data();
   const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data();
   const int threads = loop_threads(n);
-#pragma omp parallel for simd schedule(static) num_threads(threads) if (threads > 1)
+#pragma omp parallel for simd schedule(static) num_threads(threads) if (parallel : threads > 1)
   for (std::size_t i = 0; i < n; ++i) {
     vx[i] += h * (fx[i] - fxo[i]) * im[i];
     vy[i] += h * (fy[i] - fyo[i]) * im[i];

@@ -1,0 +1,62 @@
+#!/bin/bash
+# compare_lammps.sh -- throughput of LAMMPS and silodem on the same flowing D = 14, N = 10920 silo, one after the other.
+# Owns the comparison protocol; not the decks (bench/lammps/, copied from the LAMMPS anchor) or the silodem config.
+#
+# Usage: bench/compare_lammps.sh [path/to/silodem]      (env: NSTEPS=20000 LAMMPS steps per run, REPS=1)
+# Needs: lmp (Debian lammps, GRANULAR + PYTHON), mpirun, python3-lammps, python3-numpy:
+#   apt-get install -y lammps openmpi-bin python3-lammps python3-numpy
+#
+# LAMMPS: bench/lammps/flow_D14.restart (8 time units after opening), 20k steps with re-insertion, rate =
+# N * steps / "Loop time". silodem: bench/silo_flow_D14.toml (own fill, then 5 time units of transient and
+# 2 recorded with analysis sampling every 100 steps), rate = summary.json's particle_steps_per_second over
+# transient + recorded (the fill is not timed). Measured: 1 core / 1 thread, 2 ranks / 2 threads, and two
+# silodem members side by side (the ensemble way to use 2 cores; their rates are summed).
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+silodem=${1:-$here/../build/silodem}
+nsteps=${NSTEPS:-20000}
+reps=${REPS:-1}
+natoms=10920
+[ -x "$silodem" ] || { echo "compare_lammps.sh: no silodem binary at $silodem (pass its path)" >&2; exit 2; }
+command -v lmp >/dev/null || { echo "compare_lammps.sh: lmp not found (apt-get install -y lammps)" >&2; exit 2; }
+work=$(mktemp -d /tmp/silodem_vs_lammps.XXXXXX)
+cp "$here"/lammps/in.silo "$here"/lammps/reinsert.py "$here"/lammps/flow_D14.restart "$work"/
+cd "$work"
+export OMP_NUM_THREADS=1
+
+lammps_rate() {  # lammps_rate <ranks> <label>: particle-steps/s from the Loop time line
+  local np=$1 lab=$2 cmd=lmp
+  [ "$np" -gt 1 ] && cmd="mpirun --allow-run-as-root --oversubscribe -np $np lmp"
+  $cmd -in in.silo -log "log.$lab" -screen none -var rin flow_D14.restart -var D 14 -var nrun "$nsteps" \
+    -var exitid 0 -var tag bench >/dev/null
+  awk -v n=$natoms '/^Loop time of/ {printf "%.4g\n", n * $9 / $4}' "log.$lab"
+}
+silodem_rate() {  # silodem_rate <dir>
+  python3 -c "import json,sys; print('%.4g' % json.load(open(sys.argv[1]))['particle_steps_per_second'])" "$1/summary.json"
+}
+silodem_run() {  # silodem_run <dir> <threads> <seed>
+  "$silodem" run "$here/silo_flow_D14.toml" --out "$1" --threads "$2" --seed "$3" >"$1.log" 2>&1
+}
+
+echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; silodem: $silodem ($("$silodem" kernels | awk '$3 == "*" {print $1}') selected by auto)"
+for rep in $(seq 1 "$reps"); do
+  l1=$(lammps_rate 1 np1_r$rep)
+  l2=$(lammps_rate 2 np2_r$rep)
+  silodem_run s1_r$rep 1 1; s1=$(silodem_rate s1_r$rep)
+  silodem_run s2_r$rep 2 1; s2=$(silodem_rate s2_r$rep)
+  silodem_run m1_r$rep 1 1 & p1=$!
+  silodem_run m2_r$rep 1 2 & p2=$!
+  wait $p1 $p2
+  m1=$(silodem_rate m1_r$rep); m2=$(silodem_rate m2_r$rep)
+  python3 - "$l1" "$l2" "$s1" "$s2" "$m1" "$m2" <<'EOF'
+import sys
+l1, l2, s1, s2, m1, m2 = map(float, sys.argv[1:])
+print("%-44s %14s %8s" % ("run (particle-steps/s)", "rate", "ratio"))
+print("%-44s %14.3e %8s" % ("LAMMPS 1 core", l1, ""))
+print("%-44s %14.3e %8s" % ("LAMMPS 2 MPI ranks", l2, ""))
+print("%-44s %14.3e %7.2fx" % ("silodem 1 thread          / LAMMPS 1 core", s1, s1 / l1))
+print("%-44s %14.3e %7.2fx" % ("silodem 2 threads         / LAMMPS 2 ranks", s2, s2 / l2))
+print("%-44s %14.3e %7.2fx" % ("silodem 2 members x 1 th. / LAMMPS 2 ranks", m1 + m2, (m1 + m2) / l2))
+EOF
+done
+echo "logs and summaries: $work"
