@@ -13,7 +13,7 @@ void register_figures(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand(
       "figures", "Render the paper's Figs. 1-10, S1-S2 (and Beverloo, mu(I)) from a study folder with gnuplot");
   auto dir = std::make_shared<std::string>();
-  cmd->add_option("dir", *dir, "study folder (from `silodem study`), or one ensemble/run folder")->required();
+  cmd->add_option("dir", *dir, "study folder (from `silodem study`): D<D>-H<H>/merged/ case folders and study.json")->required();
   cmd->callback([=, &action] {
     action = [=] {
       const auto made = render_figures(*dir);
