@@ -57,7 +57,7 @@ TEST(AnalysisColumn, SettledColumnCarriesTheWeightAbove) {
     double carried = 0.0;
     for (int ix = 0; ix < acc.grid.nx; ++ix) {
       const std::size_t b = acc.grid.index(ix, iy);
-      carried += acc.s[CgAccumulators::kCyy][b] / (static_cast<double>(acc.samples) * w);
+      carried += acc.sum(CgAccumulators::kCyy, b) / (static_cast<double>(acc.samples) * w);
       if (f.trusted[b] > 0.0) carried += f.ss_yy[b] * acc.grid.accessible_area(ix, iy) / w;
     }
     const double want = expected[iy] / static_cast<double>(acc.samples);

@@ -109,7 +109,7 @@ ShearResult shear_case(double w, double gamma, double delta) {
                                std::fabs(f.ss_yy[b])});
       using S = CgAccumulators;
       const double at = f.grid.accessible_area(ix, iy) * acc.samples;
-      r.naive_xx = (acc.s[S::kMuxux][b] - acc.s[S::kMux][b] * acc.s[S::kMux][b] / acc.s[S::kMass][b]) / at;
+      r.naive_xx = (acc.sum(S::kMuxux, b) - acc.sum(S::kMux, b) * acc.sum(S::kMux, b) / acc.sum(S::kMass, b)) / at;
       ++r.checked;
     }
   return r;
@@ -185,7 +185,7 @@ TEST(AnalysisFields, BranchSplitConservesEveryContactsTotal) {
     const int comp[4] = {S::kCxx, S::kCxy, S::kCyx, S::kCyy};
     for (int c = 0; c < 4; ++c) {
       double sum = 0.0;
-      for (double v : acc.s[comp[c]]) sum += v;
+      for (double v : acc.scalar_array(comp[c])) sum += v;
       EXPECT_NEAR(sum, total[c], 1e-10 * (1.0 + std::fabs(total[c]))) << "w = " << w << " component " << c;
     }
   }
@@ -195,9 +195,9 @@ TEST(AnalysisFields, BranchSplitConservesEveryContactsTotal) {
   acc.add_branch(0.0, 2.0, 2.0, 2.0, 1.0, 0.0);  // x from 0 to 2: bins 0 (1/4), 1 (1/2), 2 (1/4)
   const BinGrid& g = acc.grid;
   const int iy = g.row_of(2.0);
-  EXPECT_NEAR(acc.s[CgAccumulators::kCxx][g.index(g.column_of(0.0), iy)], 0.5, 1e-14);
-  EXPECT_NEAR(acc.s[CgAccumulators::kCxx][g.index(g.column_of(1.0), iy)], 1.0, 1e-14);
-  EXPECT_NEAR(acc.s[CgAccumulators::kCxx][g.index(g.column_of(2.0), iy)], 0.5, 1e-14);
+  EXPECT_NEAR(acc.sum(CgAccumulators::kCxx, g.index(g.column_of(0.0), iy)), 0.5, 1e-14);
+  EXPECT_NEAR(acc.sum(CgAccumulators::kCxx, g.index(g.column_of(1.0), iy)), 1.0, 1e-14);
+  EXPECT_NEAR(acc.sum(CgAccumulators::kCxx, g.index(g.column_of(2.0), iy)), 0.5, 1e-14);
 }
 
 // Random moving grains and random contacts: samples 0-4 into one set (on a shorter grid: a member whose
@@ -232,9 +232,9 @@ TEST(AnalysisFields, MergingTwoHalvesEqualsTheWhole) {
   EXPECT_EQ(merged.samples, whole.samples);
   for (int k = 0; k < CgAccumulators::kNumScalar; ++k)
     for (std::size_t b = 0; b < whole.grid.size(); ++b)
-      EXPECT_NEAR(merged.s[k][b], whole.s[k][b], 1e-12 * (1.0 + std::fabs(whole.s[k][b])));  // summation order
-  for (std::size_t b = 0; b < whole.quad.size(); ++b)
-    EXPECT_NEAR(merged.quad[b], whole.quad[b], 1e-12 * (1.0 + std::fabs(whole.quad[b])));
+      EXPECT_NEAR(merged.sum(k, b), whole.sum(k, b), 1e-12 * (1.0 + std::fabs(whole.sum(k, b))));  // summation order
+  const std::vector<double> mq = merged.quad_array(), wq = whole.quad_array();
+  for (std::size_t b = 0; b < wq.size(); ++b) EXPECT_NEAR(mq[b], wq[b], 1e-12 * (1.0 + std::fabs(wq[b])));
   FieldParams fp;
   fp.min_samples = 3;
   const DerivedFields fm = derive_fields(merged, fp), fw = derive_fields(whole, fp);

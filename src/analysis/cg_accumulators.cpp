@@ -13,8 +13,31 @@ namespace dem::analysis {
 void CgAccumulators::reset(const BinGrid& g) {
   grid = g;
   samples = 0;
-  for (auto& a : s) a.assign(g.size(), 0.0);
-  quad.assign(g.size() * kQuadPerBin, 0.0);
+  data_.assign(g.size() * kStride, 0.0);
+}
+
+std::vector<double> CgAccumulators::scalar_array(int k) const {
+  std::vector<double> out(grid.size());
+  for (std::size_t b = 0; b < out.size(); ++b) out[b] = data_[b * kStride + k];
+  return out;
+}
+
+std::vector<double> CgAccumulators::quad_array() const {
+  std::vector<double> out(grid.size() * kQuadPerBin);
+  for (std::size_t b = 0; b < grid.size(); ++b)
+    std::copy_n(quad_of(b), kQuadPerBin, out.begin() + b * kQuadPerBin);
+  return out;
+}
+
+void CgAccumulators::set_scalar_array(int k, const std::vector<double>& v) {
+  if (v.size() != grid.size()) throw std::runtime_error("analysis: scalar array does not match the grid");
+  for (std::size_t b = 0; b < v.size(); ++b) data_[b * kStride + k] = v[b];
+}
+
+void CgAccumulators::set_quad_array(const std::vector<double>& v) {
+  if (v.size() != grid.size() * kQuadPerBin) throw std::runtime_error("analysis: quadrant array does not match the grid");
+  for (std::size_t b = 0; b < grid.size(); ++b)
+    std::copy_n(v.begin() + b * kQuadPerBin, kQuadPerBin, data_.begin() + b * kStride + kNumScalar);
 }
 
 void CgAccumulators::add_grain(double x, double y, double ux, double uy, double radius, double mass) {
@@ -25,25 +48,25 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
   const double fu = std::floor(u), fv = std::floor(v);
   const int ix = static_cast<int>(fu) - grid.k_min, iy = static_cast<int>(fv) - grid.l_min;
   if (ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) return;
-  const std::size_t b = grid.index(ix, iy);
+  double* d = data_.data() + grid.index(ix, iy) * kStride;
   const double mux = mass * ux, muy = mass * uy;
-  s[kCount][b] += 1.0;
-  s[kArea][b] += std::numbers::pi * radius * radius;
-  s[kUx][b] += ux;
-  s[kUy][b] += uy;
-  s[kMass][b] += mass;
-  s[kMux][b] += mux;
-  s[kMuy][b] += muy;
-  s[kMuxux][b] += mux * ux;
-  s[kMuxuy][b] += mux * uy;
-  s[kMuyuy][b] += muy * uy;
+  d[kCount] += 1.0;
+  d[kArea] += std::numbers::pi * radius * radius;
+  d[kUx] += ux;
+  d[kUy] += uy;
+  d[kMass] += mass;
+  d[kMux] += mux;
+  d[kMuy] += muy;
+  d[kMuxux] += mux * ux;
+  d[kMuxuy] += mux * uy;
+  d[kMuyuy] += muy * uy;
   // The quadrant fixes the interpolation cell (the four bin centres around the grain).
   const double xi = u - fu - 0.5, eta = v - fv - 0.5;
   const int qx = xi >= 0.0 ? 1 : 0, qy = eta >= 0.0 ? 1 : 0;
   const double sx = qx ? xi : 1.0 + xi, sy = qy ? eta : 1.0 + eta;  // from the left / lower node, in [0, 1)
   const double wx[2] = {1.0 - sx, sx}, wy[2] = {1.0 - sy, sy};
   const double wa[4] = {wx[0] * wy[0], wx[1] * wy[0], wx[0] * wy[1], wx[1] * wy[1]};
-  double* q = quad.data() + b * kQuadPerBin + (qx + 2 * qy) * kQuadPerQuadrant;
+  double* q = d + kNumScalar + (qx + 2 * qy) * kQuadPerQuadrant;
   for (int k = 0; k < kQuadPairs; ++k) q[k] += mass * wa[kQuadPairNodes[k][0]] * wa[kQuadPairNodes[k][1]];
   for (int a = 0; a < 4; ++a) {
     q[kQuadPairs + 2 * a] += wa[a] * mux;
@@ -69,11 +92,11 @@ void CgAccumulators::add_branch(double ax, double ay, double bx, double by, doub
   auto deposit = [&](double frac) {
     const int ix = i - grid.k_min, iy = j - grid.l_min;
     if (frac <= 0.0 || ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) return;
-    const std::size_t b = grid.index(ix, iy);
-    s[kCxx][b] += frac * cxx;
-    s[kCxy][b] += frac * cxy;
-    s[kCyx][b] += frac * cyx;
-    s[kCyy][b] += frac * cyy;
+    double* d = data_.data() + grid.index(ix, iy) * kStride;
+    d[kCxx] += frac * cxx;
+    d[kCxy] += frac * cxy;
+    d[kCyx] += frac * cyx;
+    d[kCyy] += frac * cyy;
   };
   while (nx_left + ny_left > 0) {
     const bool step_x = nx_left > 0 && (ny_left == 0 || tx <= ty);
@@ -100,24 +123,21 @@ void CgAccumulators::grow_to(const BinGrid& taller) {
   if (!grid.compatible(taller) || taller.ny < grid.ny)
     throw std::runtime_error("analysis: cannot regrid accumulators onto an incompatible grid");
   if (taller.ny == grid.ny) return;
-  // Row-major (iy, ix) with the same nx: the old data is a prefix of the new arrays.
-  for (auto& a : s) a.resize(taller.size(), 0.0);
-  quad.resize(taller.size() * kQuadPerBin, 0.0);
+  // Row-major (iy, ix) with the same nx: the old data is a prefix of the new array.
+  data_.resize(taller.size() * kStride, 0.0);
   grid = taller;
 }
 
 void CgAccumulators::merge(const CgAccumulators& o) {
   if (!grid.compatible(o.grid)) throw std::runtime_error("analysis: merging accumulators of different grids");
   if (o.grid.ny > grid.ny) grow_to(o.grid);
-  for (int k = 0; k < kNumScalar; ++k)
-    for (std::size_t b = 0; b < o.s[k].size(); ++b) s[k][b] += o.s[k][b];
-  for (std::size_t b = 0; b < o.quad.size(); ++b) quad[b] += o.quad[b];
+  for (std::size_t j = 0; j < o.data_.size(); ++j) data_[j] += o.data_[j];  // o's rows are a prefix
   samples += o.samples;
 }
 
 namespace {
 
-constexpr char kMagic[8] = {'S', 'D', 'C', 'G', 'A', 'C', 'C', '1'};
+constexpr char kMagic[8] = {'S', 'D', 'C', 'G', 'A', 'C', 'C', '2'};  // 2: bin-interleaved sums
 
 template <class T>
 void put(std::string& out, const T& v) {
@@ -145,8 +165,7 @@ std::string CgAccumulators::serialize() const {
   put(out, grid.orifice_width);
   put(out, grid.exit_depth);
   put(out, samples);
-  for (const auto& a : s) out.append(reinterpret_cast<const char*>(a.data()), a.size() * sizeof(double));
-  out.append(reinterpret_cast<const char*>(quad.data()), quad.size() * sizeof(double));
+  out.append(reinterpret_cast<const char*>(data_.data()), data_.size() * sizeof(double));
   return out;
 }
 
@@ -168,13 +187,9 @@ CgAccumulators CgAccumulators::deserialize(std::string_view blob) {
   CgAccumulators acc;
   acc.reset(g);
   acc.samples = get<int64_t>(blob, pos);
-  const std::size_t need = (kNumScalar + kQuadPerBin) * g.size() * sizeof(double);
+  const std::size_t need = acc.data_.size() * sizeof(double);
   if (blob.size() - pos != need) throw std::runtime_error("analysis state: size does not match its grid");
-  for (auto& a : acc.s) {
-    std::memcpy(a.data(), blob.data() + pos, a.size() * sizeof(double));
-    pos += a.size() * sizeof(double);
-  }
-  std::memcpy(acc.quad.data(), blob.data() + pos, acc.quad.size() * sizeof(double));
+  std::memcpy(acc.data_.data(), blob.data() + pos, need);
   return acc;
 }
 

@@ -46,10 +46,19 @@ struct CgAccumulators {
       "count", "area", "sum_ux", "sum_uy", "sum_m", "sum_m_ux", "sum_m_uy", "sum_m_ux_ux", "sum_m_ux_uy",
       "sum_m_uy_uy", "sum_fb_xx", "sum_fb_xy", "sum_fb_yx", "sum_fb_yy"};
 
+  // All sums of one bin are contiguous (kNumScalar scalars, then kQuadPerBin quadrant sums), bins row-major
+  // (iy, ix): a grain's update touches ~5 cache lines instead of one per array (sampling cost, see README).
+  static constexpr int kStride = kNumScalar + kQuadPerBin;
+
   BinGrid grid;
-  int64_t samples = 0;                               // snapshots accumulated
-  std::array<std::vector<double>, kNumScalar> s;     // each grid.size(), row-major (iy, ix)
-  std::vector<double> quad;                          // grid.size() * kQuadPerBin
+  int64_t samples = 0;  // snapshots accumulated
+
+  double sum(int k, std::size_t b) const { return data_[b * kStride + k]; }
+  const double* quad_of(std::size_t b) const { return data_.data() + b * kStride + kNumScalar; }
+  std::vector<double> scalar_array(int k) const;  // grid.size() values of sum k
+  std::vector<double> quad_array() const;         // grid.size() * kQuadPerBin
+  void set_scalar_array(int k, const std::vector<double>& v);
+  void set_quad_array(const std::vector<double>& v);
 
   void reset(const BinGrid& g);
   // One snapshot: every grain in the grid, every contact (pairs centre to centre, walls centre to contact).
@@ -65,6 +74,9 @@ struct CgAccumulators {
 
   std::string serialize() const;
   static CgAccumulators deserialize(std::string_view blob);  // throws std::runtime_error when malformed
+
+ private:
+  std::vector<double> data_;  // grid.size() * kStride
 };
 
 }  // namespace dem::analysis

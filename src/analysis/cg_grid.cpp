@@ -3,11 +3,13 @@
 #include "analysis/cg_grid.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace dem::analysis {
 namespace {
 
 double overlap(double a0, double a1, double b0, double b1) { return std::max(0.0, std::min(a1, b1) - std::max(a0, b0)); }
+constexpr double kUnbounded = std::numeric_limits<double>::infinity();  // the silo is open upward, the channel downward
 
 }  // namespace
 
@@ -28,9 +30,9 @@ BinGrid BinGrid::make(double w, double width, double orifice_width, double exit_
 
 double BinGrid::accessible_area(int ix, int iy) const {
   const double xc = x_centre(ix), yc = y_centre(iy), h = 0.5 * w;
-  const double silo = overlap(xc - h, xc + h, -0.5 * width, 0.5 * width) * overlap(yc - h, yc + h, 0.0, 1e300);
+  const double silo = overlap(xc - h, xc + h, -0.5 * width, 0.5 * width) * overlap(yc - h, yc + h, 0.0, kUnbounded);
   const double channel =
-      overlap(xc - h, xc + h, -0.5 * orifice_width, 0.5 * orifice_width) * overlap(yc - h, yc + h, -1e300, 0.0);
+      overlap(xc - h, xc + h, -0.5 * orifice_width, 0.5 * orifice_width) * overlap(yc - h, yc + h, -kUnbounded, 0.0);
   return silo + channel;
 }
 

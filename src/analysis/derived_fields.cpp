@@ -53,13 +53,13 @@ DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params
   for (int iy = 0; iy < g.ny; ++iy)
     for (int ix = 0; ix < g.nx; ++ix) {
       const std::size_t b = g.index(ix, iy);
-      const double n = acc.s[S::kCount][b];
+      const double n = acc.sum(S::kCount, b);
       f.n_samples[b] = n;
       const bool ok = n >= min_n && n > 0.0 && g.accessible_area(ix, iy) > 0.0 && samples > 0.0;
       f.trusted[b] = ok ? 1.0 : 0.0;
       if (!ok) continue;
-      f.vx[b] = acc.s[S::kUx][b] / n;
-      f.vy[b] = acc.s[S::kUy][b] / n;
+      f.vx[b] = acc.sum(S::kUx, b) / n;
+      f.vy[b] = acc.sum(S::kUy, b) / n;
       f.v[b] = std::hypot(f.vx[b], f.vy[b]);
     }
 
@@ -69,16 +69,16 @@ DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params
       const std::size_t b = g.index(ix, iy);
       if (f.trusted[b] == 0.0) continue;
       const double at = g.accessible_area(ix, iy) * samples;  // bin area x samples [d^2]
-      f.phi[b] = acc.s[S::kArea][b] / at;
-      f.sc_xx[b] = acc.s[S::kCxx][b] / at;
-      f.sc_xy[b] = acc.s[S::kCxy][b] / at;
-      f.sc_yx[b] = acc.s[S::kCyx][b] / at;
-      f.sc_yy[b] = acc.s[S::kCyy][b] / at;
+      f.phi[b] = acc.sum(S::kArea, b) / at;
+      f.sc_xx[b] = acc.sum(S::kCxx, b) / at;
+      f.sc_xy[b] = acc.sum(S::kCxy, b) / at;
+      f.sc_yx[b] = acc.sum(S::kCyx, b) / at;
+      f.sc_yy[b] = acc.sum(S::kCyy, b) / at;
       // sum m u'u' against the bilinear mean field (see cg_accumulators.hpp). A node outside the grid or
       // untrusted takes this bin's own mean: constant extrapolation, which keeps the sums exact.
-      double xx = acc.s[S::kMuxux][b], xy = acc.s[S::kMuxuy][b], yy = acc.s[S::kMuyuy][b];
+      double xx = acc.sum(S::kMuxux, b), xy = acc.sum(S::kMuxuy, b), yy = acc.sum(S::kMuyuy, b);
       for (int q = 0; q < 4; ++q) {
-        const double* w = acc.quad.data() + b * kQuadPerBin + q * kQuadPerQuadrant;
+        const double* w = acc.quad_of(b) + q * kQuadPerQuadrant;
         double nvx[4], nvy[4];
         for (int a = 0; a < 4; ++a) {
           const int jx = ix + quad_node_dx(q, a), jy = iy + quad_node_dy(q, a);
@@ -104,7 +104,7 @@ DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params
       f.ss_xx[b] = xx / at;
       f.ss_xy[b] = xy / at;
       f.ss_yy[b] = yy / at;
-      f.T[b] = 0.5 * (xx + yy) / acc.s[S::kMass][b];
+      f.T[b] = 0.5 * (xx + yy) / acc.sum(S::kMass, b);
       f.s_xx[b] = f.sc_xx[b] + f.ss_xx[b];
       f.s_xy[b] = f.sc_xy[b] + f.ss_xy[b];
       f.s_yx[b] = f.sc_yx[b] + f.ss_xy[b];

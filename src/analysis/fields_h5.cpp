@@ -168,8 +168,8 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
     {
       Id grp(H5Gcreate2(f, "accumulators", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
       for (int k = 0; k < CgAccumulators::kNumScalar; ++k)
-        w.dataset(grp, CgAccumulators::kScalarNames[k], st.acc.s[k].data(), {ny, nx});
-      w.dataset(grp, "stream_quadrants", st.acc.quad.data(), {ny, nx, static_cast<hsize_t>(kQuadPerBin)});
+        w.dataset(grp, CgAccumulators::kScalarNames[k], st.acc.scalar_array(k).data(), {ny, nx});
+      w.dataset(grp, "stream_quadrants", st.acc.quad_array().data(), {ny, nx, static_cast<hsize_t>(kQuadPerBin)});
     }
     if (st.members > 1) {
       Id grp(H5Gcreate2(f, "members", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
@@ -227,8 +227,8 @@ StoredFields read_fields_h5(const std::filesystem::path& path) {
     Id grp(H5Gopen2(f, "accumulators", H5P_DEFAULT), H5Gclose);
     if (grp.id < 0) r.fail("group accumulators");
     for (int k = 0; k < CgAccumulators::kNumScalar; ++k)
-      st.acc.s[k] = r.dataset(grp, CgAccumulators::kScalarNames[k], {ny, nx});
-    st.acc.quad = r.dataset(grp, "stream_quadrants", {ny, nx, static_cast<hsize_t>(kQuadPerBin)});
+      st.acc.set_scalar_array(k, r.dataset(grp, CgAccumulators::kScalarNames[k], {ny, nx}));
+    st.acc.set_quad_array(r.dataset(grp, "stream_quadrants", {ny, nx, static_cast<hsize_t>(kQuadPerBin)}));
   }
   if (st.members > 1) {
     Id grp(H5Gopen2(f, "members", H5P_DEFAULT), H5Gclose);

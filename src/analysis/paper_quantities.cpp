@@ -41,7 +41,8 @@ std::vector<EquiPoint> equi_inertial(const BinGrid& g, const std::vector<double>
   for (int iy = 0; iy < g.ny; ++iy) ys[iy] = g.y_centre(iy);
   for (std::size_t c = 0; c < cols.size(); ++c) {
     const int ix = cols[c];
-    double top = -1e300, I_min = 1e300;  // height of the column's minimum of I above the outlet [d]
+    // Height of the column's minimum of I above the outlet [d]; -inf (nothing searched) when no I is finite.
+    double top = -std::numeric_limits<double>::infinity(), I_min = std::numeric_limits<double>::infinity();
     for (int iy = 0; iy < g.ny; ++iy) {
       Ic[iy] = I[g.index(ix, iy)];
       if (ys[iy] >= 0.0 && std::isfinite(Ic[iy]) && Ic[iy] > 0.0 && Ic[iy] < I_min) { I_min = Ic[iy]; top = ys[iy]; }

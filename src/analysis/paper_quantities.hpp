@@ -3,6 +3,7 @@
 // across-member mean and standard error. Not here: the fields themselves (derived_fields), files (tables).
 #pragma once
 #include <array>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -25,7 +26,7 @@ struct EquiCrossing {
 // upper one at y <= y_to) with I[k] >= I_star > I[k+1]; h by linear interpolation in log I between them
 // (exact for exponential I(y)).
 EquiCrossing find_equi_crossing(std::span<const double> y, std::span<const double> I, double I_star,
-                                double y_from = 0.0, double y_to = 1e300);
+                                double y_from = 0.0, double y_to = std::numeric_limits<double>::infinity());
 
 
 struct EquiPoint {
