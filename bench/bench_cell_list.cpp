@@ -1,6 +1,7 @@
 // Owns: the neighbour-list build benchmark (counting sort + permutation + half list) and the kernel traversal
 // of a cell-sorted vs a randomly ordered particle array (what the sort buys). Not here: kernels' own sweep.
 #include <benchmark/benchmark.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <numeric>
@@ -67,6 +68,7 @@ void traversal_bench(benchmark::State& st, const KernelInfo* k, std::size_t n, b
   ParticleArrays p = sorted ? s.dp.p : u->p;
   const NeighborList& nl = sorted ? s.nl : u->nl;
   const ContactParams cp = make_contact_params(SimConfig{});
+  omp_set_num_threads(1);  // the memory-order effect alone, one thread
   for (auto _ : st) {
     reset_forces(p, 1.0);
     k->fn(p, nl, cp, nullptr);
