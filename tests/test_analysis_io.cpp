@@ -65,9 +65,11 @@ TEST(AnalysisIo, FieldsRoundTripAndAnalyzeRecomputesTheSameTables) {
   for (const char* t : {"outlet_velocity.csv", "centreline.csv", "equi_inertial.csv", "inertial_profiles.csv"})
     EXPECT_TRUE(fs::exists(dir / "tables" / t)) << t;
   fs::remove_all(dir / "tables");
+  const std::string h5 = slurp(dir / "fields.h5");
   const auto r = test::run_silodem("analyze " + dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(slurp(dir / "tables" / "field.csv"), field_csv);
+  EXPECT_TRUE(slurp(dir / "fields.h5") == h5);  // no timestamps: the same sums give the same bytes
   fs::remove_all(dir);
 }
 

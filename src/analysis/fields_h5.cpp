@@ -37,8 +37,21 @@ struct QuietHdf5 {
 };
 
 // ---- writing ----
+// Object creation property lists without modification times, so the same sums give the same bytes
+// (a resumed run's fields.h5 equals the uninterrupted one's).
 struct Writer {
   std::string file;
+  Id dcpl{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+  Id gcpl{H5Pcreate(H5P_GROUP_CREATE), H5Pclose};
+  explicit Writer(std::string f) : file(std::move(f)) {
+    H5Pset_obj_track_times(dcpl, false);
+    H5Pset_obj_track_times(gcpl, false);
+  }
+  hid_t group(hid_t loc, const char* name) const {
+    const hid_t g = H5Gcreate2(loc, name, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+    if (g < 0) throw OutputError(file + ": HDF5 write failed (group " + name + ")");
+    return g;
+  }
   void check(herr_t st, const std::string& what) const {
     if (st < 0) throw OutputError(file + ": HDF5 write failed (" + what + ")");
   }
@@ -65,7 +78,7 @@ struct Writer {
                const char* units = nullptr) const {
     std::vector<hsize_t> d(dims);
     Id sp(H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr), H5Sclose);
-    Id ds(H5Dcreate2(loc, name, H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+    Id ds(H5Dcreate2(loc, name, H5T_IEEE_F64LE, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
     check(ds.id < 0 ? -1 : H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
     if (units) attr_string(ds, "units", units);
   }
@@ -134,7 +147,7 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
   const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
   const BinGrid& g = st.acc.grid;
   const hsize_t ny = static_cast<hsize_t>(g.ny), nx = static_cast<hsize_t>(g.nx);
-  Writer w{path.string()};
+  Writer w(path.string());
   try {
     Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (f.id < 0) throw OutputError(path.string() + ": cannot create " + tmp.string());
@@ -162,17 +175,17 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
     w.dataset(f, "x", xs.data(), {nx}, "d");
     w.dataset(f, "y", ys.data(), {ny}, "d");
     {
-      Id grp(H5Gcreate2(f, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      Id grp(w.group(f, "fields"), H5Gclose);
       for (const auto& nf : derived.named()) w.dataset(grp, nf.name, nf.data->data(), {ny, nx}, nf.units);
     }
     {
-      Id grp(H5Gcreate2(f, "accumulators", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      Id grp(w.group(f, "accumulators"), H5Gclose);
       for (int k = 0; k < CgAccumulators::kNumScalar; ++k)
         w.dataset(grp, CgAccumulators::kScalarNames[k], st.acc.scalar_array(k).data(), {ny, nx});
       w.dataset(grp, "stream_quadrants", st.acc.quad_array().data(), {ny, nx, static_cast<hsize_t>(kQuadPerBin)});
     }
     if (st.members > 1) {
-      Id grp(H5Gcreate2(f, "members", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      Id grp(w.group(f, "members"), H5Gclose);
       const hsize_t m = st.member_fields.size();
       std::vector<double> buf;
       for (auto [name, field] : {std::pair{"v", &MemberFields::v}, std::pair{"P", &MemberFields::P},
