@@ -185,3 +185,28 @@ TEST(AnalysisIo, RunWritesFieldsTablesAndSummaryKeys) {
 
 }  // namespace
 }  // namespace dem::analysis
+
+namespace dem::analysis {
+namespace {
+
+// Through the real checkpoint path: a run stopped in the middle of its recorded phase and resumed writes
+// the same fields.h5, byte for byte, as the uninterrupted run (every sum restored from the observer blob).
+TEST(AnalysisIo, RunResumedMidRecordingWritesTheSameFields) {
+  const auto whole = test::fresh_dir("analysis_whole"), split = test::fresh_dir("analysis_split");
+  const std::string cfg = test::source_path("configs/silo_tiny.toml");
+  ASSERT_EQ(test::run_silodem("run " + cfg + " --out " + whole.string()).status, 0);
+  const auto s = nlohmann::json::parse(read_file(whole / "summary.json"));
+  const int64_t stop = s["fill_steps"].get<int64_t>() + s["transient_steps"].get<int64_t>() + s["steps"].get<int64_t>() / 2;
+  const auto first = test::run_silodem("run " + cfg + " --out " + split.string() + " --stop-at-step " + std::to_string(stop));
+  ASSERT_NE(first.status, 0) << "expected a stop at step " << stop << ": " << first.output;
+  ASSERT_FALSE(std::filesystem::exists(split / "fields.h5"));
+  const auto resumed = test::run_silodem("run --resume " + split.string());
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_TRUE(read_file(split / "fields.h5") == read_file(whole / "fields.h5"));
+  EXPECT_EQ(read_file(split / "tables" / "equi_inertial.csv"), read_file(whole / "tables" / "equi_inertial.csv"));
+  std::filesystem::remove_all(whole);
+  std::filesystem::remove_all(split);
+}
+
+}  // namespace
+}  // namespace dem::analysis
