@@ -10,6 +10,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "guards.hpp"
 #include "io.hpp"
 
 namespace dem {
@@ -331,13 +332,26 @@ CheckpointData capture_checkpoint(const Simulation& sim) {
   return c;
 }
 
-Simulation restore_simulation(const SimConfig& cfg, const CheckpointData& c) {
-  if (static_cast<int64_t>(c.particles.size()) != cfg.particles_count)
-    throw CheckpointError("checkpoint holds " + std::to_string(c.particles.size()) + " grains, particles.count is " +
-                          std::to_string(cfg.particles_count));
-  Simulation sim(cfg, c.particles);
+Simulation restore_simulation(const SimConfig& cfg, const CheckpointData& c, const std::string& source) {
+  auto refuse = [&source](const std::string& why) { throw CheckpointError(source + ": " + why); };
+  const ParticleArrays& p = c.particles;
+  if (static_cast<int64_t>(p.size()) != cfg.particles_count)
+    refuse("holds " + std::to_string(p.size()) + " grains, particles.count is " + std::to_string(cfg.particles_count));
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!(2.0 * p.radius[i] >= cfg.particles_diameter_min && 2.0 * p.radius[i] <= cfg.particles_diameter_max))
+      refuse("grain " + std::to_string(p.id[i]) + " has a diameter outside particles.diameter_min..max");
+  // The highest a grain can start from: every grain in one column of fill boxes, or the band top.
+  const double top_bound = static_cast<double>(cfg.particles_count) * (cfg.particles_diameter_max + cfg.fill_lattice_gap) +
+                           cfg.insertion_band_gap + cfg.insertion_band_height;
+  if (!(c.progress.domain_top > 0.0 && c.progress.domain_top <= top_bound) || !std::isfinite(c.band_lo) ||
+      std::fabs(c.band_lo) > top_bound)
+    refuse("domain top or insertion band out of range for this config");
+  Simulation sim(cfg, p);
   sim.restore_counters(c.step, c.orifice_open, c.open_step, c.band_lo, c.exits);
   sim.rng().set_state(c.rng);
+  // Positions and velocities the engine can step: finite, inside the silo, no blow-up (overlaps need the
+  // neighbour list, which the first step builds; the guards check them from then on).
+  if (auto v = check_physics(sim, c.progress.domain_top)) refuse("the saved state fails a physics guard: " + v->message());
   return sim;
 }
 

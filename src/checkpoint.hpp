@@ -79,6 +79,8 @@ void check_checkpoint_config(const CheckpointData& c, const SimConfig& cfg, cons
 CheckpointData capture_checkpoint(const Simulation& sim);
 // A Simulation in exactly the saved state. Its neighbour list is rebuilt on the first step; the run driver
 // forces the same rebuild at every checkpoint-grid step of an uninterrupted run, so both stay bitwise equal.
-Simulation restore_simulation(const SimConfig& cfg, const CheckpointData& c);
+// Refuses (CheckpointError naming `source`) a state cfg cannot step: wrong N, diameters outside the config's
+// range, a domain top out of range, or a state that fails the physics guards.
+Simulation restore_simulation(const SimConfig& cfg, const CheckpointData& c, const std::string& source);
 
 }  // namespace dem

@@ -94,9 +94,12 @@ void register_run(CLI::App& app, Action& action) {
       if (!resume->empty()) {
         const fs::path file = checkpoint_path(*resume);
         ck_name = file.string();
+        std::error_code ec;
+        if (!fs::exists(file, ec) && fs::exists(fs::path(*resume) / "summary.json", ec))
+          throw ConfigError(*resume + ": the run has finished (summary.json is there, its checkpoint is removed); "
+                            "nothing to resume");
         ck = read_checkpoint(file);
         const fs::path run_dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
-        std::error_code ec;
         if (out_opt->count() > 0 && !fs::equivalent(fs::path(*out_dir), run_dir, ec))
           throw ConfigError("--out " + *out_dir + ": a resumed run continues in its own directory " +
                             run_dir.string() + "; drop --out");

@@ -158,19 +158,19 @@ int64_t settle_fill(Simulation& sim, bool quiet) {
 
 nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
                           std::vector<std::unique_ptr<RunObserver>> observers) {
-  ensure_directory(out_dir);
-  // The resolved config first: a run dir always says what it is running (and `--resume DIR` reads it).
-  write_file_atomic(out_dir / "config.toml", cfg.to_toml());
   RunProgressState st;
   std::optional<Simulation> sim_slot;
-  if (opts.resume) {
-    sim_slot.emplace(restore_simulation(cfg, *opts.resume));
+  if (opts.resume) {  // refuses a checkpoint it cannot step before anything is written
+    sim_slot.emplace(restore_simulation(cfg, *opts.resume, (out_dir / kCheckpointFileName).string()));
     st = opts.resume->progress;
   } else {
     sim_slot.emplace(cfg);
     st.domain_top = sim_slot->pile_top();
   }
   Simulation& sim = *sim_slot;
+  ensure_directory(out_dir);
+  // The resolved config first: a run dir always says what it is running.
+  write_file_atomic(out_dir / "config.toml", cfg.to_toml());
   if (!opts.quiet) {
     std::fprintf(stderr, "silodem: N = %zu, W = %g, D = %g, dt = %g, kernel = %s, threads = %lld, seed = %lld\n",
                  sim.particles().size(), cfg.silo_width, cfg.silo_orifice_width, cfg.time_dt,
@@ -251,6 +251,9 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
   for (auto& o : observers) o->on_finish(sim, out_dir, summary);
   write_file_atomic(out_dir / "discharge.csv", discharge_csv(sim));
   write_file_atomic(out_dir / "summary.json", summary.dump(2) + "\n");
+  // The results are whole now; the checkpoint (up to MBs per member) is of no further use.
+  std::error_code ec;
+  std::filesystem::remove(out_dir / kCheckpointFileName, ec);
   return summary;
 }
 

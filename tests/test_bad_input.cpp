@@ -192,6 +192,7 @@ const std::vector<BadInput> kRows = {
     {"checkpoint_other_config_file", render({{"contact.mu_p", "0.3"}}), "run {cfg} --resume {ck:good}", "different config: contact.mu_p"},
     {"checkpoint_other_seed", "", "run --resume {ck:good} --seed 99", "run.seed (checkpoint 3, now 99)"},
     {"resume_with_other_out", "", "run --resume {ck:good} --out {out}", "--out"},
+    {"resume_finished_run", "", "run --resume {fields}", "the run has finished"},
     {"resume_with_bad_config_file", "", "run /nonexistent/x.toml --resume {ck:good}", "/nonexistent/x.toml"},
     // the analysis stage's reader
     {"analyze_truncated_fields_h5", "", "analyze {fields}", "fields.h5"},

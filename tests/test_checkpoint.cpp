@@ -362,6 +362,7 @@ TEST_F(CliCrashSafety, StopAtStepThenResumeWithTheConfigGiven) {
   r = test::run_silodem("run " + config_ + " --resume " + dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(summary_hash(dir), reference_);
+  EXPECT_FALSE(fs::exists(dir / kCheckpointFileName)) << "a finished run keeps no checkpoint";
 }
 
 // A full disk (here: the file-size limit, EFBIG) while writing a checkpoint: OutputError naming the file,
