@@ -73,15 +73,15 @@ nlohmann::json deterministic_part(nlohmann::json s) {
 
 nlohmann::json read_json(const fs::path& f) { return nlohmann::json::parse(read_file(f)); }
 
-// Every output file (but the checkpoint, the summary's timings, and fields.h5 whose HDF5 metadata holds
-// times) is byte-identical between the two run dirs.
+// Every output file (fields.h5 and tables/ included; the summary but its timings) is byte-identical between
+// the two run dirs.
 void expect_same_outputs(const fs::path& a, const fs::path& b) {
   EXPECT_EQ(deterministic_part(read_json(a / "summary.json")), deterministic_part(read_json(b / "summary.json")));
   for (const auto& e : fs::recursive_directory_iterator(a)) {
     if (!e.is_regular_file()) continue;
     const auto rel = fs::relative(e.path(), a);
     const std::string name = rel.filename().string();
-    if (name == kCheckpointFileName || name == "summary.json" || name == "fields.h5") continue;
+    if (name == "summary.json") continue;
     ASSERT_TRUE(fs::exists(b / rel)) << rel;
     EXPECT_EQ(read_file(e.path()), read_file(b / rel)) << rel << " differs";
   }
@@ -235,6 +235,7 @@ TEST_P(BitwiseResume, ChainOfResumesEqualsUninterruptedRun) {
   const nlohmann::json resumed = read_json(dir / "summary.json");
   EXPECT_EQ(resumed["state_hash"], full["state_hash"]);
   EXPECT_EQ(resumed["neighbor_builds"], full["neighbor_builds"]);
+  EXPECT_FALSE(fs::exists(dir / kCheckpointFileName)) << "a finished run keeps no checkpoint";
   expect_same_outputs(base / "full", dir);
   fs::remove_all(base);
 }
