@@ -38,7 +38,7 @@ silodem_run() {  # silodem_run <dir> <threads> <seed>
   "$silodem" run "$here/silo_flow_D14.toml" --out "$1" --threads "$2" --seed "$3" >"$1.log" 2>&1
 }
 
-echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; silodem: $silodem ($("$silodem" kernels | awk '$3 == "*" {print $1}') selected by auto)"
+echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc --all) cores; silodem: $silodem ($("$silodem" kernels | awk '$3 == "*" {print $1}') selected by auto)"
 for rep in $(seq 1 "$reps"); do
   l1=$(lammps_rate 1 np1_r$rep)
   l2=$(lammps_rate 2 np2_r$rep)
