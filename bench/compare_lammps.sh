@@ -34,8 +34,8 @@ lammps_rate() {  # lammps_rate <ranks> <label>: particle-steps/s from the Loop t
 silodem_rate() {  # silodem_rate <dir>
   python3 -c "import json,sys; print('%.4g' % json.load(open(sys.argv[1]))['particle_steps_per_second'])" "$1/summary.json"
 }
-silodem_run() {  # silodem_run <dir> <threads> <seed>
-  "$silodem" run "$here/silo_flow_D14.toml" --out "$1" --threads "$2" --seed "$3" >"$1.log" 2>&1
+silodem_run() {  # silodem_run <dir> <threads> <seed>; spinning OpenMP threads: futex wake-ups are slow in a VM
+  OMP_WAIT_POLICY=active "$silodem" run "$here/silo_flow_D14.toml" --out "$1" --threads "$2" --seed "$3" >"$1.log" 2>&1
 }
 
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc --all) cores; silodem: $silodem ($("$silodem" kernels | awk '$3 == "*" {print $1}') selected by auto)"
