@@ -311,7 +311,7 @@ TEST_F(CliCrashSafety, SigtermWritesACheckpointAndExitsThenResumeIsBitwise) {
   const fs::path dir = base_ / "term";
   const pid_t pid = spawn_silodem({"run", config_, "--out", dir.string()}, base_ / "term.log");
   // Wait for the first periodic checkpoint, so the signal arrives mid-run.
-  for (int k = 0; k < 2000 && !fs::exists(dir / kCheckpointFileName); ++k)
+  for (int k = 0; k < 20000 && !fs::exists(dir / kCheckpointFileName); ++k)  // up to ~20 s (ASan, loaded CI)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ::kill(pid, SIGTERM);
   const int status = wait_status(pid);
