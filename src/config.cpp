@@ -3,6 +3,7 @@
 #include "config.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -180,11 +181,14 @@ SimConfig parse_config(const std::string& text, const std::string& source_name) 
 }
 
 SimConfig load_config(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw ConfigError(path + ": config file does not exist");
+  if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError(path + ": not a regular file (a directory?)");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open config file (missing or unreadable)");
+  if (!in) throw ConfigError(path + ": cannot open config file (unreadable)");
   std::ostringstream ss;
   ss << in.rdbuf();
-  if (in.bad()) throw ConfigError(path + ": cannot read config file");
+  if (in.bad() || (in.fail() && !in.eof())) throw ConfigError(path + ": cannot read config file");
   return parse_config(ss.str(), path);
 }
 

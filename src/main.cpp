@@ -1,5 +1,7 @@
 // Owns: the silodem command line entry point: subcommand dispatch and exit status.
 // Not here: any subcommand's work (cli_*.cpp).
+#include <cstdio>
+
 #include "cli.hpp"
 
 int main(int argc, char** argv) {
@@ -12,6 +14,14 @@ int main(int argc, char** argv) {
   dem::cli::register_study(app, action);
   dem::cli::register_figures(app, action);
   dem::cli::register_analyze(app, action);
+  if (argc > 1 && argv[1][0] != '-') {  // name the word when it is not a subcommand
+    bool known = false;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) known |= sub->get_name() == argv[1];
+    if (!known) {
+      std::fprintf(stderr, "silodem: error: unknown command '%s' (see silodem --help)\n", argv[1]);
+      return dem::cli::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
