@@ -179,7 +179,7 @@ const std::vector<BadInput> kRows = {
     {"seed_not_a_number", "", "run {cfg} --out {out} --seed abc", "--seed"},
     {"unknown_option", "", "run {cfg} --out {out} --frobnicate", "--frobnicate"},
     {"no_config_no_resume", "", "run --out {out}", "give a CONFIG file, or --resume DIR"},
-    {"unknown_subcommand", "", "frobnicate {out}", "A subcommand is required"},
+    {"unknown_subcommand", "", "frobnicate {out}", "unknown command 'frobnicate'"},
     // checkpoints
     {"resume_no_checkpoint", "", "run --resume {ck:missing}", "checkpoint.bin: no checkpoint to resume from"},
     {"resume_nonexistent_dir", "", "run --resume /nonexistent/run", "/nonexistent/run/checkpoint.bin: no checkpoint"},
