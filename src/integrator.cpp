@@ -10,23 +10,6 @@
 
 namespace dem {
 
-void kick_drift(ParticleArrays& p, double dt) {
-  const std::size_t n = p.size();
-  const double h = 0.5 * dt;
-  double *x = p.x.data(), *y = p.y.data(), *vx = p.vx.data(), *vy = p.vy.data(), *w = p.omega.data();
-  const double *fx = p.fx.data(), *fy = p.fy.data(), *t = p.torque.data();
-  const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data();
-#pragma omp simd
-  for (std::size_t i = 0; i < n; ++i) {
-    const double ax = fx[i] * im[i], ay = fy[i] * im[i];
-    x[i] += dt * (vx[i] + h * ax);
-    y[i] += dt * (vy[i] + h * ay);
-    vx[i] += dt * ax;
-    vy[i] += dt * ay;
-    w[i] += dt * t[i] * ij[i];
-  }
-}
-
 namespace {
 // Each loop is compiled for AVX-512, AVX2 and baseline x86-64, picked at load time by the CPU (GCC function
 // multi-versioning): one binary for any x86-64, and no ISA flags on this file. The arithmetic has no

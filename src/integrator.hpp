@@ -11,8 +11,6 @@
 
 namespace dem {
 
-// x += dt (v + dt/2 a);  v += dt a  (predicted end-of-step velocity, used by the force computation).
-void kick_drift(ParticleArrays& p, double dt);
 // v += dt/2 (a_new - a_old): turns the prediction into velocity Verlet's v(t+dt).
 void kick(ParticleArrays& p, double dt);
 // Moves F, T into F_old, T_old; then F = (0, -m g), T = 0.
@@ -22,8 +20,8 @@ struct DriftScan {
   double y_min;     // lowest centre [d]: no grain has left while y_min >= -exit_depth
   double disp_sq;   // largest squared displacement since (xb, yb) [d^2]; +inf when xb is null
 };
-// kick_drift, then reset_forces, fused into one pass over the arrays (the same arithmetic, so bitwise the
-// same state), plus the scan above. xb, yb: positions at the last list build (or null). OpenMP over grains.
+// The kick-drift x += dt (v + dt/2 a), v += dt a (the predicted end-of-step velocity the forces see),
+// then reset_forces, fused into one pass over the arrays, plus the scan above. xb, yb: positions at the last list build (or null). OpenMP over grains.
 DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb, const double* yb);
 // Sum of translational and rotational kinetic energy [rho g d^3].
 double kinetic_energy(const ParticleArrays& p);
