@@ -1,0 +1,46 @@
+"""The exceptions the loaders raise. Every one names the file and what is wrong with it.
+
+    SilodemDataError            base class (catch this one); .path (the file or folder), .reason (text)
+    +-- MissingFileError        a file or folder that must be there is not (also a FileNotFoundError)
+    +-- CorruptFileError        the file is there but cannot be read: truncated, not HDF5/JSON/TOML/CSV,
+    |                           a missing attribute, dataset or column, a wrong shape
+    +-- UnknownFormatError      the file declares a `format` version this package does not read
+
+str(error) is "<path>: <reason>".
+"""
+
+from __future__ import annotations
+
+import os
+
+
+class SilodemDataError(Exception):
+    """A silodem output file or folder that cannot be loaded. `path` names it, `reason` says why."""
+
+    def __init__(self, path: os.PathLike | str, reason: str):
+        self.path = os.fspath(path)
+        self.reason = reason
+        super().__init__(f"{self.path}: {reason}")
+
+
+class MissingFileError(SilodemDataError, FileNotFoundError):
+    """A file or folder the layout requires is absent."""
+
+    def __init__(self, path: os.PathLike | str, reason: str = "missing"):
+        SilodemDataError.__init__(self, path, reason)
+
+    def __str__(self) -> str:  # FileNotFoundError would otherwise print its errno form
+        return f"{self.path}: {self.reason}"
+
+
+class CorruptFileError(SilodemDataError):
+    """The file exists but is truncated, of the wrong kind, or lacks something the format requires."""
+
+
+class UnknownFormatError(SilodemDataError):
+    """The file's `format` attribute names a version this package does not know."""
+
+    def __init__(self, path: os.PathLike | str, found: str, known: tuple[str, ...]):
+        self.found = found
+        self.known = known
+        super().__init__(path, f"unknown format {found!r} (this package reads {', '.join(known)})")

@@ -1,0 +1,805 @@
+"""The study's figures in matplotlib: `python3 -m silodem.figures DIR` (what `silodem figures DIR` runs).
+
+For each figure it writes DIR/figures/figX.csv (the points drawn, in long form; the columns `silodem
+figures` has always written), figX.png and figX.pdf, and DIR/figures/fits.json (silodem.fits: the 2-D
+Beverloo law over the D sweep, the outlet profile per D). Without matplotlib it writes the CSVs and
+fits.json, says on stderr what is missing and exits with status 1; a folder it cannot read exits with 2.
+
+  fig1          snapshot of the base case's member 0: disks to scale, reinserted grains green, walls, g
+  fig2          v_o(x_bar) for each H at the H sweep's D, +- s.e.
+  fig3          (a) |v| map with streamlines, (b) log I map with the regimes, central domain dashed; y <= 50
+  fig4          (a) v_o(x_bar) with the fitted v_max (1 - x_bar^2)^nu, (b) v_bar_o(x_bar), each D, +- s.e.
+  fig5          v_bar(y) at x_bar = 0 for each D, inset y <= 5
+  fig6          I(x_bar) in the central domain at y = 0..5 (a) and y = 6..30 (b), base case
+  fig7, fig8    h_e (+- s.e.) and v_e; v_hat_e and v_bar_e, for I* = 0.0015, 0.1, 0.3
+  fig9, fig10   v_hat_r(x_bar) with v_bar_r insets; v_hat_r at x_bar = 0 against I*
+  figS1, figS2  v_hat_r and v_bar_r for I* = 0.0025, 0.005, 0.01 and 0.05, 0.15, 0.2, 0.25
+  fig_beverloo  mass discharge rate W(D) +- s.e. with the weighted 2-D Beverloo fit
+  fig_mu_I      stress ratio mu = tau/P against I, every trusted bin of the D sweep
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .data import Case, Study, load_study, read_csv, read_toml
+from .errors import SilodemDataError
+
+MATCH_TOL = 1e-6      # [1] tolerance when a figure selects rows by I* or x_bar (values are decimal)
+MAP_TOP = 50.0        # [d] Fig. 3 shows y up to 50, as the paper's caption says
+CENTRELINE_TOP = 60.0  # [d] Fig. 5's y range
+INSET_TOP = 5.0       # [d] Fig. 5's inset: the first five diameters
+MAIN_I = (0.0015, 0.1, 0.3)
+S1_I = (0.0025, 0.005, 0.01)
+S2_I = (0.05, 0.15, 0.2, 0.25)
+FIG6A_Y = (0, 1, 2, 3, 4, 5)
+FIG6B_Y = (6, 8, 10, 15, 20, 30)
+EQUI_COLS = ("h_e", "h_e_se", "v_e", "v_e_se", "v_hat_e", "v_bar_e", "v_r", "v_hat_r", "v_bar_r")
+I_QUASI_STATIC = 1e-3  # [1] da Cruz et al. 2005: quasi-static I <= 1e-3 < dense <= 0.1 < rapid
+I_RAPID = 0.1
+DPI = 150
+
+# The paper's notation (mathtext).
+XBAR = r"$\bar{x}$"
+TEX = {"v_o": r"$v_o$", "v_bar_o": r"$\bar{v}_o$", "v_bar": r"$\bar{v}$", "h_e": r"$h_e$", "v_e": r"$v_e$",
+       "v_hat_e": r"$\hat{v}_e$", "v_bar_e": r"$\bar{v}_e$", "v_hat_r": r"$\hat{v}_r$", "v_bar_r": r"$\bar{v}_r$",
+       "I": r"$I$", "mu": r"$\mu = \tau/P$", "W": r"$W$", "D": r"$D$", "x": r"$x$", "y": r"$y$"}
+
+
+def _g(v: float) -> str:
+    return f"{v:g}"
+
+
+def dlabel(D: float) -> str:
+    return rf"$D = {_g(D)}$"
+
+
+def hlabel(H: float) -> str:
+    return rf"$H = {_g(H)}$"
+
+
+def ilabel(i: float) -> str:
+    return rf"$I = {_g(i)}$"
+
+
+# ---------------------------------------------------------------- the CSVs
+
+
+def _cell(v: float) -> str:
+    """As `silodem figures` has always written them: 10 significant digits, NaN for a missing value."""
+    v = float(v)
+    return "%.10g" % v if math.isfinite(v) else "NaN"
+
+
+def write_atomic(path: Path, text: str | bytes) -> None:
+    tmp = path.with_name(f"{path.name}.tmp.{os.getpid()}")
+    mode = "wb" if isinstance(text, bytes) else "w"
+    with open(tmp, mode) as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+@dataclass
+class Figure:
+    """One figure: its CSV (columns, rows) and how to draw it from those rows."""
+
+    name: str
+    columns: list[str]
+    rows: list[list[float]]
+    draw: Callable  # draw(plt, data) -> matplotlib Figure; data: {column: np.ndarray}
+
+    def csv(self) -> str:
+        lines = [",".join(self.columns)]
+        lines += [",".join(_cell(v) for v in r) for r in self.rows]
+        return "\n".join(lines) + "\n"
+
+    def data(self) -> dict[str, np.ndarray]:
+        a = np.asarray(self.rows, dtype=float).reshape(len(self.rows), len(self.columns))
+        return {c: a[:, i] for i, c in enumerate(self.columns)}
+
+
+# ---------------------------------------------------------------- drawing helpers
+
+
+def _colours(n: int):
+    import matplotlib
+
+    cmap = matplotlib.colormaps["viridis"]
+    return [cmap(v) for v in (np.linspace(0.0, 0.88, n) if n > 1 else [0.35])]
+
+
+MARKERS = "osD^vP<>Xh"
+
+
+def _no_data(ax) -> None:
+    ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center", color="0.4", fontsize=12)
+
+
+def _finite(*arrays) -> np.ndarray:
+    m = np.ones(len(arrays[0]), dtype=bool)
+    for a in arrays:
+        m &= np.isfinite(a)
+    return m
+
+
+def _series(ax, x, y, err=None, *, colour, marker, label, logx=False, logy=False, ms=4.5, lw=1.3, ls="-"):
+    """Line with markers, broken where y is NaN (no line across a gap); error bars where err is finite.
+    Returns whether anything was drawn."""
+    ok = np.isfinite(x) & np.isfinite(y)
+    if logx:
+        ok &= x > 0
+    if logy:
+        ok &= y > 0
+    if not ok.any():
+        return False
+    order = np.argsort(x, kind="stable")
+    x, y = x[order], y[order]
+    ok = ok[order]
+    yy = np.where(ok, y, np.nan)
+    ax.plot(x, yy, ls=ls, lw=lw, color=colour, marker=marker, ms=ms, label=label, mec="white", mew=0.4)
+    if err is not None:
+        e = err[order]
+        good = ok & np.isfinite(e) & (e > 0)
+        if good.any():
+            ax.errorbar(x[good], y[good], yerr=e[good], fmt="none", ecolor=colour, elinewidth=1.0, capsize=2.5,
+                        capthick=1.0, alpha=0.9)
+    return True
+
+
+def _log_minor_labels(axis) -> None:
+    """Labels on some minor ticks of a log axis that spans less than two decades (else one label or two)."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    axis.set_minor_formatter(LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
+
+
+def _style(plt) -> None:
+    plt.rcParams.update({
+        "font.size": 10, "axes.titlesize": 10.5, "axes.labelsize": 11, "legend.fontsize": 8.5,
+        "axes.grid": True, "grid.color": "0.9", "grid.linewidth": 0.6, "axes.axisbelow": True,
+        "mathtext.fontset": "dejavusans", "figure.dpi": DPI, "figure.constrained_layout.use": True,
+        "legend.frameon": True, "legend.framealpha": 0.9, "legend.edgecolor": "0.8",
+    })
+
+
+# ---------------------------------------------------------------- the figures
+
+
+def fig1(st: Study, fits: dict) -> Figure | None:
+    case = st.base() or (st.cases[0] if st.cases else None)
+    if case is None or not case.member_dirs:
+        return None
+    member = case.member_dirs[0]
+    if not (member / "snapshot.csv").exists():
+        return None
+    t = read_csv(member / "snapshot.csv")
+    W, D = 40.0, case.D
+    try:
+        cfg = read_toml(member / "config.toml")
+        W = float(cfg.get("silo", {}).get("width", W))
+        D = float(cfg.get("silo", {}).get("orifice_width", D))
+    except SilodemDataError:
+        pass
+    rows = t[["x", "y", "r", "reinserted"]].to_numpy(dtype=float).tolist()
+    ytop = float(np.nanmax(t["y"] + t["r"])) if len(t) else 0.0
+    exit_depth = float(case.merged.fields.attrs.get("exit_depth", 2.0))
+
+    def draw(plt, d):
+        from matplotlib.collections import EllipseCollection
+
+        aspect = (ytop + 8) / (W + 4)
+        fig, ax = plt.subplots(figsize=(4.6, float(np.clip(4.6 * aspect + 0.6, 3.5, 16))))
+        cols = np.where(d["reinserted"] > 0.5, "#2ca02c", "#c8a060")
+        ec = EllipseCollection(2 * d["r"], 2 * d["r"], np.zeros_like(d["r"]), units="xy",
+                               offsets=np.column_stack([d["x"], d["y"]]), offset_transform=ax.transData,
+                               facecolors=cols, edgecolors="#555555", linewidths=0.25)
+        ax.add_collection(ec)
+        wall = dict(color="black", lw=2, solid_capstyle="butt")
+        ax.plot([-W / 2, -D / 2], [0, 0], **wall)
+        ax.plot([D / 2, W / 2], [0, 0], **wall)
+        ax.plot([-W / 2, -W / 2], [0, ytop + 2], **wall)
+        ax.plot([W / 2, W / 2], [0, ytop + 2], **wall)
+        ax.annotate("", xy=(W / 2 - 4, ytop * 0.8 - 8), xytext=(W / 2 - 4, ytop * 0.8),
+                    arrowprops=dict(arrowstyle="-|>", color="tab:red", lw=2))
+        ax.text(W / 2 - 3, ytop * 0.8 - 4, r"$g$", color="tab:red", fontsize=13)
+        ax.set_xlim(-W / 2 - 2, W / 2 + 2)
+        ax.set_ylim(-exit_depth - 4, ytop + 2)
+        ax.set_aspect("equal")
+        ax.grid(False)
+        ax.set_xlabel(TEX["x"])
+        ax.set_ylabel(TEX["y"])
+        ax.set_title(f"snapshot, {case.name} (reinserted grains green)")
+        return fig
+
+    return Figure("fig1", ["x", "y", "r", "reinserted"], rows, draw)
+
+
+def fig2(st: Study, fits: dict) -> Figure | None:
+    rows, hs = [], []
+    for c in st.h_sweep():
+        t = c.table("outlet_velocity")
+        if t is None:
+            continue
+        hs.append(c.H)
+        rows += [[c.H, a, b, e] for a, b, e in t[["x_bar", "v_o", "v_o_se"]].to_numpy(dtype=float)]
+    if not hs:
+        return None
+
+    def draw(plt, d):
+        fig, ax = plt.subplots(figsize=(6, 4.4))
+        drawn = False
+        for i, (H, col) in enumerate(zip(hs, _colours(len(hs)))):
+            m = d["H"] == H
+            drawn |= _series(ax, d["x_bar"][m], d["v_o"][m], d["v_o_se"][m], colour=col, marker=MARKERS[i % 10],
+                             label=hlabel(H))
+        if not drawn:
+            _no_data(ax)
+        ax.set_xlim(-1.1, 1.1)
+        ax.set_xlabel(XBAR)
+        ax.set_ylabel(TEX["v_o"])
+        ax.set_title(rf"$D = {_g(st.height_sweep_orifice)}$ (mean $\pm$ s.e.)")
+        if drawn:
+            ax.legend(loc="lower center")
+        return fig
+
+    return Figure("fig2", ["H", "x_bar", "v_o", "v_o_se"], rows, draw)
+
+
+def _grid_of(x: np.ndarray, y: np.ndarray):
+    """The regular grid the (x, y) rows lie on: (xs, ys, index of each row into (ny, nx)) or None."""
+    xs, ys = np.unique(x), np.unique(y)
+    if xs.size < 2 or ys.size < 2:
+        return None
+    if not (np.allclose(np.diff(xs), xs[1] - xs[0]) and np.allclose(np.diff(ys), ys[1] - ys[0])):
+        return None
+    ix = np.searchsorted(xs, x)
+    iy = np.searchsorted(ys, y)
+    return xs, ys, iy, ix
+
+
+def fig3(st: Study, fits: dict) -> Figure | None:
+    base = st.base()
+    if base is None:
+        return None
+    t = base.table("field")
+    if t is None:
+        return None
+    t = t[(t["y"] <= MAP_TOP) & (t["y"] >= -1.0)]
+    if len(t) == 0:
+        return None
+    x, y, v = (t[c].to_numpy(dtype=float) for c in ("x", "y", "v"))
+    with np.errstate(invalid="ignore"):
+        arrow = ((np.fmod(np.abs(np.round(x)), 2.0) == 0) & (np.fmod(np.abs(np.round(y)), 2.0) == 0)
+                 & np.isfinite(v) & (v > 0))
+    rows = np.column_stack([t[["x", "y", "v", "vx", "vy", "I"]].to_numpy(dtype=float), arrow.astype(float)]).tolist()
+    attrs = base.merged.fields.attrs
+    W = float(attrs.get("width", 40.0))
+    D = base.D
+
+    def draw(plt, d):
+        from matplotlib.colors import LogNorm
+
+        grid = _grid_of(d["x"], d["y"])
+        ratio = (np.ptp(d["y"]) + 1) / (np.ptp(d["x"]) + 1) if len(d["x"]) else 1.0
+        fig, (a, b) = plt.subplots(1, 2, figsize=(11, float(np.clip(4.4 * ratio + 1.2, 3.5, 12))))
+        for ax in (a, b):
+            ax.set_xlabel(TEX["x"])
+            ax.set_ylabel(TEX["y"])
+            ax.grid(False)
+        a.set_title(rf"(a) $|\mathbf{{v}}|$ and streamlines, {base.name}")
+        b.set_title(r"(b) inertial number $I$")
+        if grid is None:
+            _no_data(a)
+            _no_data(b)
+            return fig
+        xs, ys, iy, ix = grid
+        w = xs[1] - xs[0]
+        shape = (ys.size, xs.size)
+
+        def plane(col):
+            p = np.full(shape, np.nan)
+            p[iy, ix] = d[col]
+            return p
+
+        V, VX, VY, I = plane("v"), plane("vx"), plane("vy"), plane("I")
+        xe = np.concatenate([xs - w / 2, [xs[-1] + w / 2]])
+        ye = np.concatenate([ys - w / 2, [ys[-1] + w / 2]])
+        for ax in (a, b):
+            ax.set_xlim(xe[0], xe[-1])
+            ax.set_ylim(-0.5 if ye[0] < -0.5 else ye[0], ye[-1])
+            ax.set_aspect("equal")
+        if np.isfinite(V).any():
+            m = a.pcolormesh(xe, ye, np.ma.masked_invalid(V), cmap="viridis", shading="flat",
+                             vmin=0, vmax=float(np.nanmax(V)))
+            fig.colorbar(m, cax=a.inset_axes([1.03, 0.0, 0.045, 1.0]), label=r"$|\mathbf{v}|\ [\sqrt{gd}]$")
+            U, Vy = np.ma.masked_invalid(VX), np.ma.masked_invalid(VY)
+            mask = U.mask | Vy.mask
+            U = np.ma.array(U.filled(0.0), mask=mask)
+            Vy = np.ma.array(Vy.filled(0.0), mask=mask)
+            a.streamplot(xs, ys, U, Vy, color="white", linewidth=0.8, density=(1.0, 1.6 * (ys.size / xs.size) ** 0.5),
+                         arrowsize=0.8, broken_streamlines=True)
+        else:
+            _no_data(a)
+        Ipos = np.where(I > 0, I, np.nan)
+        if np.isfinite(Ipos).any():
+            m = b.pcolormesh(xe, ye, np.ma.masked_invalid(Ipos), cmap="cividis", shading="flat",
+                             norm=LogNorm(vmin=1e-4, vmax=1.0))
+            cb = fig.colorbar(m, cax=b.inset_axes([1.03, 0.0, 0.045, 1.0]), label=r"$I$")
+            for lim in (I_QUASI_STATIC, I_RAPID):
+                cb.ax.axhline(lim, color="white", lw=1.5)
+            for text, lo, hi in (("quasi-static", 1e-4, I_QUASI_STATIC), ("dense", I_QUASI_STATIC, I_RAPID),
+                                 ("rapid", I_RAPID, 1.0)):
+                cb.ax.text(0.5, math.sqrt(lo * hi), text, rotation=90, ha="center", va="center", fontsize=7,
+                           color="white" if lo < 1e-2 else "black", transform=cb.ax.get_yaxis_transform())
+            for xd in (-D / 2, D / 2):
+                b.axvline(xd, color="white", ls="--", lw=1.1)
+        else:
+            _no_data(b)
+        for ax in (a, b):  # the base and the orifice
+            ax.plot([xe[0], -D / 2], [0, 0], color="black", lw=2.5, solid_capstyle="butt")
+            ax.plot([D / 2, xe[-1]], [0, 0], color="black", lw=2.5, solid_capstyle="butt")
+        return fig
+
+    return Figure("fig3", ["x", "y", "v", "vx", "vy", "I", "arrow"], rows, draw)
+
+
+def fig4(st: Study, fits: dict) -> Figure | None:
+    rows, ds = [], []
+    for c in st.d_sweep():
+        t = c.table("outlet_velocity")
+        if t is None:
+            continue
+        ds.append(c.D)
+        rows += [[c.D, *r] for r in t[["x_bar", "v_o", "v_o_se", "v_bar_o", "v_bar_o_se"]].to_numpy(dtype=float)]
+    if not ds:
+        return None
+    prof = (fits.get("outlet_profile") or {}).get("cases", {})
+    g = 1.0
+    cases = {c.D: c for c in st.d_sweep()}
+    if cases:
+        g = float(next(iter(cases.values())).merged.fields.attrs.get("gravity", 1.0))
+
+    def draw(plt, d):
+        from .fits import outlet_profile
+
+        fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
+        drawn = False
+        xf = np.linspace(-1, 1, 201)
+        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
+            m = d["D"] == D
+            mk = MARKERS[i % 10]
+            drawn |= _series(a, d["x_bar"][m], d["v_o"][m], d["v_o_se"][m], colour=col, marker=mk, label=None, lw=0)
+            _series(b, d["x_bar"][m], d["v_bar_o"][m], d["v_bar_o_se"][m], colour=col, marker=mk, label=dlabel(D))
+            f = prof.get(cases[D].name) if D in cases else None
+            if f and f.get("params") and f["params"].get("nu") is not None and f["params"].get("v_max") is not None:
+                vm, nu = f["params"]["v_max"], f["params"]["nu"]
+                se = f.get("errors", {}).get("nu")
+                sv = f.get("errors", {}).get("v_max")
+                lab = (rf"$D = {_g(D)}$: $v_\mathrm{{max}} = {vm:.2f}" + (rf" \pm {sv:.2f}$" if sv is not None else "$")
+                       + rf", $\nu = {nu:.2f}" + (rf" \pm {se:.2f}$" if se is not None else "$"))
+                a.plot(xf, outlet_profile(xf, vm, nu), color=col, lw=1.3, label=lab)
+                b.plot(xf, outlet_profile(xf, vm, nu) / math.sqrt(g * D), color=col, lw=0.8, ls=":", alpha=0.8)
+        a.set_title(r"(a) lines: $v_o = v_\mathrm{max}\,(1-\bar{x}^2)^\nu$, fitted on $|\bar{x}| < 1$")
+        b.set_title(r"(b) symbols: mean $\pm$ s.e.")
+        for ax in (a, b):
+            ax.set_xlim(-1.1, 1.1)
+            ax.set_xlabel(XBAR)
+        a.set_ylabel(TEX["v_o"])
+        b.set_ylabel(TEX["v_bar_o"])
+        if not drawn:
+            _no_data(a)
+            _no_data(b)
+        else:
+            a.legend(loc="lower center", fontsize=7.5)
+            b.legend(loc="lower center")
+        return fig
+
+    return Figure("fig4", ["D", "x_bar", "v_o", "v_o_se", "v_bar_o", "v_bar_o_se"], rows, draw)
+
+
+def fig5(st: Study, fits: dict) -> Figure | None:
+    rows, ds = [], []
+    for c in st.d_sweep():
+        t = c.table("centreline")
+        if t is None:
+            continue
+        ds.append(c.D)
+        t = t[t["y"] >= 0]
+        rows += [[c.D, *r] for r in t[["y", "v_bar", "v", "v_se"]].to_numpy(dtype=float)]
+    if not ds:
+        return None
+
+    def draw(plt, d):
+        fig, ax = plt.subplots(figsize=(6.4, 4.8))
+        inset = ax.inset_axes([0.47, 0.42, 0.5, 0.5])
+        drawn = False
+        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
+            m = d["D"] == D
+            drawn |= _series(ax, d["y"][m], d["v_bar"][m], colour=col, marker=MARKERS[i % 10], label=dlabel(D), ms=3.5)
+            mi = m & (d["y"] <= INSET_TOP + 1e-9)
+            _series(inset, d["y"][mi], d["v_bar"][mi], colour=col, marker=MARKERS[i % 10], label=None, ms=3.5)
+        ymax = float(np.nanmax(d["y"])) if len(d["y"]) else CENTRELINE_TOP
+        ax.set_xlim(0, min(CENTRELINE_TOP, ymax))
+        inset.set_xlim(0, INSET_TOP)
+        inset.tick_params(labelsize=7.5)
+        inset.set_xlabel(TEX["y"], fontsize=8, labelpad=1)
+        inset.set_ylabel(TEX["v_bar"], fontsize=8, labelpad=1)
+        ax.set_xlabel(TEX["y"])
+        ax.set_ylabel(TEX["v_bar"] + r" at $\bar{x} = 0$")
+        if drawn:
+            ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
+        else:
+            _no_data(ax)
+        return fig
+
+    return Figure("fig5", ["D", "y", "v_bar", "v", "v_se"], rows, draw)
+
+
+def fig6(st: Study, fits: dict) -> Figure | None:
+    base = st.base()
+    if base is None:
+        return None
+    t = base.table("field")
+    if t is None:
+        return None
+    x, y, I = (t[c].to_numpy(dtype=float) for c in ("x", "y", "I"))
+    xb = 2.0 * x / base.D
+    rows, ya, yb = [], [], []
+    for ys, used in ((FIG6A_Y, ya), (FIG6B_Y, yb)):
+        for yy in ys:
+            with np.errstate(invalid="ignore"):
+                m = (np.abs(y - yy) < MATCH_TOL) & (np.abs(xb) <= 1.0 + MATCH_TOL) & (I > 0)
+            if m.any():
+                used.append(yy)
+                rows += [[float(yy), a, b] for a, b in zip(xb[m], I[m])]
+    if not rows:
+        return None
+
+    def draw(plt, d):
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
+        for ax, used, letter in ((axes[0], ya, "(a)"), (axes[1], yb, "(b)")):
+            drawn = False
+            for i, (yy, col) in enumerate(zip(used, _colours(len(used)))):
+                m = np.abs(d["y"] - yy) < MATCH_TOL
+                drawn |= _series(ax, d["x_bar"][m], d["I"][m], colour=col, marker=MARKERS[i % 10],
+                                 label=rf"$y = {_g(yy)}$", logy=True)
+            ax.set_yscale("log")
+            _log_minor_labels(ax.yaxis)
+            ax.set_xlim(-1.1, 1.1)
+            ax.set_xlabel(XBAR)
+            ax.set_ylabel(TEX["I"])
+            ax.set_title(f"{letter} {base.name}" if letter == "(a)" else letter)
+            if drawn:
+                ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5))
+            else:
+                _no_data(ax)
+        return fig
+
+    return Figure("fig6", ["y", "x_bar", "I"], rows, draw)
+
+
+def _equi_rows(st: Study) -> tuple[list[list[float]], list[float]]:
+    rows, ds = [], []
+    for c in st.d_sweep():
+        t = c.table("equi_inertial")
+        if t is None:
+            continue
+        ds.append(c.D)
+        cols = [t[n].to_numpy(dtype=float) if n in t else np.full(len(t), np.nan) for n in EQUI_COLS]
+        base = t[["I_star", "x_bar"]].to_numpy(dtype=float)
+        for k in range(len(t)):
+            rows.append([c.D, base[k, 0], base[k, 1], *(col[k] for col in cols)])
+    return rows, ds
+
+
+EQUI_HEADER = ["D", "I_star", "x_bar", *EQUI_COLS]
+
+
+def _equi_panel(ax, d, ds, istar, col, err, letter, legend):
+    drawn = False
+    for i, (D, c) in enumerate(zip(ds, _colours(len(ds)))):
+        m = (d["D"] == D) & (np.abs(d["I_star"] - istar) < MATCH_TOL)
+        drawn |= _series(ax, d["x_bar"][m], d[col][m], d[err][m] if err else None, colour=c, marker=MARKERS[i % 10],
+                         label=dlabel(D))
+    ax.set_xlim(-1.1, 1.1)
+    ax.set_xlabel(XBAR)
+    ax.set_ylabel(TEX[col])
+    ax.set_title(f"({letter}) {ilabel(istar)}")
+    if not drawn:
+        _no_data(ax)
+    return drawn
+
+
+def _legend_from(fig, axes, ds, ax_for_legend):
+    """The D legend beside `ax_for_legend`, from the first panel that drew every D."""
+    for ax in axes:
+        h, l = ax.get_legend_handles_labels()
+        if len(l) == len(ds):
+            ax_for_legend.legend(h, l, loc="center left", bbox_to_anchor=(1.02, 0.5))
+            return
+    handles, labels = [], []
+    for ax in axes:
+        for h, l in zip(*ax.get_legend_handles_labels()):
+            if l not in labels:
+                handles.append(h)
+                labels.append(l)
+    if handles:
+        ax_for_legend.legend(handles, labels, loc="center left", bbox_to_anchor=(1.02, 0.5))
+
+
+def equi_figure(name, istars, top, top_err, bottom, bottom_err=None):
+    def make(st: Study, fits: dict) -> Figure | None:
+        rows, ds = _equi_rows(st)
+        if not ds:
+            return None
+
+        def draw(plt, d):
+            n = len(istars)
+            fig, axes = plt.subplots(2, n, figsize=(3.9 * n + 1.2, 7.2), squeeze=False)
+            for i, istar in enumerate(istars):
+                _equi_panel(axes[0, i], d, ds, istar, top, top_err, chr(ord("a") + i), False)
+                _equi_panel(axes[1, i], d, ds, istar, bottom, bottom_err, chr(ord("a") + n + i), False)
+            _legend_from(fig, list(axes.flat), ds, axes[0, n - 1])
+            return fig
+
+        return Figure(name, EQUI_HEADER, rows, draw)
+
+    return make
+
+
+def fig9(st: Study, fits: dict) -> Figure | None:
+    rows, ds = _equi_rows(st)
+    if not ds:
+        return None
+
+    def draw(plt, d):
+        n = len(MAIN_I)
+        fig, axes = plt.subplots(1, n, figsize=(3.9 * n + 1.2, 4.6))
+        for i, istar in enumerate(MAIN_I):
+            ax = axes[i]
+            drawn = _equi_panel(ax, d, ds, istar, "v_hat_r", None, chr(ord("a") + i), False)
+            if not drawn:
+                continue
+            # Room for the inset at the top: the main curves use the lower 55 %.
+            m = np.abs(d["I_star"] - istar) < MATCH_TOL
+            top = np.nanmax(np.where(m, d["v_hat_r"], np.nan))
+            bottom = min(0.0, float(np.nanmin(np.where(m, d["v_hat_r"], np.nan))))
+            ax.set_ylim(bottom, bottom + (top - bottom) * 1.85)
+            inset = ax.inset_axes([0.2, 0.6, 0.6, 0.36])
+            ok = False
+            for k, (D, c) in enumerate(zip(ds, _colours(len(ds)))):
+                mm = m & (d["D"] == D)
+                ok |= _series(inset, d["x_bar"][mm], d["v_bar_r"][mm], colour=c, marker=MARKERS[k % 10], label=None,
+                              ms=2.5, lw=0.9)
+            inset.set_xlim(-1.1, 1.1)
+            inset.tick_params(labelsize=7)
+            inset.set_ylabel(TEX["v_bar_r"], fontsize=8, labelpad=1)
+            inset.grid(False)
+            if not ok:
+                _no_data(inset)
+        _legend_from(fig, list(axes), ds, axes[n - 1])
+        return fig
+
+    return Figure("fig9", EQUI_HEADER, rows, draw)
+
+
+def fig10(st: Study, fits: dict) -> Figure | None:
+    rows, ds = [], []
+    for c in st.d_sweep():
+        t = c.table("equi_inertial")
+        if t is None:
+            continue
+        ds.append(c.D)
+        t = t[np.abs(t["x_bar"].to_numpy(dtype=float)) < MATCH_TOL]
+        rows += [[c.D, *r] for r in t[["I_star", "v_hat_r", "v_bar_r"]].to_numpy(dtype=float)]
+    if not ds:
+        return None
+
+    def draw(plt, d):
+        fig, ax = plt.subplots(figsize=(6, 4.4))
+        drawn = False
+        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
+            m = d["D"] == D
+            drawn |= _series(ax, d["I_star"][m], d["v_hat_r"][m], colour=col, marker=MARKERS[i % 10],
+                             label=dlabel(D), logx=True)
+        ax.set_xscale("log")
+        ax.set_xlabel(TEX["I"])
+        ax.set_ylabel(TEX["v_hat_r"] + r" at $\bar{x} = 0$")
+        if drawn:
+            ax.legend(loc="upper left")
+        else:
+            _no_data(ax)
+        return fig
+
+    return Figure("fig10", ["D", "I_star", "v_hat_r", "v_bar_r"], rows, draw)
+
+
+def fig_beverloo(st: Study, fits: dict) -> Figure | None:
+    from .fits import beverloo, beverloo_points
+
+    pts = beverloo_points(st)
+    if len(pts["D"]) == 0:
+        return None
+    bev = fits.get("beverloo") or {}
+    p = bev.get("params") or {}
+    C, k = p.get("C"), p.get("k")
+    g, dd = float(bev.get("g", 1.0)), float(bev.get("d", 1.0))
+    have_fit = C is not None and k is not None
+    fit_vals = beverloo(pts["D"], C, k, g, dd) if have_fit else np.full(len(pts["D"]), np.nan)
+    rows = [[a, b, c, e] for a, b, c, e in zip(pts["D"], pts["W"], pts["W_se"], fit_vals)]
+
+    def draw(plt, d):
+        fig, ax = plt.subplots(figsize=(6, 4.4))
+        se = np.where(np.isfinite(d["W_se"]), d["W_se"], np.nan)
+        ax.errorbar(d["D"], d["W"], yerr=np.nan_to_num(se), fmt="o", color=_colours(1)[0], ms=5, capsize=3,
+                    label=r"simulation (mean $\pm$ s.e. over members)")
+        if have_fit:
+            lo = max(0.0, float(d["D"].min()) - 1.0, k * dd)
+            xs = np.linspace(lo, float(d["D"].max()) + 1.0, 200)
+            e = bev.get("errors") or {}
+            sC, sk = e.get("C"), e.get("k")
+            txt = (rf"$C = {C:.3f}" + (rf" \pm {sC:.3f}$" if sC is not None else "$") + ", "
+                   + rf"$k = {k:.2f}" + (rf" \pm {sk:.2f}$" if sk is not None else "$"))
+            if bev.get("weighted") and bev.get("dof", 0) > 0 and bev.get("chi2") is not None:
+                txt += rf", $\chi^2/\nu = {bev['chi2'] / bev['dof']:.2f}$"
+            elif not bev.get("weighted"):
+                txt += " (unweighted: one member, no s.e.)"
+            ax.plot(xs, beverloo(xs, C, k, g, dd), color="tab:orange", lw=1.8,
+                    label=r"$W = C\sqrt{g}\,(D - k d)^{3/2}$" + "\n" + txt)
+            ax.set_xlim(max(0.0, float(d["D"].min()) - 1.0), float(d["D"].max()) + 1.0)
+        ax.set_xlabel(TEX["D"])
+        ax.set_ylabel(r"$W$ (mass per unit time, $\rho = g = d = 1$)")
+        ax.set_title(rf"discharge rate at $H = {_g(st.orifice_sweep_height)}$")
+        ax.legend(loc="upper left")
+        return fig
+
+    return Figure("fig_beverloo", ["D", "W", "W_se", "W_fit"], rows, draw)
+
+
+def fig_mu_i(st: Study, fits: dict) -> Figure | None:
+    rows, ds = [], []
+    for c in st.d_sweep():
+        t = c.table("field")
+        if t is None or "mu" not in t:
+            continue
+        I, mu, y = (t[n].to_numpy(dtype=float) for n in ("I", "mu", "y"))
+        with np.errstate(invalid="ignore"):
+            m = (I > 0) & np.isfinite(mu) & (y >= 0)
+        ds.append(c.D)
+        rows += [[c.D, a, b] for a, b in zip(I[m], mu[m])]
+    if not rows:
+        return None
+
+    def draw(plt, d):
+        fig, ax = plt.subplots(figsize=(6, 4.4))
+        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
+            m = d["D"] == D
+            if m.any():
+                ax.scatter(d["I"][m], d["mu"][m], s=6, color=col, alpha=0.6, lw=0, label=dlabel(D))
+        ax.set_xscale("log")
+        ax.set_xlim(1e-4, 2)
+        ax.set_ylim(bottom=0)
+        ax.set_xlabel(TEX["I"])
+        ax.set_ylabel(TEX["mu"])
+        ax.set_title("stress ratio, every trusted bin of the D sweep")
+        ax.legend(loc="upper left", markerscale=2.5)
+        return fig
+
+    return Figure("fig_mu_I", ["D", "I", "mu"], rows, draw)
+
+
+MAKERS: list[tuple[str, Callable]] = [
+    ("fig1", fig1), ("fig2", fig2), ("fig3", fig3), ("fig4", fig4), ("fig5", fig5), ("fig6", fig6),
+    ("fig7", equi_figure("fig7", MAIN_I, "h_e", "h_e_se", "v_e")),
+    ("fig8", equi_figure("fig8", MAIN_I, "v_hat_e", None, "v_bar_e")),
+    ("fig9", fig9), ("fig10", fig10),
+    ("figS1", equi_figure("figS1", S1_I, "v_hat_r", None, "v_bar_r")),
+    ("figS2", equi_figure("figS2", S2_I, "v_hat_r", None, "v_bar_r")),
+    ("fig_beverloo", fig_beverloo), ("fig_mu_I", fig_mu_i),
+]
+NAMES = [n for n, _ in MAKERS]
+
+
+# ---------------------------------------------------------------- driver
+
+
+def _pyplot():
+    """matplotlib.pyplot on the Agg backend, or (None, why)."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg", force=True)
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        return None, f"matplotlib is not importable ({e}); on Debian: apt-get install python3-matplotlib"
+    return plt, ""
+
+
+def render(study_dir: os.PathLike | str, only: list[str] | None = None, log=None) -> dict:
+    """Writes DIR/figures/: every figure's CSV, PNG and PDF, and fits.json. Returns {"csv": [...], "png": [...],
+    "pdf": [...], "skipped": [...], "missing": "" or why nothing was drawn}. Raises SilodemDataError for a
+    folder it cannot read."""
+    import warnings
+
+    log = log or sys.stderr
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # cases not merged yet: reported below via study.skipped
+        st = load_study(study_dir)
+    if st.skipped:
+        print(f"figures: cases not merged yet, left out: {', '.join(st.skipped)}", file=log)
+    out_dir = Path(study_dir) / "figures"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result = {"csv": [], "png": [], "pdf": [], "skipped": [], "missing": ""}
+    try:
+        from .fits import study_fits
+
+        fits = study_fits(st)
+        write_atomic(out_dir / "fits.json", json.dumps(fits, indent=2, allow_nan=False) + "\n")
+        result["fits"] = str(out_dir / "fits.json")
+    except ImportError as e:
+        fits = {}
+        result["missing"] = f"scipy is not importable ({e}); on Debian: apt-get install python3-scipy. "
+        print(f"figures: no fits.json: {result['missing']}", file=log)
+    figs = []
+    for name, make in MAKERS:
+        if only and name not in only:
+            continue
+        f = make(st, fits)
+        if f is None:
+            print(f"figures: {name} skipped (its tables are missing in {study_dir})", file=log)
+            result["skipped"].append(name)
+            continue
+        write_atomic(out_dir / f"{name}.csv", f.csv())
+        result["csv"].append(str(out_dir / f"{name}.csv"))
+        figs.append(f)
+    plt, why = _pyplot()
+    if plt is None:
+        result["missing"] += why
+        print(f"figures: {why}: wrote only the CSVs (and fits.json) in {out_dir}", file=log)
+        return result
+    _style(plt)
+    for f in figs:
+        fig = f.draw(plt, f.data())
+        for ext in ("png", "pdf"):
+            target = out_dir / f"{f.name}.{ext}"
+            tmp = target.with_name(f"{target.name}.tmp.{os.getpid()}.{ext}")
+            fig.savefig(tmp, dpi=DPI, format=ext)
+            os.replace(tmp, target)
+            fig.set_layout_engine("none")  # the PDF keeps the PNG's layout (same size in inches): half the work
+            result[ext].append(str(target))
+        plt.close(fig)
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python3 -m silodem.figures",
+                                description="Draw the paper's figures (and Beverloo, mu(I)) of a silodem study "
+                                            "folder into DIR/figures/: figX.png, figX.pdf, figX.csv, fits.json.")
+    p.add_argument("dir", help="study folder (from `silodem study`): D<D>-H<H>/merged/ case folders and study.json")
+    p.add_argument("--only", action="append", choices=NAMES, help="draw only this figure (repeatable)")
+    a = p.parse_args(argv)
+    try:
+        r = render(a.dir, a.only)
+    except SilodemDataError as e:
+        print(f"figures: {e}", file=sys.stderr)
+        return 2
+    if r["missing"] and not r["png"]:
+        return 1
+    print(f"figures: {len(r['png'])} PNGs (and PDFs) in {Path(a.dir) / 'figures'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
