@@ -291,7 +291,7 @@ def fig3(st: Study, fits: dict) -> Figure | None:
 
         grid = _grid_of(d["x"], d["y"])
         ratio = (np.ptp(d["y"]) + 1) / (np.ptp(d["x"]) + 1) if len(d["x"]) else 1.0
-        fig, (a, b) = plt.subplots(1, 2, figsize=(11, float(np.clip(4.4 * ratio + 1.2, 3.5, 12))))
+        fig, (a, b) = plt.subplots(1, 2, figsize=(11, float(np.clip(4.0 * ratio + 0.9, 3.5, 12))))
         for ax in (a, b):
             ax.set_xlabel(TEX["x"])
             ax.set_ylabel(TEX["y"])
@@ -383,13 +383,13 @@ def fig4(st: Study, fits: dict) -> Figure | None:
             f = prof.get(cases[D].name) if D in cases else None
             if f and f.get("params") and f["params"].get("nu") is not None and f["params"].get("v_max") is not None:
                 vm, nu = f["params"]["v_max"], f["params"]["nu"]
-                se = f.get("errors", {}).get("nu")
-                sv = f.get("errors", {}).get("v_max")
+                se = f.get("errors_scaled", {}).get("nu")
+                sv = f.get("errors_scaled", {}).get("v_max")
                 lab = (rf"$D = {_g(D)}$: $v_\mathrm{{max}} = {vm:.2f}" + (rf" \pm {sv:.2f}$" if sv is not None else "$")
                        + rf", $\nu = {nu:.2f}" + (rf" \pm {se:.2f}$" if se is not None else "$"))
                 a.plot(xf, outlet_profile(xf, vm, nu), color=col, lw=1.3, label=lab)
                 b.plot(xf, outlet_profile(xf, vm, nu) / math.sqrt(g * D), color=col, lw=0.8, ls=":", alpha=0.8)
-        a.set_title(r"(a) lines: $v_o = v_\mathrm{max}\,(1-\bar{x}^2)^\nu$, fitted on $|\bar{x}| < 1$")
+        a.set_title(r"(a) lines: $v_o = v_\mathrm{max}\,(1-\bar{x}^2)^\nu$ fitted on $|\bar{x}| < 1$ ($\pm$ s.e.)")
         b.set_title(r"(b) symbols: mean $\pm$ s.e.")
         for ax in (a, b):
             ax.set_xlim(-1.1, 1.1)
@@ -646,7 +646,7 @@ def fig_beverloo(st: Study, fits: dict) -> Figure | None:
         if have_fit:
             lo = max(0.0, float(d["D"].min()) - 1.0, k * dd)
             xs = np.linspace(lo, float(d["D"].max()) + 1.0, 200)
-            e = bev.get("errors") or {}
+            e = bev.get("errors_scaled") or {}
             sC, sk = e.get("C"), e.get("k")
             txt = (rf"$C = {C:.3f}" + (rf" \pm {sC:.3f}$" if sC is not None else "$") + ", "
                    + rf"$k = {k:.2f}" + (rf" \pm {sk:.2f}$" if sk is not None else "$"))

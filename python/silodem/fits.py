@@ -8,7 +8,12 @@
   standard errors are NaN (`message` says so).
 - Self-similar outlet profile (Janda et al., PRL 108, 248001, 2012), v_o(x_bar) = v_max (1 - x_bar^2)^nu,
   per D over the outlet row's bins with |x_bar| < 1 (the model is 0 at the edges, where grains still move),
-  weighted by v_o_se the same way.
+  weighted by v_o_se the same way, except that each standard error is floored at the median of the
+  profile's: a standard error from two members can be ~0 by chance, and one such bin would pin the curve.
+
+Both report chi2/dof and `errors_scaled` = errors x sqrt(max(1, chi2/dof)) (the Birge ratio): when the
+points scatter more than their standard errors say (few members, or a law that does not hold exactly),
+those are the honest uncertainties; the figures quote them.
 
 Units: d = rho = g = 1 unless the fields say otherwise (C then carries rho).
 """
@@ -45,6 +50,7 @@ class FitResult:
 
     params: dict[str, float]
     errors: dict[str, float]
+    errors_scaled: dict[str, float]
     covariance: list[list[float]]
     chi2: float
     dof: int
@@ -77,16 +83,19 @@ def _json_safe(obj):
 
 def _nan_result(names: Sequence[str], n: int, message: str) -> FitResult:
     return FitResult(params={p: NAN for p in names}, errors={p: NAN for p in names},
-                     covariance=[[NAN] * len(names) for _ in names], chi2=NAN, dof=max(0, n - len(names)), n=n,
+                     errors_scaled={p: NAN for p in names}, covariance=[[NAN] * len(names) for _ in names], chi2=NAN, dof=max(0, n - len(names)), n=n,
                      weighted=False, message=message)
 
 
-def _curve_fit(model, x, y, se, p0, bounds, names, what):
-    """Weighted (absolute sigma) when every se is finite and > 0, else unweighted with NaN errors."""
+def _curve_fit(model, x, y, se, p0, bounds, names, what, floor_median=False):
+    """Weighted (absolute sigma) when every se is finite and > 0, else unweighted with NaN errors.
+    floor_median: each se is raised to at least the median se."""
     from scipy.optimize import curve_fit
 
     n = len(x)
     weighted = se is not None and len(se) == n and np.all(np.isfinite(se)) and np.all(se > 0)
+    if weighted and floor_median:
+        se = np.maximum(se, np.median(se))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # OptimizeWarning on dof = 0: the covariance is still J^T S^-1 J
         try:
@@ -99,15 +108,20 @@ def _curve_fit(model, x, y, se, p0, bounds, names, what):
         r = (y - model(x, *popt)) / se
         chi2 = float(np.sum(r * r))
         errors = dict(zip(names, map(float, np.sqrt(np.diag(pcov)))))
+        dof = n - len(names)
+        birge = math.sqrt(max(1.0, chi2 / dof)) if dof > 0 else 1.0
+        scaled = {p: e * birge for p, e in errors.items()}
         cov = pcov.tolist()
-        msg = f"{what}: weighted by the members' standard errors (absolute sigma)"
+        msg = f"{what}: weighted by the members' standard errors (absolute sigma"
+        msg += ", each floored at their median)" if floor_median else ")"
     else:
         chi2 = NAN
         errors = {p: NAN for p in names}
+        scaled = dict(errors)
         cov = [[NAN] * len(names) for _ in names]
         why = "one member per case" if se is None or np.all(~np.isfinite(se)) else "a standard error is missing or 0"
         msg = f"{what}: {why}, so no standard errors: unweighted least squares, errors NaN"
-    return FitResult(params=params, errors=errors, covariance=cov, chi2=chi2, dof=n - len(names), n=n,
+    return FitResult(params=params, errors=errors, errors_scaled=scaled, covariance=cov, chi2=chi2, dof=n - len(names), n=n,
                      weighted=bool(weighted), message=msg)
 
 
@@ -146,7 +160,8 @@ def fit_outlet_profile(x_bar, v, v_se=None) -> FitResult:
     if len(x) < 3:
         return _nan_result(names, len(x), f"outlet profile: {len(x)} bins with |x_bar| < 1; a fit needs three")
     p0 = (float(np.max(v)) if np.max(v) > 0 else 1.0, 0.5)
-    return _curve_fit(outlet_profile, x, v, se, p0, ([0.0, 0.0], [np.inf, 20.0]), names, "outlet profile")
+    return _curve_fit(outlet_profile, x, v, se, p0, ([0.0, 0.0], [np.inf, 20.0]), names, "outlet profile",
+                      floor_median=True)
 
 
 # ---------------------------------------------------------------- a study's fits
