@@ -1,0 +1,25 @@
+"""report.html: one self-contained page (every figure embedded, the case table, the fits, provenance)."""
+
+from __future__ import annotations
+
+import re
+
+import silodem
+from silodem import figures, report
+
+
+def test_report_is_self_contained(rendered, tmp_path):
+    study, _ = rendered
+    out = report.write_report(study, tmp_path / "r.html")
+    text = out.read_text()
+    assert text.startswith("<!DOCTYPE html>")
+    assert len(re.findall(r'src="data:image/png;base64,', text)) == len(figures.NAMES)
+    # Nothing fetched from elsewhere: no external src/href.
+    assert not re.search(r'(src|href)="(?!data:)', text)
+    st = silodem.load_study(study)
+    for c in st.cases:
+        assert f"<td class=\"l\">{c.name}</td>" in text
+        r = c.merged.summary["discharge_rate"]
+        assert f"{r:.4g} ± " in text, c.name
+    assert "Beverloo" in text and "Outlet profile" in text and "Provenance" in text
+    assert report.main([str(study), "--out", str(tmp_path / "r2.html")]) == 0
