@@ -8,8 +8,8 @@
 #include <string>
 
 #include "bench_states.hpp"
-#include "contact_kernel.hpp"
-#include "integrator.hpp"
+#include "kernels/contact_kernel.hpp"
+#include "engine/integrator.hpp"
 
 namespace dem::bench {
 namespace {

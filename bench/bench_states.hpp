@@ -1,13 +1,13 @@
-// Owns: the states the benchmarks run on, built in code: dense packings of N grains (tests/dense_packing.hpp)
+// Owns: the states the benchmarks run on, built in code: dense packings of N grains (tests/support/dense_packing.hpp)
 // with their neighbour list, and a flowing D = 14 silo. Not here: timing (bench_*.cpp).
 #pragma once
 #include <map>
 #include <memory>
 #include <string>
 
-#include "../tests/dense_packing.hpp"
-#include "cell_list.hpp"
-#include "simulation.hpp"
+#include "support/dense_packing.hpp"
+#include "engine/cell_list.hpp"
+#include "sim/simulation.hpp"
 
 namespace dem::bench {
 

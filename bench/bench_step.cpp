@@ -7,7 +7,7 @@
 #include <string>
 
 #include "bench_states.hpp"
-#include "contact_kernel.hpp"
+#include "kernels/contact_kernel.hpp"
 
 namespace dem::bench {
 namespace {

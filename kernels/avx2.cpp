@@ -13,7 +13,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
 
-#include "pair_pipeline.hpp"
+#include "kernels/pair_pipeline.hpp"
 
 namespace dem::kernels::avx2 {
 namespace {

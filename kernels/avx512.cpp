@@ -11,7 +11,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
 
-#include "pair_pipeline.hpp"
+#include "kernels/pair_pipeline.hpp"
 
 namespace dem::kernels::avx512 {
 namespace {

@@ -6,7 +6,7 @@
 // a dense pile costs no mispredictions; the force law is contact_model.hpp's, called as the reference calls it.
 #include <cmath>
 
-#include "pair_pipeline.hpp"
+#include "kernels/pair_pipeline.hpp"
 
 namespace dem::kernels::compact {
 namespace {

@@ -1,5 +1,5 @@
 // Owns: the signature every grain-grain contact-force kernel implements, and the registry API.
-// Not here: neighbour search (src/cell_list.hpp), the force law (src/contact_model.hpp), walls.
+// Not here: neighbour search (src/engine/cell_list.hpp), the force law (src/engine/contact_model.hpp), walls.
 #pragma once
 #include <cstdint>
 #include <span>
@@ -7,9 +7,9 @@
 #include <string_view>
 #include <vector>
 
-#include "cell_list.hpp"
-#include "contact_model.hpp"
-#include "particles.hpp"
+#include "engine/cell_list.hpp"
+#include "engine/contact_model.hpp"
+#include "engine/particles.hpp"
 
 namespace dem {
 

@@ -1,7 +1,7 @@
 // Owns: the declarations of each kernel implementation's entry point (one namespace per file).
 // Not here: the table that orders them (registry.cpp).
 #pragma once
-#include "contact_kernel.hpp"
+#include "kernels/contact_kernel.hpp"
 
 namespace dem::kernels {
 namespace scalar { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*); }

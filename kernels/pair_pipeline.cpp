@@ -1,6 +1,6 @@
 // Owns: the driver of the two-pass contact pipeline (blocks, scratch, threads, accumulation, contact log).
 // Not here: SIMD code (avx2.cpp, avx512.cpp); nothing in this file is built with ISA flags.
-#include "pair_pipeline.hpp"
+#include "kernels/pair_pipeline.hpp"
 
 #include <omp.h>
 

@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "contact_kernel.hpp"
+#include "kernels/contact_kernel.hpp"
 
 namespace dem::kernels {
 

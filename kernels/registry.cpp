@@ -4,8 +4,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "contact_kernel.hpp"
-#include "kernel_list.hpp"
+#include "kernels/contact_kernel.hpp"
+#include "kernels/kernel_list.hpp"
 
 namespace dem {
 namespace {

@@ -2,7 +2,7 @@
 // Not here: anything clever. Every other kernel is tested against this one; keep it short and obvious.
 #include <cmath>
 
-#include "contact_kernel.hpp"
+#include "kernels/contact_kernel.hpp"
 
 namespace dem::kernels::scalar {
 

@@ -20,8 +20,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config.hpp"
-#include "io.hpp"
+#include "core/config.hpp"
+#include "core/child_process.hpp"
+#include "core/io.hpp"
 
 namespace dem {
 namespace fs = std::filesystem;
@@ -342,25 +343,16 @@ std::optional<fs::path> find_gnuplot() {
 
 void run_gnuplot(const fs::path& gnuplot, const fs::path& fig_dir, const std::string& name) {
   const std::string log = name + ".log";
-  const pid_t pid = ::fork();
+  ChildSpec spec;
+  spec.exe = gnuplot;
+  spec.args = {name + ".gp"};
+  spec.cwd = fig_dir;
+  spec.log = log;
+  const pid_t pid = spawn_child(spec);
   if (pid < 0) throw FigureError("cannot fork gnuplot");
-  if (pid == 0) {
-    if (::chdir(fig_dir.c_str()) != 0) ::_exit(126);
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, STDOUT_FILENO);
-      ::dup2(fd, STDERR_FILENO);
-      ::close(fd);
-    }
-    const std::string gp = gnuplot.string(), file = name + ".gp";
-    const char* argv[] = {gp.c_str(), file.c_str(), nullptr};
-    ::execv(gp.c_str(), const_cast<char* const*>(argv));
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+  const int status = wait_child(pid);
   const fs::path png = fig_dir / (name + ".png");
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !fs::exists(png) || fs::file_size(png) == 0) {
+  if (status != 0 || !fs::exists(png) || fs::file_size(png) == 0) {
     std::string tail;
     try {
       tail = read_file(fig_dir / log);

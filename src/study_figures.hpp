@@ -6,12 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "core/errors.hpp"
+
 namespace dem {
 
 // gnuplot missing or failing, or a table without a column a figure needs. Exit status 1.
-struct FigureError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 // Renders into study_dir/figures/: fig1 (snapshot), fig2..fig10, figS1, figS2 of the paper, plus
 // fig_beverloo (discharge rate against D with a fitted 2-D Beverloo law) and fig_mu_I; each figX.png beside

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "analysis/cg_grid.hpp"
-#include "contact_kernel.hpp"
-#include "particles.hpp"
-#include "silo_geometry.hpp"
+#include "kernels/contact_kernel.hpp"
+#include "engine/particles.hpp"
+#include "engine/silo_geometry.hpp"
 
 namespace dem::analysis {
 

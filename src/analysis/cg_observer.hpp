@@ -9,8 +9,8 @@
 
 #include "analysis/cg_accumulators.hpp"
 #include "analysis/derived_fields.hpp"
-#include "config.hpp"
-#include "run_observer.hpp"
+#include "core/config.hpp"
+#include "run/run_observer.hpp"
 
 namespace dem::analysis {
 

@@ -8,8 +8,8 @@
 
 #include "analysis/paper_quantities.hpp"
 #include "analysis/run_outputs.hpp"
-#include "config.hpp"
-#include "io.hpp"
+#include "core/config.hpp"
+#include "core/io.hpp"
 
 namespace dem::analysis {
 

@@ -10,8 +10,8 @@
 #include <cstring>
 #include <utility>
 
-#include "config.hpp"
-#include "io.hpp"
+#include "core/config.hpp"
+#include "core/io.hpp"
 
 namespace dem::analysis {
 namespace {

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "analysis/paper_quantities.hpp"
-#include "io.hpp"
+#include "core/io.hpp"
 
 namespace dem::analysis {
 namespace {

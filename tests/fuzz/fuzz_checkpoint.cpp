@@ -5,7 +5,7 @@
 #include <cstring>
 #include <string>
 
-#include "checkpoint.hpp"
+#include "run/checkpoint.hpp"
 
 // An input whose first byte is odd is a bare payload: the target wraps it in a valid header and checksum,
 // so mutations reach the field parser instead of dying at the checksum. Even first byte: the whole file.

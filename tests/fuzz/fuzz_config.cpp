@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "config.hpp"
+#include "core/config.hpp"
 
 // Contract checked: bad input is a ConfigError (exit status 2), never another exception, a crash or UB;
 // an accepted config survives to_toml -> parse_config unchanged (the checkpoint's config hash relies on it).

@@ -1,0 +1,25 @@
+// Owns: `silodem kernels`: every kernel with its description, whether this CPU runs it, and which auto picks.
+// Not here: the table (kernels/registry.cpp).
+#include <cstdio>
+#include <string>
+
+#include "cli/cli.hpp"
+#include "kernels/contact_kernel.hpp"
+
+namespace dem::cli {
+
+void register_kernels(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("kernels", "List the contact kernels, their support here, and the selected one");
+  cmd->callback([&action] {
+    action = [] {
+      const KernelInfo& chosen = select_kernel("auto");
+      std::printf("%-12s %-10s %-9s %s\n", "name", "supported", "selected", "description");
+      for (const auto& k : available_kernels())
+        std::printf("%-12s %-10s %-9s %s\n", std::string(k.name).c_str(), kernel_supported(k) ? "yes" : "no",
+                    &k == &chosen ? "*" : "", std::string(k.description).c_str());
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace dem::cli

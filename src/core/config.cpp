@@ -1,0 +1,302 @@
+// Owns: the table of config keys (name, member, range), parsing and validation of SimConfig.
+// Not here: the meaning of each key (SPEC.md, and the comment beside each member in config.hpp).
+#include "core/config.hpp"
+
+#include "core/io.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <variant>
+
+#include <toml++/toml.h>
+
+namespace dem {
+namespace {
+
+using Member = std::variant<double SimConfig::*, int64_t SimConfig::*, bool SimConfig::*,
+                            std::string SimConfig::*>;
+
+struct KeySpec {
+  const char* name;  // "section.key"
+  Member member;
+  double lo, hi;     // inclusive range for numbers
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+const std::vector<KeySpec>& key_table() {
+  static const std::vector<KeySpec> table = {
+      {"silo.width", &SimConfig::silo_width, 2.0, 1e5},
+      {"silo.orifice_width", &SimConfig::silo_orifice_width, 0.0, 1e5},
+      {"silo.exit_depth", &SimConfig::silo_exit_depth, 1.0, 1e3},
+      {"particles.count", &SimConfig::particles_count, 1, 1e8},
+      {"particles.diameter_min", &SimConfig::particles_diameter_min, 0.1, 10.0},
+      {"particles.diameter_max", &SimConfig::particles_diameter_max, 0.1, 10.0},
+      {"particles.density", &SimConfig::particles_density, 1e-6, 1e6},
+      {"contact.k_n", &SimConfig::contact_k_n, 1.0, 1e12},
+      {"contact.e_p", &SimConfig::contact_e_p, 1e-3, 1.0},
+      {"contact.e_w", &SimConfig::contact_e_w, 1e-3, 1.0},
+      {"contact.mu_p", &SimConfig::contact_mu_p, 0.0, 10.0},
+      {"contact.mu_w", &SimConfig::contact_mu_w, 0.0, 10.0},
+      {"contact.eta_t_ratio", &SimConfig::contact_eta_t_ratio, 0.0, 100.0},
+      {"contact.clip_normal", &SimConfig::contact_clip_normal, 0, 1},
+      {"time.dt", &SimConfig::time_dt, 1e-9, 1.0},
+      {"time.gravity", &SimConfig::time_gravity, 0.0, 1e3},
+      {"fill.ke_threshold", &SimConfig::fill_ke_threshold, 0.0, 1e6},
+      {"fill.min_steps", &SimConfig::fill_min_steps, 0, 1e12},
+      {"fill.max_steps", &SimConfig::fill_max_steps, 1, 1e12},
+      {"fill.check_every", &SimConfig::fill_check_every, 1, 1e9},
+      {"fill.lattice_gap", &SimConfig::fill_lattice_gap, 0.0, 10.0},
+      {"insertion.band_gap", &SimConfig::insertion_band_gap, 0.0, 1e4},
+      {"insertion.band_height", &SimConfig::insertion_band_height, 1.0, 1e5},
+      {"insertion.max_attempts", &SimConfig::insertion_max_attempts, 1, 1e9},
+      {"neighbor.skin", &SimConfig::neighbor_skin, 0.01, 5.0},
+      {"run.seed", &SimConfig::run_seed, 0, 9.2e18},
+      {"run.transient_steps", &SimConfig::run_transient_steps, 0, 1e12},
+      {"run.steps", &SimConfig::run_steps, 0, 1e12},
+      {"run.kernel", &SimConfig::run_kernel, 0, 0},
+      {"run.threads", &SimConfig::run_threads, 1, 1024},
+      {"run.progress_every", &SimConfig::run_progress_every, 1, 1e12},
+      {"run.checkpoint_every", &SimConfig::run_checkpoint_every, 0, 1e12},
+      {"run.max_overlap_check_every", &SimConfig::run_max_overlap_check_every, 1, 1e12},
+      {"run.max_overlap", &SimConfig::run_max_overlap, 1e-6, 1.0},
+      {"analysis.sample_every", &SimConfig::analysis_sample_every, 1, 1e12},
+      {"analysis.bin_width", &SimConfig::analysis_bin_width, 0.05, 100.0},
+      {"analysis.min_samples", &SimConfig::analysis_min_samples, 1, 1e12},
+      {"analysis.y_max", &SimConfig::analysis_y_max, 0.0, 1e6},
+      {"output.snapshot_every", &SimConfig::output_snapshot_every, 0, 1e12},
+  };
+  return table;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1] ? 1 : 0)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string did_you_mean(const std::string& key) {
+  std::string best;
+  std::size_t best_d = 4;  // suggest only close names
+  for (const auto& k : key_table()) {
+    const std::size_t d = edit_distance(key, k.name);
+    if (d < best_d) { best_d = d; best = k.name; }
+  }
+  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+const KeySpec* find_key(const std::string& name) {
+  for (const auto& k : key_table())
+    if (name == k.name) return &k;
+  return nullptr;
+}
+
+std::string fmt_range(const KeySpec& k) {
+  std::ostringstream s;
+  s << "[" << k.lo << ", " << k.hi << "]";
+  return s.str();
+}
+
+// Stores one TOML value into the member named by `spec`, checking type and range.
+void assign(SimConfig& cfg, const KeySpec& spec, const toml::node& node, const std::string& where) {
+  const std::string key = spec.name;
+  std::visit(
+      [&](auto member) {
+        using T = std::remove_reference_t<decltype(cfg.*member)>;
+        if constexpr (std::is_same_v<T, double>) {
+          std::optional<double> v = node.value_exact<double>();
+          if (!v) {
+            if (auto iv = node.value_exact<int64_t>()) v = static_cast<double>(*iv);
+          }
+          if (!v) throw ConfigError(where + ": key '" + key + "' must be a number");
+          if (!std::isfinite(*v) || *v < spec.lo || *v > spec.hi)
+            throw ConfigError(where + ": key '" + key + "' = " + std::to_string(*v) +
+                              " is out of range " + fmt_range(spec));
+          cfg.*member = *v;
+        } else if constexpr (std::is_same_v<T, int64_t>) {
+          auto v = node.value_exact<int64_t>();
+          if (!v) throw ConfigError(where + ": key '" + key + "' must be an integer");
+          if (static_cast<double>(*v) < spec.lo || static_cast<double>(*v) > spec.hi)
+            throw ConfigError(where + ": key '" + key + "' = " + std::to_string(*v) +
+                              " is out of range " + fmt_range(spec));
+          cfg.*member = *v;
+        } else if constexpr (std::is_same_v<T, bool>) {
+          auto v = node.value_exact<bool>();
+          if (!v) throw ConfigError(where + ": key '" + key + "' must be true or false");
+          cfg.*member = *v;
+        } else {
+          auto v = node.value_exact<std::string>();
+          if (!v) throw ConfigError(where + ": key '" + key + "' must be a string");
+          cfg.*member = *v;
+        }
+      },
+      spec.member);
+}
+
+void apply_table(SimConfig& cfg, const toml::table& root, const std::string& where) {
+  for (const auto& [section, node] : root) {
+    const std::string sec(section.str());
+    const toml::table* tbl = node.as_table();
+    if (!tbl) throw ConfigError(where + ": '" + sec + "' must be a [section] table" + did_you_mean(sec));
+    for (const auto& [key, value] : *tbl) {
+      const std::string full = sec + "." + std::string(key.str());
+      const KeySpec* spec = find_key(full);
+      if (!spec) throw ConfigError(where + ": unknown key '" + full + "'" + did_you_mean(full));
+      assign(cfg, *spec, value, where);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> config_keys() {
+  std::vector<std::string> out;
+  for (const auto& k : key_table()) out.emplace_back(k.name);
+  return out;
+}
+
+SimConfig parse_config(const std::string& text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column
+      << ": not valid TOML: " << e.description();
+    throw ConfigError(s.str());
+  }
+  SimConfig cfg;
+  apply_table(cfg, root, source_name);
+  cfg.validate();
+  return cfg;
+}
+
+namespace {
+
+// "section.key" -> "value" for each line of a to_toml() text.
+std::map<std::string, std::string> toml_lines(const std::string& text) {
+  std::map<std::string, std::string> out;
+  std::istringstream in(text);
+  std::string line, section;
+  while (std::getline(in, line)) {
+    if (line.size() > 2 && line.front() == '[' && line.back() == ']') {
+      section = line.substr(1, line.size() - 2);
+      continue;
+    }
+    const auto eq = line.find(" = ");
+    if (eq != std::string::npos) out[section + "." + line.substr(0, eq)] = line.substr(eq + 3);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string config_differences(const std::string& old_toml, const std::string& new_toml, std::string_view old_name) {
+  const auto a = toml_lines(old_toml), b = toml_lines(new_toml);
+  std::string diff;
+  int shown = 0;
+  constexpr int kMaxShown = 5;  // keys named in the message; the rest are counted
+  int more = 0;
+  for (const auto& [key, value] : b) {
+    const auto it = a.find(key);
+    const std::string old = it == a.end() ? "(absent)" : it->second;
+    if (old == value) continue;
+    if (shown++ < kMaxShown)
+      diff += (diff.empty() ? "" : ", ") + key + " (" + std::string(old_name) + " " + old + ", now " + value + ")";
+    else
+      ++more;
+  }
+  for (const auto& [key, value] : a)
+    if (!b.count(key)) diff += (diff.empty() ? "" : ", ") + key + " (only in the " + std::string(old_name) + ")";
+  if (more) diff += " and " + std::to_string(more) + " more";
+  return diff;
+}
+
+SimConfig load_config(const std::string& path) {
+  return parse_config(read_file<ConfigError>(path, "config file"), path);
+}
+
+void apply_override(SimConfig& cfg, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("--set '" + assignment + "': expected section.key=value");
+  const std::string key = assignment.substr(0, eq);
+  std::string value = assignment.substr(eq + 1);
+  const KeySpec* spec = find_key(key);
+  if (!spec) throw ConfigError("--set: unknown key '" + key + "'" + did_you_mean(key));
+  // Bare words for string keys are accepted without quotes: --set run.kernel=avx2
+  if (std::holds_alternative<std::string SimConfig::*>(spec->member) && value.find('"') == std::string::npos)
+    value = "\"" + value + "\"";
+  toml::table t;
+  try {
+    t = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    throw ConfigError("--set: key '" + key + "': value '" + assignment.substr(eq + 1) + "' is not a TOML value");
+  }
+  assign(cfg, *spec, *t.get("v"), "--set");
+}
+
+double SimConfig::collision_time_smallest_pair() const {
+  const double d = particles_diameter_min;
+  const double m = particles_density * std::numbers::pi * d * d / 4.0;
+  auto tc = [&](double m_eff, double e) {
+    const double le = std::log(e);
+    const double eta = 2.0 * std::sqrt(m_eff * contact_k_n) * (-le) / std::sqrt(std::numbers::pi * std::numbers::pi + le * le);
+    return std::numbers::pi / std::sqrt(contact_k_n / m_eff - std::pow(eta / (2.0 * m_eff), 2));
+  };
+  return std::min(tc(0.5 * m, contact_e_p), tc(m, contact_e_w));
+}
+
+void SimConfig::validate() const {
+  if (particles_diameter_min > particles_diameter_max)
+    throw ConfigError("particles.diameter_min: " + std::to_string(particles_diameter_min) +
+                      " exceeds particles.diameter_max " + std::to_string(particles_diameter_max));
+  if (silo_orifice_width >= silo_width)
+    throw ConfigError("silo.orifice_width: D = " + std::to_string(silo_orifice_width) +
+                      " must be smaller than silo.width W = " + std::to_string(silo_width));
+  if (silo_width < 2.0 * particles_diameter_max)
+    throw ConfigError("silo.width: narrower than two of the largest grains");
+  const double tc = collision_time_smallest_pair();
+  if (time_dt > tc / 10.0)
+    throw ConfigError("time.dt: " + std::to_string(time_dt) + " exceeds t_c/10 = " + std::to_string(tc / 10.0) +
+                      " for the smallest pair (t_c = " + std::to_string(tc) + "); contacts would be unresolved");
+  // N must fit: the fill lattice may be tall, but the settled pile must not be absurd.
+  const double d_mean = 0.5 * (particles_diameter_min + particles_diameter_max);
+  const double settled_height = particles_count * std::numbers::pi * d_mean * d_mean / 4.0 / (0.8 * silo_width);
+  if (settled_height > 5000.0)
+    throw ConfigError("particles.count: N = " + std::to_string(particles_count) +
+                      " does not fit: the settled pile would be ~" + std::to_string(settled_height) +
+                      " d tall in a silo of width " + std::to_string(silo_width) + " (limit 5000 d)");
+  if (fill_min_steps > fill_max_steps)
+    throw ConfigError("fill.min_steps: exceeds fill.max_steps");
+  if (run_kernel.empty()) throw ConfigError("run.kernel: must name a kernel or be \"auto\"");
+}
+
+std::string SimConfig::to_toml() const {
+  toml::table root;
+  for (const auto& k : key_table()) {
+    const std::string name = k.name;
+    const auto dot = name.find('.');
+    const std::string sec = name.substr(0, dot), key = name.substr(dot + 1);
+    if (!root.contains(sec)) root.insert(sec, toml::table{});
+    toml::table& t = *root[sec].as_table();
+    std::visit([&](auto member) { t.insert(key, this->*member); }, k.member);
+  }
+  std::ostringstream s;
+  s << root << "\n";
+  return s.str();
+}
+
+}  // namespace dem

@@ -1,0 +1,85 @@
+// Owns: SimConfig (every parameter of SPEC.md, named as there), its defaults, TOML parsing,
+// --set overrides, validation, and writing the resolved config. Not here: what the parameters do.
+#pragma once
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/errors.hpp"
+
+namespace dem {
+
+struct SimConfig {
+  // [silo] geometry [d]
+  double silo_width = 40.0;           // W: side walls at x = +-W/2
+  double silo_orifice_width = 14.0;   // D: base open for |x| < D/2
+  double silo_exit_depth = 5.0;       // grains below y = -exit_depth have left the silo
+  // [particles]
+  int64_t particles_count = 2150;     // N
+  double particles_diameter_min = 0.9;  // [d] diameters uniform in [min, max]
+  double particles_diameter_max = 1.1;
+  double particles_density = 1.0;     // rho [per unit area]
+  // [contact] linear spring-dashpot, k_t = 0
+  double contact_k_n = 1e6;           // normal stiffness [rho g d]
+  double contact_e_p = 0.9;           // grain-grain restitution
+  double contact_e_w = 0.9;           // grain-wall restitution
+  double contact_mu_p = 0.4;          // grain-grain Coulomb friction
+  double contact_mu_w = 0.4;          // grain-wall Coulomb friction
+  double contact_eta_t_ratio = 0.5;   // eta_t = ratio * eta_n (LAMMPS's usual gamma_t = gamma_n/2)
+  bool contact_clip_normal = false;   // clip F_n at 0 (off: restitution exactly e)
+  // [time]
+  double time_dt = 1e-4;              // [sqrt(d/g)]; t_c/20 for mean disks
+  double time_gravity = 1.0;          // g, along -y
+  // [fill]
+  double fill_ke_threshold = 1e-4;    // settled when mean kinetic energy per grain < this [rho g d^3]
+  int64_t fill_min_steps = 20000;     // never call the pile settled before this
+  int64_t fill_max_steps = 2000000;   // the fill fails (exit 1) if it has not settled by then
+  int64_t fill_check_every = 1000;    // steps between settling checks
+  double fill_lattice_gap = 0.02;     // [d] extra spacing of the initial lattice beyond d_max
+  // [insertion]
+  double insertion_band_gap = 1.0;    // [d] band starts this far above the settled pile top
+  double insertion_band_height = 30.0;  // [d] tall enough never to run out of free spots (SPEC)
+  int64_t insertion_max_attempts = 10000;  // random x/y tries before an insertion is an error
+  // [neighbor]
+  double neighbor_skin = 0.2;         // [d] Verlet skin; rebuild when max displacement > skin/2
+  // [run]
+  int64_t run_seed = 1;
+  int64_t run_transient_steps = 50000;  // after opening, before recording (discharge steady, SPEC)
+  int64_t run_steps = 100000;         // recorded steps
+  std::string run_kernel = "auto";    // contact kernel name, or auto
+  int64_t run_threads = 1;            // OpenMP threads of one member
+  int64_t run_progress_every = 10000; // steps between progress lines when not on a terminal
+  int64_t run_checkpoint_every = 0;   // steps between checkpoints; 0: about every 10 min of wall time
+  int64_t run_max_overlap_check_every = 1000;  // steps between physics-guard scans
+  double run_max_overlap = 0.05;      // [d] an overlap above this stops the run (guard)
+  // [analysis]
+  int64_t analysis_sample_every = 100;  // steps between coarse-graining samples
+  double analysis_bin_width = 1.0;    // [d] w
+  int64_t analysis_min_samples = 20;  // a bin with fewer particle samples is untrusted (NaN)
+  double analysis_y_max = 0.0;        // [d] top of the analysis grid; 0: settled pile top
+  // [output]
+  int64_t output_snapshot_every = 0;  // steps between snapshots (VTK); 0: none
+
+  // Derived checks against SPEC.md (dt vs t_c, D < W, N fits); throws ConfigError naming the key.
+  void validate() const;
+  // Collision time of the smallest pair: t_c = pi / sqrt(k_n/m_eff - (eta_n/(2 m_eff))^2).
+  double collision_time_smallest_pair() const;
+  std::string to_toml() const;  // every key, resolved
+};
+
+// Reads `path` (TOML); unknown keys, wrong types and out-of-range values throw ConfigError.
+// The keys two resolved configs (to_toml() texts) differ in, for an error message: "run.seed (checkpoint 1,
+// now 2), contact.mu_p (...)" naming at most five and counting the rest; `old_name` labels the first text.
+// Empty when they hold the same keys and values.
+std::string config_differences(const std::string& old_toml, const std::string& new_toml, std::string_view old_name);
+
+SimConfig load_config(const std::string& path);
+SimConfig parse_config(const std::string& toml_text, const std::string& source_name);
+// Applies one "section.key=value" override (value in TOML syntax: 14, 1e-4, true, "avx2").
+void apply_override(SimConfig& cfg, const std::string& assignment);
+// Every key as "section.key", in file order (for did-you-mean and docs).
+std::vector<std::string> config_keys();
+
+}  // namespace dem

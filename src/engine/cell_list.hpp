@@ -1,0 +1,42 @@
+// Owns: the sorted cell list (counting sort of grains into cells, arrays permuted into cell order) and
+// the half Verlet neighbour list built from it, with its skin and rebuild test. Not here: forces.
+#pragma once
+#include <cstdint>
+#include <vector>
+#include "core/aligned.hpp"
+#include "engine/particles.hpp"
+#include "engine/silo_geometry.hpp"
+
+namespace dem {
+
+constexpr double kCellSizeFactor = 1.0;  // [1] cell edge / (d_max + skin); below 1, contacts are missed
+
+// Half list in CSR form: pairs (i, neighbors[k]) for k in [offsets[i], offsets[i+1]), each pair once, j > i
+// in memory order after the sort. Cutoff r_i + r_j + skin.
+struct NeighborList {
+  std::vector<uint32_t> offsets;           // size N+1
+  AlignedVector<uint32_t> neighbors;       // j indices
+  AlignedVector<uint32_t> pair_i;          // i of each entry of neighbors (its CSR row), for pair-streaming kernels
+  std::vector<uint32_t> wall_candidates;   // grains within d_max/2 + skin of a wall, base or edge
+  AlignedVector<double> x_at_build, y_at_build;
+  double skin = 0.2;
+  int64_t builds = 0;
+
+  std::size_t pair_count() const { return neighbors.size(); }
+  // True when some grain moved more than skin/2 since the last build.
+  bool needs_rebuild(const ParticleArrays& p) const;
+};
+
+struct CellGrid {
+  double x0, y0;    // lower-left corner [d]
+  double cell;      // edge [d]
+  int nx, ny;
+  std::vector<uint32_t> cell_start;  // size nx*ny+1, after the sort
+};
+
+// Sorts p into cell order (permuting every array), then builds the half neighbour list and the wall
+// candidate list. d_max: largest diameter. O(N).
+void build_neighbor_list(ParticleArrays& p, const SiloGeometry& g, double d_max, double skin,
+                         NeighborList& nl, CellGrid& grid);
+
+}  // namespace dem

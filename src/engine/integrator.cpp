@@ -1,0 +1,102 @@
+// Owns: the velocity-Verlet loops: elementwise SoA loops, vectorised, OpenMP over grains (so bitwise alike at any
+// thread count). Not here: the step order (simulation.cpp).
+// No FMA contraction: every clone below (and every CPU) then rounds exactly as the baseline build does.
+#pragma GCC optimize("fp-contract=off")
+#include "engine/integrator.hpp"
+
+#include <omp.h>
+
+#include <limits>
+
+namespace dem {
+
+namespace {
+// Each loop is compiled for AVX-512, AVX2 and baseline x86-64, picked at load time by the CPU (GCC function
+// multi-versioning): one binary for any x86-64, and no ISA flags on this file. The arithmetic has no
+// reductions across grains, so every version gives bitwise the same state.
+#define DEM_INTEGRATOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+// [grains] below this per thread, a fork/join (~1-2 us) costs more than the loop it splits
+constexpr std::size_t kMinGrainsPerThread = 4096;
+int loop_threads(std::size_t n) {
+  const int by_size = static_cast<int>(n / kMinGrainsPerThread);
+  const int max = omp_get_max_threads();
+  return by_size < 1 ? 1 : (by_size < max ? by_size : max);
+}
+}  // namespace
+
+DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb, const double* yb) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  const double h = 0.5 * dt;
+  double *x = p.x.data(), *y = p.y.data(), *vx = p.vx.data(), *vy = p.vy.data(), *w = p.omega.data();
+  double *fx = p.fx.data(), *fy = p.fy.data(), *t = p.torque.data();
+  double *fxo = p.fx_old.data(), *fyo = p.fy_old.data(), *to = p.torque_old.data();
+  const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data(), *m = p.mass.data();
+  double y_min = std::numeric_limits<double>::infinity();
+  double disp_sq = xb ? 0.0 : std::numeric_limits<double>::infinity();
+  const int threads = loop_threads(p.size());
+#pragma omp parallel for simd schedule(static) num_threads(threads) reduction(min : y_min) reduction(max : disp_sq) if (parallel : threads > 1)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const double ax = fx[i] * im[i], ay = fy[i] * im[i];
+    x[i] += dt * (vx[i] + h * ax);
+    y[i] += dt * (vy[i] + h * ay);
+    vx[i] += dt * ax;
+    vy[i] += dt * ay;
+    w[i] += dt * t[i] * ij[i];
+    fxo[i] = fx[i];
+    fyo[i] = fy[i];
+    to[i] = t[i];
+    fx[i] = 0.0;
+    fy[i] = -m[i] * gravity;
+    t[i] = 0.0;
+    y_min = y[i] < y_min ? y[i] : y_min;
+    if (xb) {
+      const double dx = x[i] - xb[i], dy = y[i] - yb[i];
+      const double d2 = dx * dx + dy * dy;
+      disp_sq = d2 > disp_sq ? d2 : disp_sq;
+    }
+  }
+  return {y_min, disp_sq};
+}
+
+DEM_INTEGRATOR_CLONES void kick(ParticleArrays& p, double dt) {
+  const std::size_t n = p.size();
+  const double h = 0.5 * dt;
+  double *vx = p.vx.data(), *vy = p.vy.data(), *w = p.omega.data();
+  const double *fx = p.fx.data(), *fy = p.fy.data(), *t = p.torque.data();
+  const double *fxo = p.fx_old.data(), *fyo = p.fy_old.data(), *to = p.torque_old.data();
+  const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data();
+  const int threads = loop_threads(n);
+#pragma omp parallel for simd schedule(static) num_threads(threads) if (parallel : threads > 1)
+  for (std::size_t i = 0; i < n; ++i) {
+    vx[i] += h * (fx[i] - fxo[i]) * im[i];
+    vy[i] += h * (fy[i] - fyo[i]) * im[i];
+    w[i] += h * (t[i] - to[i]) * ij[i];
+  }
+}
+
+void reset_forces(ParticleArrays& p, double gravity) {
+  const std::size_t n = p.size();
+  double *fx = p.fx.data(), *fy = p.fy.data(), *t = p.torque.data();
+  double *fxo = p.fx_old.data(), *fyo = p.fy_old.data(), *to = p.torque_old.data();
+  const double* m = p.mass.data();
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    fxo[i] = fx[i];
+    fyo[i] = fy[i];
+    to[i] = t[i];
+    fx[i] = 0.0;
+    fy[i] = -m[i] * gravity;
+    t[i] = 0.0;
+  }
+}
+
+double kinetic_energy(const ParticleArrays& p) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double inertia = 1.0 / p.inv_inertia[i];
+    e += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]) + 0.5 * inertia * p.omega[i] * p.omega[i];
+  }
+  return e;
+}
+
+}  // namespace dem

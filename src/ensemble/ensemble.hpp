@@ -1,0 +1,50 @@
+// Owns: an ensemble of independent members of one config: seeds, scheduling (local processes or MPI ranks),
+// atomic member folders, resume, progress, and the final merge call. Not here: one member's run
+// (run_driver.cpp), the merge itself (analysis/ensemble_merge.hpp).
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "ensemble/ensemble_mpi.hpp"
+#include "run/run_observer.hpp"
+
+namespace dem {
+
+struct EnsembleOptions {
+  int runs = 1;           // members 0 .. runs-1
+  int jobs = 0;           // members at a time on this machine (per MPI rank); 0: one per core
+  bool quiet = false;     // no progress lines
+  bool merge = true;      // merge into DIR/merged at the end
+  std::string label;      // prefix of progress lines (the study's case name)
+  MpiWorld world;         // this process's place in an mpirun job (the caller passes mpi_world())
+  ObserverFactory observers;  // a member's observers when it runs in this process (MPI ranks)
+};
+
+struct EnsembleResult {
+  int members = 0;        // finished members merged
+  int computed = 0;       // members run by this call (on this rank)
+  int reused = 0;         // members found finished and not recomputed
+  double wall_seconds = 0.0;
+};
+
+// Member k's config: base with run.seed = member_seed(base seed, k) and run.threads = 1.
+SimConfig member_config(const SimConfig& base, int k);
+// "member-007"
+std::string member_name(int k);
+// A member is finished iff DIR/member-NNN/summary.json exists (it is renamed into place complete).
+bool member_finished(const std::filesystem::path& dir, int k);
+
+// Runs the missing members of the ensemble in `dir` and merges all `runs` of them into dir/merged.
+// The base config is stored in dir/ensemble.toml; a rerun with a different config is refused
+// (ConfigError), so resumed members always belong to the same ensemble. Under mpirun (when built with
+// MPI) members are spread over the ranks round robin by index and rank 0 merges. Throws RunError when
+// a member fails (its log stays in dir/member-NNN.tmp/log.txt).
+EnsembleResult run_ensemble(const SimConfig& base, const std::filesystem::path& dir, const EnsembleOptions& opts);
+
+// Path of the running silodem executable (members are run as `silodem run` child processes).
+std::filesystem::path self_executable();
+
+}  // namespace dem

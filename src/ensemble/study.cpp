@@ -1,0 +1,179 @@
+// Owns: parsing a study config's [study] table, the case list, and running the cases and the figures.
+// Not here: members and merging (ensemble.cpp), rendering (study_figures.cpp).
+#include "ensemble/study.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "ensemble/ensemble_mpi.hpp"
+#include "study_figures.hpp"
+#include "core/io.hpp"
+
+namespace dem {
+namespace fs = std::filesystem;
+namespace {
+
+std::string format_length(double v) {
+  std::ostringstream s;
+  s << v;  // 14 -> "14", 12.5 -> "12.5"
+  return s.str();
+}
+
+template <class T>
+std::vector<T> read_array(const toml::table& t, const char* key, const std::string& where) {
+  std::vector<T> out;
+  const toml::array* a = t[key].as_array();
+  if (!a) throw ConfigError(where + ": [study] " + key + " must be an array");
+  for (const auto& e : *a) {
+    if (auto v = e.value<T>())
+      out.push_back(*v);
+    else
+      throw ConfigError(where + ": [study] " + key + ": every element must be a number");
+  }
+  return out;
+}
+
+template <class T>
+T read_number(const toml::table& t, const char* key, T fallback, const std::string& where) {
+  if (!t.contains(key)) return fallback;
+  if (auto v = t[key].value<T>()) return *v;
+  throw ConfigError(where + ": [study] " + key + " must be a number");
+}
+
+void check_plan(const StudyPlan& p, const std::string& where) {
+  if (p.runs < 1) throw ConfigError(where + ": study.runs must be at least 1");
+  if (p.steps < 1) throw ConfigError(where + ": study.steps must be at least 1");
+  if (p.heights.size() != p.particle_counts.size())
+    throw ConfigError(where + ": study.heights and study.particle_counts must have the same length");
+  bool found = false;
+  for (double h : p.heights) found = found || h == p.orifice_sweep_height;
+  if (!found)
+    throw ConfigError(where + ": study.orifice_sweep_height = " + format_length(p.orifice_sweep_height) +
+                      " is not one of study.heights (its N comes from there)");
+  if (p.orifice_widths.empty() && p.heights.empty()) throw ConfigError(where + ": the study has no cases");
+}
+
+}  // namespace
+
+std::string StudyCase::name() const { return "D" + format_length(orifice_width) + "-H" + format_length(height); }
+
+std::vector<StudyCase> StudyPlan::cases() const {
+  auto count_for = [&](double h) {
+    for (std::size_t i = 0; i < heights.size(); ++i)
+      if (heights[i] == h) return particle_counts[i];
+    throw ConfigError("study: no particle count for H = " + format_length(h));
+  };
+  std::vector<StudyCase> out;
+  for (double d : orifice_widths) out.push_back({d, orifice_sweep_height, count_for(orifice_sweep_height)});
+  for (std::size_t i = 0; i < heights.size(); ++i) {
+    const StudyCase c{height_sweep_orifice, heights[i], particle_counts[i]};
+    bool dup = false;
+    for (const auto& o : out) dup = dup || o.name() == c.name();
+    if (!dup) out.push_back(c);
+  }
+  return out;
+}
+
+SimConfig StudyPlan::case_config(const StudyCase& c) const {
+  SimConfig cfg = base;
+  cfg.silo_orifice_width = c.orifice_width;
+  cfg.particles_count = c.particles;
+  cfg.run_steps = steps;
+  if (cfg.output_snapshot_every == 0 && snapshots_per_member > 0)
+    cfg.output_snapshot_every = std::max<int64_t>(1, steps / snapshots_per_member);
+  cfg.validate();
+  return cfg;
+}
+
+StudyPlan load_study(const std::string& path) {
+  const std::string text = read_file<ConfigError>(path, "study config");
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(path + ": not valid TOML: " + std::string(e.description()));
+  }
+  const toml::table* st = root["study"].as_table();
+  if (!st) throw ConfigError(path + ": no [study] table (is this a study config? see configs/paper.toml)");
+  StudyPlan p;
+  for (const auto& [k, v] : *st) {
+    static const char* known[] = {"runs", "steps", "orifice_widths", "orifice_sweep_height", "heights",
+                                  "particle_counts", "height_sweep_orifice", "snapshots_per_member"};
+    bool ok = false;
+    for (const char* n : known) ok = ok || k.str() == n;
+    if (!ok) throw ConfigError(path + ": unknown key 'study." + std::string(k.str()) + "'");
+  }
+  p.runs = static_cast<int>(read_number<int64_t>(*st, "runs", p.runs, path));
+  p.steps = read_number<int64_t>(*st, "steps", p.steps, path);
+  p.orifice_widths = read_array<double>(*st, "orifice_widths", path);
+  p.orifice_sweep_height = read_number<double>(*st, "orifice_sweep_height", p.orifice_sweep_height, path);
+  p.heights = read_array<double>(*st, "heights", path);
+  p.particle_counts = read_array<int64_t>(*st, "particle_counts", path);
+  p.height_sweep_orifice = read_number<double>(*st, "height_sweep_orifice", p.height_sweep_orifice, path);
+  p.snapshots_per_member = static_cast<int>(read_number<int64_t>(*st, "snapshots_per_member", 1, path));
+  root.erase("study");
+  std::ostringstream rest;
+  rest << root << "\n";
+  p.base = parse_config(rest.str(), path);
+  check_plan(p, path);
+  return p;
+}
+
+void apply_study_overrides(StudyPlan& plan, const std::vector<std::string>& sets, int runs, int64_t steps) {
+  for (const auto& s : sets) apply_override(plan.base, s);
+  if (runs > 0) plan.runs = runs;
+  if (steps > 0) plan.steps = steps;
+  plan.base.validate();
+  for (const auto& c : plan.cases()) plan.case_config(c);  // every case validates before anything runs
+}
+
+void run_study(const StudyPlan& plan, const fs::path& out, const StudyOptions& opts) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool root_rank = opts.world.rank == 0;
+  const auto cases = plan.cases();
+  nlohmann::json manifest = {{"runs", plan.runs},
+                             {"steps", plan.steps},
+                             {"orifice_sweep_height", plan.orifice_sweep_height},
+                             {"height_sweep_orifice", plan.height_sweep_orifice},
+                             {"cases", nlohmann::json::array()}};
+  for (const auto& c : cases)
+    manifest["cases"].push_back(
+        {{"name", c.name()}, {"D", c.orifice_width}, {"H", c.height}, {"N", c.particles}});
+  if (root_rank) {
+    ensure_directory(out);
+    write_file_atomic(out / "study.json", manifest.dump(2) + "\n");
+  }
+  nlohmann::json timing = nlohmann::json::object();
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto& c = cases[i];
+    if (root_rank && !opts.quiet)
+      std::fprintf(stderr, "study: case %zu/%zu %s (D = %g, H = %g, N = %lld), %d members of %lld steps\n", i + 1,
+                   cases.size(), c.name().c_str(), c.orifice_width, c.height, static_cast<long long>(c.particles),
+                   plan.runs, static_cast<long long>(plan.steps));
+    EnsembleOptions eo;
+    eo.runs = plan.runs;
+    eo.jobs = opts.jobs;
+    eo.quiet = opts.quiet;
+    eo.label = c.name();
+    eo.world = opts.world;
+    eo.observers = opts.observers;
+    const EnsembleResult r = run_ensemble(plan.case_config(c), out / c.name(), eo);
+    timing[c.name()] = {{"wall_seconds", r.wall_seconds}, {"computed", r.computed}, {"reused", r.reused}};
+  }
+  if (!root_rank) return;
+  const double member_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (opts.figures) render_figures(out);
+  manifest["wall_seconds"] = {
+      {"ensembles", member_seconds},
+      {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+      {"cases", timing}};
+  write_file_atomic(out / "study.json", manifest.dump(2) + "\n");
+}
+
+}  // namespace dem

@@ -1,0 +1,51 @@
+// Owns: the paper's study as data (the D sweep at one H, the H sweep at one D, the paper's N per H) read
+// from a study config's [study] table, and running it: one ensemble per case, then the figures.
+// Not here: an ensemble (ensemble.hpp), the figures (study_figures.hpp).
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "ensemble/ensemble.hpp"
+
+namespace dem {
+
+struct StudyCase {
+  double orifice_width;  // D [d]
+  double height;         // H [d], the fill height the paper names the case by
+  int64_t particles;     // N for that H (the paper's table)
+  std::string name() const;  // "D14-H250"
+};
+
+struct StudyPlan {
+  SimConfig base;                     // every key but the [study] table; cases set D and N on top
+  int runs = 50;                      // members per case
+  int64_t steps = 1000000;            // recorded steps per member (run.steps)
+  std::vector<double> orifice_widths; // D sweep ...
+  double orifice_sweep_height = 250;  // ... at this H
+  std::vector<double> heights;        // H sweep ...
+  std::vector<int64_t> particle_counts;  // ... with N per height (same order)
+  double height_sweep_orifice = 14;   // ... at this D
+  int snapshots_per_member = 1;       // output.snapshot_every = steps / this, unless set explicitly (0: none)
+  std::vector<StudyCase> cases() const;  // the D sweep, then the heights not already in it
+  SimConfig case_config(const StudyCase& c) const;
+};
+
+// Reads a study config: a normal run config plus a [study] table (see configs/paper.toml).
+StudyPlan load_study(const std::string& path);
+// Command-line changes, applied in this order: --set to the base (every member), then --runs/--steps.
+void apply_study_overrides(StudyPlan& plan, const std::vector<std::string>& sets, int runs, int64_t steps);
+
+struct StudyOptions {
+  int jobs = 0;            // per ensemble, as `silodem ensemble --jobs`
+  bool quiet = false;
+  bool figures = true;     // render DIR/figures at the end
+  MpiWorld world;          // as EnsembleOptions::world
+  ObserverFactory observers;  // as EnsembleOptions::observers
+};
+
+// Runs every case as an ensemble in out/<case name>/ (resumable), writes out/study.json, then the figures.
+void run_study(const StudyPlan& plan, const std::filesystem::path& out, const StudyOptions& opts);
+
+}  // namespace dem

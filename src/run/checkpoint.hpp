@@ -1,0 +1,84 @@
+// Owns: the checkpoint of one member (versioned binary format with a checksum), its atomic writing,
+// its strict reading, and putting a Simulation back from it. Not here: when to write one (run_driver.cpp).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/errors.hpp"
+#include "core/config.hpp"
+#include "engine/particles.hpp"
+#include "sim/simulation.hpp"
+
+namespace dem {
+
+// A checkpoint that cannot be used (missing, truncated, corrupt, other version, other config). It is bad
+// input, so it derives from ConfigError (exit status 2); the message names the file and the reason.
+
+// Layout (little-endian): "SDEMCKPT" | u32 format version | u32 0 | u64 payload bytes | payload |
+// u64 FNV-1a-64 of everything before it. Bump the version whenever the payload changes.
+constexpr uint32_t kCheckpointFormatVersion = 1;
+constexpr std::string_view kCheckpointMagic = "SDEMCKPT";
+constexpr std::size_t kCheckpointHeaderBytes = 24;   // magic + version + reserved + payload size
+constexpr std::size_t kCheckpointTrailerBytes = 8;   // checksum
+constexpr const char* kCheckpointFileName = "checkpoint.bin";
+
+enum class RunPhase : uint8_t { kFill = 0, kTransient = 1, kRecorded = 2 };
+const char* phase_name(RunPhase p);
+
+// Where the member's phase sequence stands (run_driver.cpp's bookkeeping, saved with the state).
+struct RunProgressState {
+  RunPhase phase = RunPhase::kFill;
+  int64_t phase_steps = 0;        // steps done in the current phase
+  int64_t fill_steps = 0;         // steps the fill took (final once phase > fill)
+  uint64_t exits_before_recording = 0;
+  double domain_top = 0.0;        // [d] highest a grain can legitimately be (guards)
+  double wall_fill = 0.0, wall_transient = 0.0, wall_recorded = 0.0;  // [s] summed over sessions
+  int64_t neighbor_builds = 0;    // builds in earlier sessions (the resumed Simulation counts from 0)
+};
+
+struct CheckpointData {
+  std::string config_toml;        // the resolved config (SimConfig::to_toml)
+  uint64_t config_hash = 0;       // config_hash() of it
+  std::string kernel;             // resolved kernel name
+  int64_t threads = 1;
+  RunProgressState progress;
+  int64_t step = 0;
+  bool orifice_open = false;
+  int64_t open_step = 0;
+  double band_lo = 0.0;
+  std::array<uint64_t, 4> rng{};
+  ParticleArrays particles;       // every array, in memory order
+  std::vector<ExitEvent> exits;
+  std::vector<std::string> observer_states;  // one per observer, recorded phase only
+};
+
+uint64_t fnv1a64(std::string_view bytes, uint64_t h = 0xcbf29ce484222325ull);
+uint64_t config_hash(const SimConfig& cfg);  // FNV-1a-64 of cfg.to_toml() (every key, round-trip exact)
+
+std::string encode_checkpoint(const CheckpointData& c);
+// Checks magic, version, size, checksum, then every field (sizes, ids a permutation, indices in range).
+// Throws CheckpointError naming `source` and the reason. Never reads out of bounds (fuzzed).
+CheckpointData decode_checkpoint(std::string_view bytes, const std::string& source);
+
+// The checkpoint file of a run dir, or `path` itself when it is a file.
+std::filesystem::path checkpoint_path(const std::filesystem::path& dir_or_file);
+// Atomic (tmp, fsync, rename): the previous checkpoint stays whole if this one fails (OutputError).
+void write_checkpoint(const std::filesystem::path& file, const CheckpointData& c);
+CheckpointData read_checkpoint(const std::filesystem::path& file);  // CheckpointError
+
+// Refuses a checkpoint written for another config, naming the keys that differ.
+void check_checkpoint_config(const CheckpointData& c, const SimConfig& cfg, const std::string& source);
+
+// Captures the simulation's state (everything but progress and observers, which the caller fills).
+CheckpointData capture_checkpoint(const Simulation& sim);
+// A Simulation in exactly the saved state. Its neighbour list is rebuilt on the first step; the run driver
+// forces the same rebuild at every checkpoint-grid step of an uninterrupted run, so both stay bitwise equal.
+// Refuses (CheckpointError naming `source`) a state cfg cannot step: wrong N, diameters outside the config's
+// range, a domain top out of range, or a state that fails the physics guards.
+Simulation restore_simulation(const SimConfig& cfg, const CheckpointData& c, const std::string& source);
+
+}  // namespace dem

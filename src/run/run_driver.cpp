@@ -1,0 +1,260 @@
+// Owns: the phase sequence of one member (fill, open, transient, recorded), resuming it from a checkpoint,
+// the checkpoint schedule, the physics-guard schedule, stop requests, and writing its plain outputs.
+// Not here: the step pipeline (simulation.cpp), the checkpoint format (checkpoint.cpp), the analysis.
+#include "run/run_driver.hpp"
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <optional>
+#include <sstream>
+
+#include "run/checkpoint.hpp"
+#include "sim/guards.hpp"
+#include "engine/insertion.hpp"
+#include "core/io.hpp"
+#include "run/progress.hpp"
+#include "run/signals.hpp"
+#include "sim/state_hash.hpp"
+
+namespace dem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string discharge_csv(const Simulation& sim) {
+  std::ostringstream s;
+  s << "t,step,exited,id,mass,mass_exited\n";  // t: time since the orifice opened
+  s.precision(10);
+  double mass = 0.0;
+  int64_t count = 0;
+  for (const ExitEvent& e : sim.exits()) {
+    ++count;
+    mass += e.mass;
+    s << static_cast<double>(e.step - sim.open_step()) * sim.config().time_dt << ',' << e.step << ',' << count << ',' << e.id << ','
+      << e.mass << ',' << mass << '\n';
+  }
+  return s.str();
+}
+
+// Everything that happens between two steps: guards, checkpoints, stop requests.
+class StepHooks {
+ public:
+  StepHooks(Simulation& sim, RunProgressState& st, const std::vector<std::unique_ptr<RunObserver>>& observers,
+            const std::filesystem::path& out_dir, const RunOptions& opts)
+      : sim_(sim), st_(st), observers_(observers), out_dir_(out_dir), opts_(opts), last_checkpoint_(Clock::now()) {}
+
+  // phase_t0: when this session's part of the current phase began (its wall time goes into a checkpoint).
+  void after_step(Clock::time_point phase_t0) {
+    const SimConfig& cfg = sim_.config();
+    const int64_t step = sim_.step_count();
+    if (step % cfg.run_max_overlap_check_every == 0) guard();
+    if (step % kCheckpointGridSteps != 0) return;
+    sim_.force_rebuild();  // every run, so a resumed one (which rebuilds first) stays bitwise equal
+    const int sig = pending_stop_signal();
+    const bool stop_here = sig != 0 || (opts_.stop_at_step >= 0 && step >= opts_.stop_at_step);
+    bool due = stop_here;
+    if (cfg.run_checkpoint_every > 0)
+      due = due || step / cfg.run_checkpoint_every != (step - kCheckpointGridSteps) / cfg.run_checkpoint_every;
+    else
+      due = due || seconds_since(last_checkpoint_) >= kCheckpointWallSeconds;
+    if (due && opts_.checkpoints) write(seconds_since(phase_t0));
+    if (stop_here) {
+      std::ostringstream s;
+      s << (sig ? std::string(sig == SIGINT ? "SIGINT" : "SIGTERM") : "stop_at_step") << ": stopped at step " << step
+        << " (" << phase_name(st_.phase) << " phase)";
+      if (opts_.checkpoints)
+        s << "; checkpoint " << (out_dir_ / kCheckpointFileName).string() << "; continue with: silodem run --resume "
+          << out_dir_.string();
+      throw Interrupted(s.str(), sig);
+    }
+  }
+
+ private:
+  void guard() {
+    if (auto v = check_physics(sim_, st_.domain_top)) {
+      std::string msg = v->message();
+      try {
+        msg += "; state dumped to " + write_state_dump(sim_, *v, out_dir_).string();
+      } catch (const OutputError& e) {
+        msg += std::string("; the state dump failed too: ") + e.what();
+      }
+      throw RunError(msg);
+    }
+  }
+
+  void write(double phase_seconds_this_session) {
+    guard();  // a checkpoint never holds a broken state
+    CheckpointData c = capture_checkpoint(sim_);
+    c.progress = st_;
+    c.progress.neighbor_builds += sim_.neighbor_list().builds;
+    double* wall = st_.phase == RunPhase::kFill        ? &c.progress.wall_fill
+                   : st_.phase == RunPhase::kTransient ? &c.progress.wall_transient
+                                                       : &c.progress.wall_recorded;
+    *wall += phase_seconds_this_session;
+    if (st_.phase == RunPhase::kRecorded)
+      for (const auto& o : observers_) c.observer_states.push_back(o->save_state());
+    write_checkpoint(out_dir_ / kCheckpointFileName, c);
+    last_checkpoint_ = Clock::now();
+  }
+
+  Simulation& sim_;
+  RunProgressState& st_;
+  const std::vector<std::unique_ptr<RunObserver>>& observers_;
+  const std::filesystem::path& out_dir_;
+  const RunOptions& opts_;
+  Clock::time_point last_checkpoint_;
+};
+
+// Runs the current phase's remaining steps; stops early when `settled` says so (fill). Adds wall time.
+template <class Settled>
+void run_phase(Simulation& sim, RunProgressState& st, int64_t total, double& wall, StepHooks& hooks, bool quiet,
+               Settled settled) {
+  const int64_t start = st.phase_steps;
+  Progress progress(phase_name(st.phase), total - start, sim.particles().size(), sim.config().run_progress_every);
+  const auto t0 = Clock::now();
+  while (st.phase_steps < total) {
+    sim.step();
+    ++st.phase_steps;
+    if (settled(st.phase_steps)) break;
+    hooks.after_step(t0);
+    if (!quiet && (st.phase_steps & 255) == 0) progress.update(st.phase_steps - start);
+  }
+  if (!quiet) progress.finish();
+  wall += seconds_since(t0);
+}
+
+std::string fill_failure(const Simulation& sim) {
+  const SimConfig& cfg = sim.config();
+  std::ostringstream s;
+  s << "fill: not settled after fill.max_steps = " << cfg.fill_max_steps << " steps (mean kinetic energy "
+    << sim.mean_kinetic_energy() << " > fill.ke_threshold = " << cfg.fill_ke_threshold << ")";
+  return s.str();
+}
+
+bool fill_settled_at(const Simulation& sim, int64_t k) {
+  const SimConfig& cfg = sim.config();
+  return k % cfg.fill_check_every == 0 && k >= cfg.fill_min_steps &&
+         sim.mean_kinetic_energy() < cfg.fill_ke_threshold;
+}
+
+}  // namespace
+
+int64_t settle_fill(Simulation& sim, bool quiet) {
+  const SimConfig& cfg = sim.config();
+  Progress progress("fill", cfg.fill_max_steps, sim.particles().size(), cfg.run_progress_every);
+  int64_t k = 0;
+  while (true) {
+    for (int64_t j = 0; j < cfg.fill_check_every; ++j, ++k) sim.step();
+    if (!quiet) progress.update(k);
+    if (fill_settled_at(sim, k)) break;
+    if (k >= cfg.fill_max_steps) throw RunError(fill_failure(sim));
+  }
+  if (!quiet) progress.finish();
+  return k;
+}
+
+nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
+                          std::vector<std::unique_ptr<RunObserver>> observers) {
+  RunProgressState st;
+  std::optional<Simulation> sim_slot;
+  if (opts.resume) {  // refuses a checkpoint it cannot step before anything is written
+    sim_slot.emplace(restore_simulation(cfg, *opts.resume, (out_dir / kCheckpointFileName).string()));
+    st = opts.resume->progress;
+  } else {
+    sim_slot.emplace(cfg);
+    st.domain_top = sim_slot->pile_top();
+  }
+  Simulation& sim = *sim_slot;
+  ensure_directory(out_dir);
+  // The resolved config first: a run dir always says what it is running.
+  write_file_atomic(out_dir / "config.toml", cfg.to_toml());
+  if (!opts.quiet) {
+    std::fprintf(stderr, "silodem: N = %zu, W = %g, D = %g, dt = %g, kernel = %s, threads = %lld, seed = %lld\n",
+                 sim.particles().size(), cfg.silo_width, cfg.silo_orifice_width, cfg.time_dt,
+                 std::string(sim.kernel().name).c_str(), static_cast<long long>(cfg.run_threads),
+                 static_cast<long long>(cfg.run_seed));
+    if (opts.resume)
+      std::fprintf(stderr, "silodem: resuming at step %lld (%s phase, %lld steps into it)\n",
+                   static_cast<long long>(sim.step_count()), phase_name(st.phase),
+                   static_cast<long long>(st.phase_steps));
+  }
+  StepHooks hooks(sim, st, observers, out_dir, opts);
+  auto never = [](int64_t) { return false; };
+  auto start_recording = [&] {
+    if (!observers.empty())
+      sim.set_sampler(cfg.analysis_sample_every, [&observers](const SampleView& v) {
+        for (auto& o : observers) o->on_sample(v);
+      });
+  };
+  nlohmann::json summary;
+  try {
+    if (st.phase == RunPhase::kFill) {
+      bool settled = false;
+      run_phase(sim, st, cfg.fill_max_steps, st.wall_fill, hooks, opts.quiet, [&](int64_t k) {
+        return settled = fill_settled_at(sim, k);
+      });
+      if (!settled) throw RunError(fill_failure(sim));
+      st.fill_steps = st.phase_steps;
+      sim.open_orifice();
+      st.domain_top = std::max(st.domain_top, sim.band_lo() + cfg.insertion_band_height);
+      st.phase = RunPhase::kTransient;
+      st.phase_steps = 0;
+    }
+    if (st.phase == RunPhase::kTransient) {
+      run_phase(sim, st, cfg.run_transient_steps, st.wall_transient, hooks, opts.quiet, never);
+      st.exits_before_recording = sim.exits().size();
+      for (auto& o : observers) o->on_recording_start(sim);
+      st.phase = RunPhase::kRecorded;
+      st.phase_steps = 0;
+    } else {  // resumed inside the recorded phase: the observers continue from their saved state
+      const auto& blobs = opts.resume->observer_states;
+      if (blobs.size() != observers.size())
+        throw CheckpointError("checkpoint holds " + std::to_string(blobs.size()) + " observer states, this run has " +
+                              std::to_string(observers.size()) + " observers (another silodem version?)");
+      for (std::size_t k = 0; k < observers.size(); ++k) observers[k]->load_state(blobs[k]);
+    }
+    start_recording();
+    run_phase(sim, st, cfg.run_steps, st.wall_recorded, hooks, opts.quiet, never);
+    const double recorded_time = static_cast<double>(cfg.run_steps) * cfg.time_dt;
+    const std::size_t exits_before = st.exits_before_recording;
+    const std::size_t exits_recorded = sim.exits().size() - exits_before;
+    double mass_recorded = 0.0;
+    for (std::size_t k = exits_before; k < sim.exits().size(); ++k) mass_recorded += sim.exits()[k].mass;
+    const double steps_after_fill = static_cast<double>(cfg.run_transient_steps + cfg.run_steps);
+    summary = {
+        {"particles", sim.particles().size()},
+        {"steps", cfg.run_steps},
+        {"transient_steps", cfg.run_transient_steps},
+        {"fill_steps", st.fill_steps},
+        {"dt", cfg.time_dt},
+        {"seed", cfg.run_seed},
+        {"kernel", std::string(sim.kernel().name)},
+        {"threads", cfg.run_threads},
+        {"orifice_width", cfg.silo_orifice_width},
+        {"width", cfg.silo_width},
+        {"exits_recorded", exits_recorded},
+        {"discharge_rate", recorded_time > 0 ? static_cast<double>(exits_recorded) / recorded_time : 0.0},
+        {"discharge_mass_rate", recorded_time > 0 ? mass_recorded / recorded_time : 0.0},
+        {"particle_steps_per_second", steps_after_fill * static_cast<double>(sim.particles().size()) /
+                                          (st.wall_transient + st.wall_recorded)},
+        {"wall_seconds", {{"fill", st.wall_fill}, {"transient", st.wall_transient}, {"recorded", st.wall_recorded}}},
+        {"neighbor_builds", st.neighbor_builds + sim.neighbor_list().builds},
+        {"insertion_band_lo", sim.band_lo()},
+        {"state_hash", hash_hex(state_hash(sim.particles()))},
+    };
+  } catch (const InsertionError& e) {
+    throw RunError(e.what());
+  }
+  for (auto& o : observers) o->on_finish(sim, out_dir, summary);
+  write_file_atomic(out_dir / "discharge.csv", discharge_csv(sim));
+  write_file_atomic(out_dir / "summary.json", summary.dump(2) + "\n");
+  // The results are whole now; the checkpoint (up to MBs per member) is of no further use.
+  std::error_code ec;
+  std::filesystem::remove(out_dir / kCheckpointFileName, ec);
+  return summary;
+}
+
+}  // namespace dem

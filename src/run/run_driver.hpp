@@ -1,0 +1,42 @@
+// Owns: one member's whole run: fill and settle, open, transient, recorded steps, and its outputs
+// (config.toml, discharge.csv, summary.json, plus the observers'). Not here: the time step (simulation.cpp).
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/config.hpp"
+#include "core/errors.hpp"
+#include "run/run_observer.hpp"
+
+namespace dem {
+
+struct CheckpointData;
+
+struct RunOptions {
+  bool quiet = false;  // no progress lines (ensemble members)
+  const CheckpointData* resume = nullptr;  // continue from this checkpoint (already checked against cfg)
+  bool checkpoints = true;  // write out_dir/checkpoint.bin per run.checkpoint_every, and on a stop
+  int64_t stop_at_step = -1;  // >= 0: checkpoint at the first checkpoint-grid step >= this, then Interrupted
+};
+
+// Checkpoints are taken only at multiples of this many steps, and at each of them every run (resumed or not)
+// forces a neighbour rebuild, so a resumed run sorts and sums exactly as an uninterrupted one. At ~1 ms per
+// step for N = 1e4 a stop signal is answered within ~1 s; the forced rebuilds add ~1 per 1000 steps to
+// the skin rule's (about one per 100-200 steps). Changing it changes every run's trajectory in the last bits.
+constexpr int64_t kCheckpointGridSteps = 1000;  // [steps]
+constexpr double kCheckpointWallSeconds = 600.0;  // [s] interval when run.checkpoint_every = 0
+
+// Runs cfg into out_dir (created); returns summary.json's content. Throws RunError / OutputError, and
+// Interrupted after writing a checkpoint on SIGINT/SIGTERM (when a StopSignalScope is alive).
+nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
+                          std::vector<std::unique_ptr<RunObserver>> observers);
+
+// Settles the fill under gravity (orifice closed) until the mean kinetic energy per grain is below
+// fill.ke_threshold (after at least fill.min_steps). Returns the steps taken; throws RunError.
+int64_t settle_fill(Simulation& sim, bool quiet);
+
+}  // namespace dem

@@ -1,0 +1,33 @@
+// Owns: RunObserver, the seam through which the analysis stage (and anything else that watches a run)
+// sees the recorded steps, adds to the outputs and joins checkpoints. Not here: any observer's logic.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/simulation.hpp"
+
+namespace dem {
+
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  virtual void on_recording_start(const Simulation&) {}
+  virtual void on_sample(const SampleView&) {}
+  // Writes this observer's outputs into out_dir (atomically) and adds its keys to summary.json.
+  virtual void on_finish(const Simulation&, const std::filesystem::path& /*out_dir*/, nlohmann::json& /*summary*/) {}
+  // Checkpoint support: everything needed to continue exactly.
+  virtual std::string save_state() const { return {}; }
+  virtual void load_state(std::string_view /*blob*/) {}
+};
+
+// Makes the observers of one run from its config; the command line supplies the default list
+// (cli/default_observers.hpp), so this layer never names the analysis stage.
+using ObserverFactory = std::function<std::vector<std::unique_ptr<RunObserver>>(const SimConfig&)>;
+
+}  // namespace dem

@@ -1,0 +1,63 @@
+// Owns: the MPI scale-out test: `mpirun -np 2 silodem ensemble` equals the local ensemble bitwise (same
+// seeds, same kernel). Not here: resume and seeds (test_ensemble.cpp). Skipped without MPI or mpirun.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "core/io.hpp"
+#include "support/test_support.hpp"
+
+namespace dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::map<std::string, std::string> outputs(const fs::path& dir, int runs) {
+  std::map<std::string, std::string> out;
+  for (int k = 0; k < runs; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "member-%03d", k);
+    const auto j = nlohmann::json::parse(read_file(dir / name / "summary.json"));
+    out[std::string(name) + ".state_hash"] = j.at("state_hash").get<std::string>();
+    out[std::string(name) + ".discharge.csv"] = read_file(dir / name / "discharge.csv");
+  }
+  for (const auto& e : fs::directory_iterator(dir / "merged" / "tables")) out[e.path().filename()] = read_file(e.path());
+  return out;
+}
+
+TEST(Mpi, TwoRanksEqualTheLocalEnsemble) {
+#ifndef SILODEM_HAVE_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not on PATH";
+  const fs::path mpi = test::fresh_dir("mpi_ens"), local = test::fresh_dir("mpi_local");
+  const std::string args = " ensemble " + test::source_path("configs/silo_tiny.toml") +
+                           " --runs 3 --quiet --set run.transient_steps=2000 --set run.steps=2000";
+  // 3 members on 2 ranks: rank 0 runs members 0 and 2, rank 1 member 1 (round robin).
+  const std::string cmd = "mpirun --allow-run-as-root --oversubscribe -np 2 " + std::string(SILODEM_BINARY) + args +
+                          " --out " + mpi.string() + " 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  std::string log;
+  char buf[1024];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) log.append(buf, n);
+  const int rc = ::pclose(pipe);
+  ASSERT_EQ(WEXITSTATUS(rc), 0) << log;
+  // Rank 0 ran members 0 and 2 itself: the work really was split over the ranks.
+  EXPECT_NE(log.find("2 computed here"), std::string::npos) << log;
+  const auto r = test::run_silodem(args + " --out " + local.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto a = outputs(mpi, 3), b = outputs(local, 3);
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [k, v] : a) EXPECT_EQ(v, b.at(k)) << k << " differs between the MPI and the local ensemble";
+  EXPECT_EQ(nlohmann::json::parse(read_file(mpi / "merged" / "summary.json")).at("members").get<int>(), 3);
+  fs::remove_all(mpi);
+  fs::remove_all(local);
+#endif
+}
+
+}  // namespace
+}  // namespace dem

@@ -1,0 +1,181 @@
+// Owns: every registered kernel checked against the scalar reference: forces, torques and the contact log on
+// dense polydisperse packings (with wall, edge and exactly-touching contacts), and 200 steps of a pile.
+// Not here: selection and run-to-run determinism (test_kernel_selection.cpp), the force law (test_contact_model.cpp).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <tuple>
+
+#include "engine/cell_list.hpp"
+#include "kernels/contact_kernel.hpp"
+#include "support/dense_packing.hpp"
+#include "engine/integrator.hpp"
+#include "sim/simulation.hpp"
+#include "sim/state_hash.hpp"
+#include "support/test_support.hpp"
+
+namespace dem {
+namespace {
+
+// The kernels restate the reference's arithmetic in the same order without FMA, so each contact's force is
+// bitwise the reference's. Threads change only the order of the sums for grains whose contacts straddle a
+// thread boundary: a few ulp of the largest terms, so 1e-12 relative to max |F| (and max |F| r_max for
+// torques) leaves a margin of ~1e3, while a missed, doubled or wrong contact shifts a grain's force by at
+// least the dashpot and spring of one contact, many orders above the tolerance.
+constexpr double kForceRelTol = 1e-12;
+constexpr double kRMax = 0.55;  // [d] largest radius of dense_packing()
+
+struct ForceResult {
+  ParticleArrays p;
+  std::vector<PairContact> pairs;
+  std::vector<WallContact> walls;
+};
+
+ContactParams default_params() { return make_contact_params(SimConfig{}); }
+
+ForceResult forces_with(const KernelInfo& k, const test::DensePacking& dp, const NeighborList& nl, int threads) {
+  ForceResult r{dp.p, {}, {}};
+  omp_set_num_threads(threads);
+  const ContactParams cp = default_params();
+  reset_forces(r.p, 1.0);
+  k.fn(r.p, nl, cp, &r.pairs);
+  add_wall_forces(r.p, nl.wall_candidates, dp.g, cp, &r.walls);
+  omp_set_num_threads(1);
+  return r;
+}
+
+struct Built {
+  test::DensePacking dp;
+  NeighborList nl;
+};
+
+Built build(std::size_t n, uint64_t seed) {
+  const int width = n <= 2000 ? 40 : 200;  // [d] keeps the packing ~25 (1e3) and ~500 (1e5) rows tall
+  Built b{test::dense_packing(n, width, 14.0, seed), {}};
+  CellGrid grid;
+  build_neighbor_list(b.dp.p, b.dp.g, 1.1, 0.2, b.nl, grid);
+  return b;
+}
+
+class KernelEquivalence : public ::testing::TestWithParam<std::tuple<std::string, std::size_t, int>> {
+ protected:
+  const KernelInfo& kernel() {
+    for (const auto& k : available_kernels())
+      if (k.name == std::get<0>(GetParam())) return k;
+    throw std::logic_error("no such kernel");
+  }
+};
+
+TEST_P(KernelEquivalence, ForcesTorquesAndLogMatchScalar) {
+  const KernelInfo& k = kernel();
+  if (!kernel_supported(k)) GTEST_SKIP() << k.name << " is not supported on this CPU";
+  const std::size_t n = std::get<1>(GetParam());
+  const int threads = std::get<2>(GetParam());
+  const Built b = build(n, 42 + n);
+  const ForceResult ref = forces_with(select_kernel("scalar"), b.dp, b.nl, 1);
+  const ForceResult got = forces_with(k, b.dp, b.nl, threads);
+
+  // the packing really has what the test claims to cover
+  std::size_t exact = 0;
+  for (std::size_t i = 0; i < b.dp.p.size(); ++i)
+    for (uint32_t q = b.nl.offsets[i]; q < b.nl.offsets[i + 1]; ++q) {
+      const uint32_t j = b.nl.neighbors[q];
+      const double dx = b.dp.p.x[i] - b.dp.p.x[j], dy = b.dp.p.y[i] - b.dp.p.y[j];
+      const double rs = b.dp.p.radius[i] + b.dp.p.radius[j];
+      exact += dx * dx + dy * dy == rs * rs;
+    }
+  std::size_t edge = 0;
+  for (const auto& w : ref.walls) edge += w.cy == 0.0 && std::fabs(std::fabs(w.cx) - 7.0) == 0.0;
+  EXPECT_GT(exact, 10u) << "pairs exactly at contact";
+  EXPECT_GT(edge, 0u) << "orifice-edge contacts";
+  EXPECT_GT(ref.walls.size(), edge) << "side-wall and base contacts";
+  EXPECT_GT(ref.pairs.size(), n / 2) << "a dense packing";
+
+  double f_max = 0.0;
+  for (std::size_t i = 0; i < n; ++i) f_max = std::max({f_max, std::fabs(ref.p.fx[i]), std::fabs(ref.p.fy[i])});
+  const double tol_f = kForceRelTol * f_max, tol_t = kForceRelTol * f_max * kRMax;
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < n && bad < 10; ++i) {
+    const bool ok = std::fabs(got.p.fx[i] - ref.p.fx[i]) <= tol_f && std::fabs(got.p.fy[i] - ref.p.fy[i]) <= tol_f &&
+                    std::fabs(got.p.torque[i] - ref.p.torque[i]) <= tol_t;
+    if (!ok) {
+      ++bad;
+      ADD_FAILURE() << k.name << " grain " << i << ": F = (" << got.p.fx[i] << ", " << got.p.fy[i] << "), T = "
+                    << got.p.torque[i] << "; scalar (" << ref.p.fx[i] << ", " << ref.p.fy[i] << "), "
+                    << ref.p.torque[i] << "; max |F| = " << f_max;
+    }
+  }
+
+  // contact log: the same set of pairs (each once, i < j in memory order), the same forces
+  auto sorted = [](std::vector<PairContact> v) {
+    std::sort(v.begin(), v.end(), [](const PairContact& a, const PairContact& c) {
+      return std::tie(a.i, a.j) < std::tie(c.i, c.j);
+    });
+    return v;
+  };
+  const auto a = sorted(ref.pairs), c = sorted(got.pairs);
+  ASSERT_EQ(a.size(), c.size());
+  for (std::size_t q = 0; q < a.size(); ++q) {
+    ASSERT_EQ(a[q].i, c[q].i);
+    ASSERT_EQ(a[q].j, c[q].j);
+    ASSERT_NEAR(a[q].fx, c[q].fx, tol_f);
+    ASSERT_NEAR(a[q].fy, c[q].fy, tol_f);
+  }
+}
+
+// 200 steps (0.02 time units, ~10 collision times) of a dense pile under gravity from the same state. One
+// thread: every sum in the reference's order, so the run must be bitwise the reference's. More threads: the
+// reordered sums differ by ~1e-16 relative and contact chaos amplifies that; measured (avx512, T = 3, 1e5
+// packing): positions within 1e-15 d, velocities within 1.3e-13 sqrt(g d). The bounds 1e-12 d and 1e-10
+// sqrt(g d) allow for more amplification, yet a missed contact would move a grain's v by ~1e-2 per step.
+TEST_P(KernelEquivalence, TwoHundredStepsStayWithScalar) {
+  const KernelInfo& k = kernel();
+  if (!kernel_supported(k)) GTEST_SKIP() << k.name << " is not supported on this CPU";
+  const std::size_t n = std::get<1>(GetParam());
+  const int threads = std::get<2>(GetParam());
+  const test::DensePacking dp = test::dense_packing(n, n <= 2000 ? 40 : 200, 14.0, 7);
+  auto run = [&](std::string_view name, int t) {
+    SimConfig cfg;
+    cfg.silo_width = dp.g.width;
+    cfg.silo_orifice_width = dp.g.orifice_width;
+    cfg.run_kernel = std::string(name);
+    cfg.run_threads = t;
+    Simulation sim(cfg, dp.p);
+    sim.open_orifice();
+    for (int s = 0; s < 200; ++s) sim.step();
+    omp_set_num_threads(1);
+    return sim.particles();
+  };
+  const ParticleArrays ref = run("scalar", 1);
+  const ParticleArrays got = run(k.name, threads);
+  if (threads == 1) EXPECT_EQ(state_hash(ref), state_hash(got)) << "one thread must be bitwise the reference";
+  std::vector<std::size_t> at(n);
+  for (std::size_t q = 0; q < n; ++q) at[static_cast<std::size_t>(got.id[q])] = q;
+  double dx_max = 0.0, dv_max = 0.0;
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::size_t g = at[static_cast<std::size_t>(ref.id[q])];
+    dx_max = std::max({dx_max, std::fabs(ref.x[q] - got.x[g]), std::fabs(ref.y[q] - got.y[g])});
+    dv_max = std::max({dv_max, std::fabs(ref.vx[q] - got.vx[g]), std::fabs(ref.vy[q] - got.vy[g])});
+  }
+  EXPECT_LE(dx_max, 1e-12);
+  EXPECT_LE(dv_max, 1e-10);
+}
+
+std::vector<std::tuple<std::string, std::size_t, int>> cases() {
+  std::vector<std::tuple<std::string, std::size_t, int>> out;
+  for (const auto& k : available_kernels())
+    for (std::size_t n : {std::size_t{1000}, std::size_t{100000}})
+      for (int t : {1, 2, 3}) out.emplace_back(std::string(k.name), n, t);
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllKernels, KernelEquivalence, ::testing::ValuesIn(cases()), [](const auto& info) {
+  return std::get<0>(info.param) + "_N" + std::to_string(std::get<1>(info.param)) + "_T" +
+         std::to_string(std::get<2>(info.param));
+});
+
+}  // namespace
+}  // namespace dem

@@ -1,0 +1,431 @@
+// Owns: tests of the checkpoint format (round trip, every refusal), bitwise resume at every phase for every
+// kernel and 1-2 threads, SIGTERM/SIGKILL crash safety, and a full disk leaving the old checkpoint whole.
+// Not here: the bad-input table of the CLI (test_bad_input.cpp), physics guards (test_guards.cpp).
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "run/checkpoint.hpp"
+#include "kernels/contact_kernel.hpp"
+#include "core/io.hpp"
+#include "cli/default_observers.hpp"
+#include "run/run_driver.hpp"
+#include "sim/state_hash.hpp"
+#include "support/test_support.hpp"
+
+namespace dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A silo that fills, drains and records in ~0.3 s: ~48000 fill steps, then 20000 + 20000, ~12 exits
+// while recording, so every phase spans several checkpoint-grid steps.
+constexpr const char* kSmallSilo = R"(
+[silo]
+width = 14.0
+orifice_width = 6.0
+[particles]
+count = 200
+[fill]
+min_steps = 2000
+ke_threshold = 1e-2
+[run]
+seed = 3
+transient_steps = 20000
+steps = 20000
+kernel = "scalar"
+)";
+
+SimConfig small_silo(const std::string& kernel = "scalar", int64_t threads = 1) {
+  SimConfig cfg = parse_config(kSmallSilo, "small silo");
+  cfg.run_kernel = kernel;
+  cfg.run_threads = threads;
+  return cfg;
+}
+
+fs::path write_config(const fs::path& dir, const std::string& text) {
+  fs::create_directories(dir);
+  const fs::path f = dir / "config.in.toml";
+  std::ofstream(f) << text;
+  return f;
+}
+
+// summary.json without the keys that measure wall time (any depth: "wall_seconds", "analysis.sample_seconds",
+// "particle_steps_per_second", "sampling_overhead").
+nlohmann::json deterministic_part(nlohmann::json s) {
+  if (!s.is_object()) return s;
+  nlohmann::json out = nlohmann::json::object();
+  for (auto& [k, v] : s.items())
+    if (k.find("second") == std::string::npos && k.find("overhead") == std::string::npos)
+      out[k] = deterministic_part(v);
+  return out;
+}
+
+nlohmann::json read_json(const fs::path& f) { return nlohmann::json::parse(read_file(f)); }
+
+// Every output file (fields.h5 and tables/ included; the summary but its timings) is byte-identical between
+// the two run dirs.
+void expect_same_outputs(const fs::path& a, const fs::path& b) {
+  EXPECT_EQ(deterministic_part(read_json(a / "summary.json")), deterministic_part(read_json(b / "summary.json")));
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    if (!e.is_regular_file()) continue;
+    const auto rel = fs::relative(e.path(), a);
+    const std::string name = rel.filename().string();
+    if (name == "summary.json") continue;
+    ASSERT_TRUE(fs::exists(b / rel)) << rel;
+    EXPECT_EQ(read_file(e.path()), read_file(b / rel)) << rel << " differs";
+  }
+}
+
+nlohmann::json run_quiet(const SimConfig& cfg, const fs::path& dir, const CheckpointData* resume = nullptr,
+                         int64_t stop_at = -1) {
+  RunOptions o;
+  o.quiet = true;
+  o.resume = resume;
+  o.stop_at_step = stop_at;
+  return run_member(cfg, dir, o, default_observers(cfg));
+}
+
+TEST(Checkpoint, EncodeDecodeRoundTripKeepsEveryByte) {
+  const SimConfig cfg = small_silo();
+  Simulation sim(cfg);
+  for (int k = 0; k < 300; ++k) sim.step();
+  CheckpointData c = capture_checkpoint(sim);
+  c.progress.phase_steps = 300;
+  c.progress.domain_top = 12.5;
+  c.observer_states = {"abc", std::string("\0\x01\xff", 3)};
+  const std::string bytes = encode_checkpoint(c);
+  const CheckpointData d = decode_checkpoint(bytes, "mem");
+  EXPECT_EQ(encode_checkpoint(d), bytes);
+  EXPECT_EQ(d.step, 300);
+  EXPECT_EQ(d.rng, sim.rng().state());
+  EXPECT_EQ(d.observer_states, c.observer_states);
+  EXPECT_EQ(state_hash(d.particles), state_hash(sim.particles()));
+  EXPECT_EQ(std::memcmp(d.particles.fx_old.data(), sim.particles().fx_old.data(), sim.particles().size() * 8), 0);
+  EXPECT_EQ(config_hash(cfg), d.config_hash);
+}
+
+class CheckpointRefusal : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Simulation sim(small_silo());
+    for (int k = 0; k < 10; ++k) sim.step();
+    good_ = encode_checkpoint(capture_checkpoint(sim));
+  }
+  static std::string refusal(const std::string& bytes) {
+    try {
+      decode_checkpoint(bytes, "ck.bin");
+    } catch (const CheckpointError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  }
+  static void fix_checksum(std::string& b) {
+    const uint64_t sum = fnv1a64(std::string_view(b).substr(0, b.size() - 8));
+    std::memcpy(b.data() + b.size() - 8, &sum, 8);
+  }
+  std::string good_;
+};
+
+TEST_F(CheckpointRefusal, TruncatedAtAnyLength) {
+  for (std::size_t len : {std::size_t{0}, std::size_t{5}, std::size_t{8}, std::size_t{23}, std::size_t{24},
+                          std::size_t{100}, good_.size() / 2, good_.size() - 1}) {
+    const std::string msg = refusal(good_.substr(0, len));
+    EXPECT_NE(msg, "(accepted)") << len;
+    EXPECT_NE(msg.find("ck.bin"), std::string::npos) << msg;
+    if (len >= 24) EXPECT_NE(msg.find("truncated"), std::string::npos) << len << ": " << msg;
+  }
+}
+
+TEST_F(CheckpointRefusal, OtherVersionBadChecksumBadMagicTrailingBytes) {
+  std::string v = good_;
+  const uint32_t other = kCheckpointFormatVersion + 1;
+  std::memcpy(v.data() + 8, &other, 4);
+  EXPECT_NE(refusal(v).find("format version " + std::to_string(other)), std::string::npos) << refusal(v);
+  std::string flipped = good_;
+  flipped[good_.size() / 2] ^= 0x40;
+  EXPECT_NE(refusal(flipped).find("checksum mismatch"), std::string::npos);
+  std::string magic = good_;
+  magic[0] = 'X';
+  EXPECT_NE(refusal(magic).find("not a silodem checkpoint"), std::string::npos);
+  EXPECT_NE(refusal(good_ + "xx").find("trailing bytes"), std::string::npos);
+  EXPECT_EQ(refusal(good_), "(accepted)");
+}
+
+TEST_F(CheckpointRefusal, ConsistentChecksumButBrokenFieldsAreCaught) {
+  // Ids must be a permutation (state_hash indexes by id): duplicate one id, fix the checksum.
+  CheckpointData c = decode_checkpoint(good_, "x");
+  c.particles.id[1] = c.particles.id[0];
+  EXPECT_NE(refusal(encode_checkpoint(c)).find("permutation"), std::string::npos);
+  c = decode_checkpoint(good_, "x");
+  c.particles.radius.pop_back();  // one array shorter than the others
+  EXPECT_NE(refusal(encode_checkpoint(c)).find("entries, expected"), std::string::npos);
+  c = decode_checkpoint(good_, "x");
+  c.config_hash ^= 1;
+  EXPECT_NE(refusal(encode_checkpoint(c)).find("config hash"), std::string::npos);
+  // A length field pointing past the end with a valid checksum: the reader must not over-read.
+  std::string b = good_;
+  const uint64_t huge = ~uint64_t{0} / 2;
+  std::memcpy(b.data() + kCheckpointHeaderBytes, &huge, 8);  // config text length
+  fix_checksum(b);
+  EXPECT_NE(refusal(b).find("length exceeds the file"), std::string::npos) << refusal(b);
+}
+
+TEST(Checkpoint, OtherConfigIsRefusedNamingTheKeys) {
+  const SimConfig cfg = small_silo();
+  Simulation sim(cfg);
+  const CheckpointData c = capture_checkpoint(sim);
+  EXPECT_NO_THROW(check_checkpoint_config(c, cfg, "ck"));
+  SimConfig other = cfg;
+  other.run_steps += 1;
+  other.contact_mu_p = 0.3;
+  try {
+    check_checkpoint_config(c, other, "ck");
+    FAIL() << "accepted a checkpoint of another config";
+  } catch (const CheckpointError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("different config"), std::string::npos) << m;
+    EXPECT_NE(m.find("run.steps (checkpoint 20000, now 20001)"), std::string::npos) << m;
+    EXPECT_NE(m.find("contact.mu_p"), std::string::npos) << m;
+  }
+}
+
+// The issue's bitwise check: stop in the fill, in the transient and in the recorded phase, resume each time
+// (a chain of three resumes), and compare every output with an uninterrupted run; every kernel this CPU
+// runs, at 1 and 2 threads.
+struct KernelThreads {
+  std::string kernel;
+  int threads;
+};
+
+class BitwiseResume : public ::testing::TestWithParam<KernelThreads> {};
+
+TEST_P(BitwiseResume, ChainOfResumesEqualsUninterruptedRun) {
+  const auto [kernel, threads] = GetParam();
+  const KernelInfo& k = select_kernel(kernel);
+  if (!kernel_supported(k)) GTEST_SKIP() << kernel << " needs an ISA this CPU lacks";
+  const SimConfig cfg = small_silo(kernel, threads);
+  const fs::path base = test::fresh_dir("bitwise_" + kernel + std::to_string(threads));
+  const nlohmann::json full = run_quiet(cfg, base / "full");
+  ASSERT_GT(full["exits_recorded"].get<int64_t>(), 0) << "the test silo must drain while recording";
+  const int64_t fill = full["fill_steps"].get<int64_t>();
+  const int64_t stops[] = {fill / 2, fill + cfg.run_transient_steps / 2,
+                           fill + cfg.run_transient_steps + cfg.run_steps / 2};
+  const fs::path dir = base / "resumed";
+  EXPECT_THROW(run_quiet(cfg, dir, nullptr, stops[0]), Interrupted);
+  const char* phases[] = {"fill", "transient", "recorded"};
+  for (int s = 0; s < 3; ++s) {
+    const CheckpointData c = read_checkpoint(dir / kCheckpointFileName);
+    EXPECT_STREQ(phase_name(c.progress.phase), phases[s]);
+    EXPECT_GE(c.step, stops[s]);
+    EXPECT_EQ(c.step % kCheckpointGridSteps, 0);
+    if (s < 2) EXPECT_THROW(run_quiet(cfg, dir, &c, stops[s + 1]), Interrupted);
+    else run_quiet(cfg, dir, &c);
+  }
+  const nlohmann::json resumed = read_json(dir / "summary.json");
+  EXPECT_EQ(resumed["state_hash"], full["state_hash"]);
+  EXPECT_EQ(resumed["neighbor_builds"], full["neighbor_builds"]);
+  EXPECT_FALSE(fs::exists(dir / kCheckpointFileName)) << "a finished run keeps no checkpoint";
+  expect_same_outputs(base / "full", dir);
+  fs::remove_all(base);
+}
+
+std::vector<KernelThreads> kernel_thread_cases() {
+  std::vector<KernelThreads> out;
+  for (const KernelInfo& k : available_kernels())
+    for (int t : {1, 2}) out.push_back({std::string(k.name), t});
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllKernels, BitwiseResume, ::testing::ValuesIn(kernel_thread_cases()),
+                         [](const auto& info) { return info.param.kernel + "_t" + std::to_string(info.param.threads); });
+
+// --- the CLI: signals, SIGKILL, full disk ---
+
+// Starts silodem with args (stdout+stderr to log); returns its pid.
+pid_t spawn_silodem(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> argv;
+    std::string bin = SILODEM_BINARY;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_status(pid_t pid) {
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  if (WIFEXITED(st)) return WEXITSTATUS(st);
+  if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
+  return -1;
+}
+
+std::string summary_hash(const fs::path& dir) { return read_json(dir / "summary.json")["state_hash"]; }
+
+// Every file a reader can see in the run dir is whole: the checkpoint decodes, JSON parses.
+void expect_no_torn_files(const fs::path& dir) {
+  if (!fs::exists(dir)) return;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.find(".tmp.") != std::string::npos) continue;  // never read by anyone; removed on resume
+    if (name == kCheckpointFileName) EXPECT_NO_THROW(read_checkpoint(e.path())) << "torn checkpoint";
+    if (name == "summary.json") EXPECT_NO_THROW(read_json(e.path())) << "torn summary.json";
+    if (name == "config.toml") EXPECT_NO_THROW(load_config(e.path().string())) << "torn config.toml";
+  }
+}
+
+class CliCrashSafety : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    base_ = test::fresh_dir("crash");
+    config_ = write_config(base_, std::string(kSmallSilo) + "checkpoint_every = 2000\n").string();
+    const auto r = test::run_silodem("run " + config_ + " --out " + (base_ / "full").string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    reference_ = summary_hash(base_ / "full");
+  }
+  void TearDown() override { fs::remove_all(base_); }
+  fs::path base_;
+  std::string config_, reference_;
+};
+
+TEST_F(CliCrashSafety, SigtermWritesACheckpointAndExitsThenResumeIsBitwise) {
+  const fs::path dir = base_ / "term";
+  const pid_t pid = spawn_silodem({"run", config_, "--out", dir.string()}, base_ / "term.log");
+  // Wait for the first periodic checkpoint, so the signal arrives mid-run.
+  for (int k = 0; k < 20000 && !fs::exists(dir / kCheckpointFileName); ++k)  // up to ~20 s (ASan, loaded CI)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ::kill(pid, SIGTERM);
+  const int status = wait_status(pid);
+  const std::string log = read_file(base_ / "term.log");
+  if (status == 0) GTEST_SKIP() << "the run finished before the signal arrived";
+  EXPECT_EQ(status, 128 + SIGTERM) << log;
+  EXPECT_NE(log.find("SIGTERM: stopped at step"), std::string::npos) << log;
+  EXPECT_NE(log.find("silodem run --resume"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  expect_no_torn_files(dir);
+  const auto r = test::run_silodem("run --resume " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(summary_hash(dir), reference_);
+}
+
+// The unit-test share of the kill loop (tests/run/kill_loop.sh runs many more): SIGKILL at random moments,
+// resume from whatever checkpoint is there (or start over), until the run completes.
+TEST_F(CliCrashSafety, RandomSigkillsThenResumeGiveTheUninterruptedHash) {
+  const fs::path dir = base_ / "kill";
+  std::mt19937 gen(12345);  // fixed: the test is reproducible
+  std::uniform_int_distribution<int> delay_ms(50, 400);
+  int kills = 0, attempts = 0;
+  bool done = false;
+  constexpr int kKills = 4, kMaxAttempts = 30;
+  while (!done && attempts++ < kMaxAttempts) {
+    std::vector<std::string> args = fs::exists(dir / kCheckpointFileName)
+                                        ? std::vector<std::string>{"run", "--resume", dir.string()}
+                                        : std::vector<std::string>{"run", config_, "--out", dir.string()};
+    const pid_t pid = spawn_silodem(args, base_ / "kill.log");
+    if (kills < kKills) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(gen)));
+      if (::kill(pid, SIGKILL) == 0) ++kills;
+    }
+    const int status = wait_status(pid);
+    expect_no_torn_files(dir);
+    if (status == 0) done = true;
+    else ASSERT_EQ(status, 128 + SIGKILL) << read_file(base_ / "kill.log");
+  }
+  ASSERT_TRUE(done);
+  EXPECT_GE(kills, 1);
+  EXPECT_EQ(summary_hash(dir), reference_) << "after " << kills << " SIGKILLs";
+}
+
+TEST_F(CliCrashSafety, StopAtStepThenResumeWithTheConfigGiven) {
+  const fs::path dir = base_ / "stop";
+  auto r = test::run_silodem("run " + config_ + " --out " + dir.string() + " --stop-at-step 30000");
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("stopped at step 30000"), std::string::npos) << r.output;
+  r = test::run_silodem("run " + config_ + " --resume " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(summary_hash(dir), reference_);
+  EXPECT_FALSE(fs::exists(dir / kCheckpointFileName)) << "a finished run keeps no checkpoint";
+}
+
+// A full disk (here: the file-size limit, EFBIG) while writing a checkpoint: OutputError naming the file,
+// and the previous checkpoint is still there, whole.
+TEST(CheckpointDiskFull, FailedWriteLeavesThePreviousCheckpointIntact) {
+  const fs::path dir = test::fresh_dir("diskfull");
+  fs::create_directories(dir);
+  Simulation sim(small_silo());
+  for (int k = 0; k < 5; ++k) sim.step();
+  const CheckpointData first = capture_checkpoint(sim);
+  const fs::path file = dir / kCheckpointFileName;
+  write_checkpoint(file, first);
+  const std::string before = read_file(file);
+  for (int k = 0; k < 5; ++k) sim.step();
+  rlimit old{};
+  ::getrlimit(RLIMIT_FSIZE, &old);
+  struct sigaction ign{}, prev{};
+  ign.sa_handler = SIG_IGN;
+  ::sigaction(SIGXFSZ, &ign, &prev);
+  rlimit small = old;
+  small.rlim_cur = 4096;  // [bytes] far below a checkpoint of 200 grains (~30 kB)
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string message;
+  try {
+    write_checkpoint(file, capture_checkpoint(sim));
+  } catch (const OutputError& e) {
+    message = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  ::sigaction(SIGXFSZ, &prev, nullptr);
+  EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+  EXPECT_EQ(read_file(file), before);
+  EXPECT_EQ(read_checkpoint(file).step, 5);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename(), kCheckpointFileName) << "left behind: " << e.path();
+  fs::remove_all(dir);
+}
+
+TEST(CheckpointDiskFull, CliReportsTheFullDiskWithExitStatus1) {
+  const fs::path dir = test::fresh_dir("diskfull_cli");
+  const fs::path cfg = write_config(dir, std::string(kSmallSilo) + "checkpoint_every = 2000\n");
+  // ulimit -f counts 1024-byte blocks: config.toml fits, the checkpoint does not.
+  const std::string cmd = "bash -c 'ulimit -f 8; exec " + std::string(SILODEM_BINARY) + " run " + cfg.string() +
+                          " --out " + (dir / "out").string() + "' 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int rc = ::pclose(pipe);
+  EXPECT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 1) << out;
+  EXPECT_NE(out.find("checkpoint.bin: cannot write"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "out" / kCheckpointFileName));
+  fs::remove_all(dir);
+}
+
+TEST(CheckpointDiskFull, UnwritableOutputDirectoryIsExitStatus1) {
+  // /proc refuses new directories even for root, where permission bits would not.
+  const auto r = test::run_silodem("run " + test::source_path("configs/silo_tiny.toml") + " --out /proc/silodem_no");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("/proc/silodem_no"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace dem
