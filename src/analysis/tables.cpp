@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "analysis/paper_quantities.hpp"
+#include "core/csv.hpp"
 #include "core/io.hpp"
 
 namespace dem::analysis {
@@ -16,28 +17,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string num(double x) {
-  if (!std::isfinite(x)) return "nan";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", x);
-  return buf;
-}
-
-class Csv {
- public:
-  explicit Csv(std::initializer_list<const char*> cols) {
-    bool first = true;
-    for (const char* c : cols) { s_ << (first ? "" : ",") << c; first = false; }
-    s_ << '\n';
-  }
-  void row(std::initializer_list<double> vals) {
-    bool first = true;
-    for (double v : vals) { s_ << (first ? "" : ",") << num(v); first = false; }
-    s_ << '\n';
-  }
-  std::string str() const { return s_.str(); }
- private:
-  std::ostringstream s_;
+// Every table: kTableDigits significant digits, NaN as "nan" (core/csv.hpp).
+struct Csv : CsvWriter {
+  explicit Csv(std::initializer_list<std::string_view> cols) : CsvWriter(cols, kTableDigits) {}
 };
 
 // sd/sqrt(M) of one bin's value across members.

@@ -12,6 +12,7 @@
 #include "run/checkpoint.hpp"
 #include "sim/guards.hpp"
 #include "engine/insertion.hpp"
+#include "core/csv.hpp"
 #include "core/io.hpp"
 #include "run/progress.hpp"
 #include "run/signals.hpp"
@@ -24,17 +25,17 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+constexpr int kDischargeDigits = 10;  // significant digits of discharge.csv (steps and counts stay exact to 1e10)
+
 std::string discharge_csv(const Simulation& sim) {
-  std::ostringstream s;
-  s << "t,step,exited,id,mass,mass_exited\n";  // t: time since the orifice opened
-  s.precision(10);
+  CsvWriter s({"t", "step", "exited", "id", "mass", "mass_exited"}, kDischargeDigits);  // t: since opening
   double mass = 0.0;
   int64_t count = 0;
   for (const ExitEvent& e : sim.exits()) {
     ++count;
     mass += e.mass;
-    s << static_cast<double>(e.step - sim.open_step()) * sim.config().time_dt << ',' << e.step << ',' << count << ',' << e.id << ','
-      << e.mass << ',' << mass << '\n';
+    s.row({static_cast<double>(e.step - sim.open_step()) * sim.config().time_dt, static_cast<double>(e.step),
+           static_cast<double>(count), static_cast<double>(e.id), e.mass, mass});
   }
   return s.str();
 }

@@ -5,10 +5,13 @@
 #include <cstdio>
 #include <sstream>
 
+#include "core/csv.hpp"
 #include "core/io.hpp"
 
 namespace dem {
 namespace fs = std::filesystem;
+
+constexpr int kSnapshotCsvDigits = 8;  // significant digits of snapshot.csv (Fig. 1: disks to scale)
 
 SnapshotObserver::SnapshotObserver(const SimConfig& cfg) : every_(cfg.output_snapshot_every), dt_(cfg.time_dt) {}
 
@@ -89,11 +92,8 @@ void SnapshotObserver::on_finish(const Simulation& sim, const fs::path& out_dir,
   write_file_atomic(out_dir / "snapshots.pvd", pvd.str());
   // The final state at full precision for Fig. 1 (disks to scale, reinserted grains marked).
   const ParticleArrays& p = sim.particles();
-  std::ostringstream csv;
-  csv.precision(8);
-  csv << "x,y,r,reinserted\n";
-  for (std::size_t i = 0; i < p.size(); ++i)
-    csv << p.x[i] << ',' << p.y[i] << ',' << p.radius[i] << ',' << static_cast<int>(p.reinserted[i]) << '\n';
+  CsvWriter csv({"x", "y", "r", "reinserted"}, kSnapshotCsvDigits);
+  for (std::size_t i = 0; i < p.size(); ++i) csv.row({p.x[i], p.y[i], p.radius[i], static_cast<double>(p.reinserted[i])});
   write_file_atomic(out_dir / "snapshot.csv", csv.str());
   summary["snapshots"] = frames_.size();
 }
