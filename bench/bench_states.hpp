@@ -11,7 +11,7 @@
 
 namespace dem::bench {
 
-constexpr double kDMax = 1.1;  // [d] largest diameter (SPEC: d in [0.9, 1.1])
+constexpr double kDMax = 1.1;  // [d] largest diameter (docs/MODEL.md: d in [0.9, 1.1])
 constexpr double kSkin = 0.2;  // [d] the default neighbor.skin
 
 // Width [d] that keeps a packing of n grains ~2.5x as tall as wide or less (cells stay square-ish in memory).
@@ -57,7 +57,7 @@ inline const ParticleArrays& flowing_silo_state() {
     const SimConfig cfg = flowing_silo_config("auto", 1);
     Simulation sim(cfg, test::dense_packing(10920, 40, 14.0, 99).p);
     sim.open_orifice();
-    constexpr int kTransientSteps = 20000;  // 2 time units: SPEC's outlet flow is established within ~1
+    constexpr int kTransientSteps = 20000;  // 2 time units: the model's outlet flow is established within ~1
     for (int s = 0; s < kTransientSteps; ++s) sim.step();
     state = std::make_unique<ParticleArrays>(sim.particles());
   }

@@ -15,7 +15,7 @@ namespace dem::analysis {
 
 FieldParams field_params(const SimConfig& cfg) {
   FieldParams p;
-  p.diameter = 0.5 * (cfg.particles_diameter_min + cfg.particles_diameter_max);  // mean d (= 1 in SPEC units)
+  p.diameter = 0.5 * (cfg.particles_diameter_min + cfg.particles_diameter_max);  // mean d (= 1 in model units)
   p.density = cfg.particles_density;
   p.gravity = cfg.time_gravity;
   p.min_samples = cfg.analysis_min_samples;

@@ -1,4 +1,4 @@
-// Owns: equi-inertial crossing search and the scalings of SPEC.md's "paper's derived quantities".
+// Owns: equi-inertial crossing search and the scalings of docs/MODEL.md's "paper's derived quantities".
 // Not here: the fields they read.
 #include "analysis/paper_quantities.hpp"
 

@@ -11,7 +11,7 @@
 
 namespace dem::analysis {
 
-// SPEC.md: the paper's ten I* values.
+// docs/MODEL.md: the paper's ten I* values.
 constexpr std::array<double, 10> kIStar = {0.0015, 0.0025, 0.005, 0.01, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3};
 
 // Columns with |x_bar| = |2x/D| <= 1 (the central domain), left to right.

@@ -1,5 +1,5 @@
 // Owns: the table of config keys (name, member, range), parsing and validation of SimConfig.
-// Not here: the meaning of each key (SPEC.md, and the comment beside each member in config.hpp).
+// Not here: the meaning of each key (docs/MODEL.md, and the comment beside each member in config.hpp).
 #include "core/config.hpp"
 
 #include "core/io.hpp"

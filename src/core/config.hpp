@@ -1,4 +1,4 @@
-// Owns: SimConfig (every parameter of SPEC.md, named as there), its defaults, TOML parsing,
+// Owns: SimConfig (every parameter of docs/MODEL.md, named as there), its defaults, TOML parsing,
 // --set overrides, validation, and writing the resolved config. Not here: what the parameters do.
 #pragma once
 #include <cstdint>
@@ -40,13 +40,13 @@ struct SimConfig {
   double fill_lattice_gap = 0.02;     // [d] extra spacing of the initial lattice beyond d_max
   // [insertion]
   double insertion_band_gap = 1.0;    // [d] band starts this far above the settled pile top
-  double insertion_band_height = 30.0;  // [d] tall enough never to run out of free spots (SPEC)
+  double insertion_band_height = 30.0;  // [d] tall enough never to run out of free spots (docs/MODEL.md)
   int64_t insertion_max_attempts = 10000;  // random x/y tries before an insertion is an error
   // [neighbor]
   double neighbor_skin = 0.2;         // [d] Verlet skin; rebuild when max displacement > skin/2
   // [run]
   int64_t run_seed = 1;
-  int64_t run_transient_steps = 50000;  // after opening, before recording (discharge steady, SPEC)
+  int64_t run_transient_steps = 50000;  // after opening, before recording (discharge steady, docs/MODEL.md)
   int64_t run_steps = 100000;         // recorded steps
   std::string run_kernel = "auto";    // contact kernel name, or auto
   int64_t run_threads = 1;            // OpenMP threads of one member
@@ -62,7 +62,7 @@ struct SimConfig {
   // [output]
   int64_t output_snapshot_every = 0;  // steps between snapshots (VTK); 0: none
 
-  // Derived checks against SPEC.md (dt vs t_c, D < W, N fits); throws ConfigError naming the key.
+  // Derived checks against docs/MODEL.md (dt vs t_c, D < W, N fits); throws ConfigError naming the key.
   void validate() const;
   // Collision time of the smallest pair: t_c = pi / sqrt(k_n/m_eff - (eta_n/(2 m_eff))^2).
   double collision_time_smallest_pair() const;

@@ -1,4 +1,4 @@
-// Owns: ContactParams and the force law of SPEC.md as pure inline functions, written once and
+// Owns: ContactParams and the force law of docs/MODEL.md as pure inline functions, written once and
 // called by the scalar reference kernel and the wall contacts. Not here: loops over contacts (kernels/).
 //
 // Contact with overlap delta > 0, unit normal n (from j to i), radii r_i, r_j:

@@ -8,7 +8,7 @@
 namespace dem {
 
 struct ParticleArrays {
-  // Units: d = rho = g = 1 (SPEC.md). Lengths [d], velocities [sqrt(g d)], masses [rho d^2].
+  // Units: d = rho = g = 1 (docs/MODEL.md). Lengths [d], velocities [sqrt(g d)], masses [rho d^2].
   AlignedVector<double> x, y;          // centre [d]
   AlignedVector<double> vx, vy;        // velocity [sqrt(g d)]
   AlignedVector<double> omega;         // angular velocity [sqrt(g/d)], counter-clockwise positive
