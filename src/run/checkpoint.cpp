@@ -37,22 +37,71 @@ namespace {
 
 constexpr uint64_t kMaxParticles = 100'000'000;  // = particles.count's upper bound in config.cpp
 
+// The one description of the payload, in file order: encode_checkpoint writes it and decode_checkpoint reads
+// it by walking this list (as ParticleArrays::for_each_array lists the particle arrays), so a field cannot be
+// saved and forgotten on load. C is CheckpointData or const CheckpointData; V is Writer or Reader, each with
+//   value(name, T&)   a trivially copyable value, its bytes       text(name, std::string&)  u64 length + bytes
+//   flag(name, bool&) one byte, 0 or 1                             particles(ParticleArrays&) count + arrays
+//   list(name, std::vector<E>&, min bytes per entry, each)        u64 count, then each(entry) per entry
+template <class V, class C>
+void walk_checkpoint(V& v, C& c) {
+  v.text("config", c.config_toml);
+  v.value("config hash", c.config_hash);
+  v.text("kernel", c.kernel);
+  v.value("threads", c.threads);
+  auto& g = c.progress;
+  v.value("phase", g.phase);
+  v.value("phase steps", g.phase_steps);
+  v.value("fill steps", g.fill_steps);
+  v.value("exits before recording", g.exits_before_recording);
+  v.value("domain top", g.domain_top);
+  v.value("wall seconds", g.wall_fill);
+  v.value("wall seconds", g.wall_transient);
+  v.value("wall seconds", g.wall_recorded);
+  v.value("neighbour builds", g.neighbor_builds);
+  v.value("step", c.step);
+  v.flag("orifice state", c.orifice_open);
+  v.value("open step", c.open_step);
+  v.value("band", c.band_lo);
+  v.value("rng state", c.rng);
+  v.particles(c.particles);
+  v.list("exit", c.exits, sizeof(int64_t) + sizeof(int32_t) + sizeof(double), [&v](auto& e) {
+    v.value("exit step", e.step);
+    v.value("exit id", e.id);
+    v.value("exit mass", e.mass);
+  });
+  v.list("observer", c.observer_states, sizeof(uint64_t), [&v](auto& s) { v.text("observer state", s); });
+}
+
 class Writer {
  public:
   template <class T>
-  void put(const T& v) {
+  void value(const char*, const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     out_.append(reinterpret_cast<const char*>(&v), sizeof v);
   }
-  void put_string(std::string_view s) {
-    put<uint64_t>(s.size());
+  void text(const char* name, std::string_view s) {
+    value<uint64_t>(name, s.size());
     out_.append(s);
   }
-  template <class Vec>
-  void put_array(const Vec& a) {
-    put<uint8_t>(sizeof(typename Vec::value_type));
-    put<uint64_t>(a.size());
-    out_.append(reinterpret_cast<const char*>(a.data()), a.size() * sizeof(typename Vec::value_type));
+  void flag(const char* name, bool b) { value<uint8_t>(name, b ? 1 : 0); }
+  void particles(const ParticleArrays& pc) {
+    // for_each_array only reads here; it is non-const because resize/permute share it.
+    auto& p = const_cast<ParticleArrays&>(pc);
+    uint32_t arrays = 0;
+    p.for_each_array([&arrays](const auto&) { ++arrays; });
+    value<uint64_t>("particle count", p.size());
+    value<uint32_t>("array count", arrays);
+    p.for_each_array([this](const auto& a) {
+      value<uint8_t>("element size", sizeof(typename std::decay_t<decltype(a)>::value_type));
+      value<uint64_t>("length", a.size());
+      out_.append(reinterpret_cast<const char*>(a.data()), a.size() * sizeof(a[0]));
+    });
+  }
+  template <class E, class Each>
+  void list(const char* name, const std::vector<E>& entries, std::size_t, Each each) {
+    value<uint64_t>(name, entries.size());
+    for (const E& e : entries) each(e);
   }
   std::string& bytes() { return out_; }
 
@@ -68,20 +117,56 @@ class Reader {
     throw CheckpointError(source_ + ": corrupt checkpoint: " + what);
   }
   template <class T>
-  T get(const char* field) {
-    T v;
+  void value(const char* field, T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
     if (b_.size() - pos_ < sizeof v) fail(std::string("ends inside ") + field);
     std::memcpy(&v, b_.data() + pos_, sizeof v);
     pos_ += sizeof v;
+  }
+  template <class T>
+  T get(const char* field) {
+    T v;
+    value(field, v);
     return v;
   }
-  std::string get_string(const char* field) {
+  void value(const char* field, RunPhase& p) {  // an enum: only its known values
+    const auto raw = get<uint8_t>(field);
+    if (raw > static_cast<uint8_t>(RunPhase::kRecorded)) fail("unknown phase " + std::to_string(raw));
+    p = static_cast<RunPhase>(raw);
+  }
+  void text(const char* field, std::string& s) {
     const uint64_t n = get<uint64_t>(field);
     if (n > b_.size() - pos_) fail(std::string(field) + " length exceeds the file");
-    std::string s(b_.substr(pos_, n));
+    s.assign(b_.substr(pos_, n));
     pos_ += n;
-    return s;
   }
+  void flag(const char* field, bool& b) { b = get<uint8_t>(field) != 0; }
+  void particles(ParticleArrays& p) {
+    const auto n = get<uint64_t>("particle count");
+    if (n == 0 || n > kMaxParticles) fail("particle count " + std::to_string(n) + " out of range");
+    const auto arrays = get<uint32_t>("array count");
+    uint32_t expected = 0;
+    p.for_each_array([&expected](const auto&) { ++expected; });
+    if (arrays != expected)
+      fail("holds " + std::to_string(arrays) + " particle arrays, this silodem has " + std::to_string(expected) +
+           " (another silodem version?)");
+    int k = 0;
+    p.for_each_array([&](auto& a) {
+      const std::string field = "particle array " + std::to_string(k++);
+      get_array(a, field.c_str());
+      if (a.size() != n) fail(field + " has " + std::to_string(a.size()) + " entries, expected " + std::to_string(n));
+    });
+  }
+  template <class E, class Each>
+  void list(const char* name, std::vector<E>& entries, std::size_t min_bytes, Each each) {
+    const auto n = get<uint64_t>((std::string(name) + " count").c_str());
+    if (n > (b_.size() - pos_) / min_bytes) fail(std::string(name) + " count exceeds the file");
+    entries.resize(n);
+    for (E& e : entries) each(e);
+  }
+  bool done() const { return pos_ == b_.size(); }
+
+ private:
   template <class Vec>
   void get_array(Vec& a, const char* field) {
     using T = typename Vec::value_type;
@@ -95,9 +180,7 @@ class Reader {
     if (n) std::memcpy(a.data(), b_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
   }
-  bool done() const { return pos_ == b_.size(); }
 
- private:
   std::string_view b_;
   std::size_t pos_ = 0;
   const std::string& source_;
@@ -115,43 +198,10 @@ T read_le(std::string_view b, std::size_t at) {
 std::string encode_checkpoint(const CheckpointData& c) {
   Writer w;
   w.bytes().append(kCheckpointMagic);
-  w.put<uint32_t>(kCheckpointFormatVersion);
-  w.put<uint32_t>(0);
-  w.put<uint64_t>(0);  // payload size, patched below
-  w.put_string(c.config_toml);
-  w.put<uint64_t>(c.config_hash);
-  w.put_string(c.kernel);
-  w.put<int64_t>(c.threads);
-  const RunProgressState& g = c.progress;
-  w.put<uint8_t>(static_cast<uint8_t>(g.phase));
-  w.put<int64_t>(g.phase_steps);
-  w.put<int64_t>(g.fill_steps);
-  w.put<uint64_t>(g.exits_before_recording);
-  w.put<double>(g.domain_top);
-  w.put<double>(g.wall_fill);
-  w.put<double>(g.wall_transient);
-  w.put<double>(g.wall_recorded);
-  w.put<int64_t>(g.neighbor_builds);
-  w.put<int64_t>(c.step);
-  w.put<uint8_t>(c.orifice_open ? 1 : 0);
-  w.put<int64_t>(c.open_step);
-  w.put<double>(c.band_lo);
-  for (uint64_t s : c.rng) w.put<uint64_t>(s);
-  // for_each_array only reads here; it is non-const because resize/permute share it.
-  auto& p = const_cast<ParticleArrays&>(c.particles);
-  uint32_t arrays = 0;
-  p.for_each_array([&arrays](const auto&) { ++arrays; });
-  w.put<uint64_t>(p.size());
-  w.put<uint32_t>(arrays);
-  p.for_each_array([&w](const auto& a) { w.put_array(a); });
-  w.put<uint64_t>(c.exits.size());
-  for (const ExitEvent& e : c.exits) {
-    w.put<int64_t>(e.step);
-    w.put<int32_t>(e.id);
-    w.put<double>(e.mass);
-  }
-  w.put<uint64_t>(c.observer_states.size());
-  for (const auto& s : c.observer_states) w.put_string(s);
+  w.value<uint32_t>("version", kCheckpointFormatVersion);
+  w.value<uint32_t>("reserved", 0);
+  w.value<uint64_t>("payload size", 0);  // patched below
+  walk_checkpoint(w, c);
   std::string& out = w.bytes();
   const uint64_t payload = out.size() - kCheckpointHeaderBytes;
   std::memcpy(out.data() + 16, &payload, sizeof payload);
@@ -183,59 +233,14 @@ CheckpointData decode_checkpoint(std::string_view b, const std::string& source) 
 
   Reader r(b.substr(kCheckpointHeaderBytes, payload), source);
   CheckpointData c;
-  c.config_toml = r.get_string("config");
-  c.config_hash = r.get<uint64_t>("config hash");
-  if (fnv1a64(c.config_toml) != c.config_hash) r.fail("config hash does not match the stored config");
-  c.kernel = r.get_string("kernel");
-  c.threads = r.get<int64_t>("threads");
-  RunProgressState& g = c.progress;
-  const auto phase = r.get<uint8_t>("phase");
-  if (phase > static_cast<uint8_t>(RunPhase::kRecorded)) r.fail("unknown phase " + std::to_string(phase));
-  g.phase = static_cast<RunPhase>(phase);
-  g.phase_steps = r.get<int64_t>("phase steps");
-  g.fill_steps = r.get<int64_t>("fill steps");
-  g.exits_before_recording = r.get<uint64_t>("exits before recording");
-  g.domain_top = r.get<double>("domain top");
-  g.wall_fill = r.get<double>("wall seconds");
-  g.wall_transient = r.get<double>("wall seconds");
-  g.wall_recorded = r.get<double>("wall seconds");
-  g.neighbor_builds = r.get<int64_t>("neighbour builds");
-  c.step = r.get<int64_t>("step");
-  c.orifice_open = r.get<uint8_t>("orifice state") != 0;
-  c.open_step = r.get<int64_t>("open step");
-  c.band_lo = r.get<double>("band");
-  for (auto& s : c.rng) s = r.get<uint64_t>("rng state");
-  const auto n = r.get<uint64_t>("particle count");
-  if (n == 0 || n > kMaxParticles) r.fail("particle count " + std::to_string(n) + " out of range");
-  const auto arrays = r.get<uint32_t>("array count");
-  ParticleArrays& p = c.particles;
-  uint32_t expected = 0;
-  p.for_each_array([&expected](const auto&) { ++expected; });
-  if (arrays != expected)
-    r.fail("holds " + std::to_string(arrays) + " particle arrays, this silodem has " + std::to_string(expected) +
-           " (another silodem version?)");
-  int k = 0;
-  p.for_each_array([&](auto& a) {
-    const std::string field = "particle array " + std::to_string(k++);
-    r.get_array(a, field.c_str());
-    if (a.size() != n) r.fail(field + " has " + std::to_string(a.size()) + " entries, expected " + std::to_string(n));
-  });
-  const auto n_exits = r.get<uint64_t>("exit count");
-  constexpr std::size_t kExitBytes = sizeof(int64_t) + sizeof(int32_t) + sizeof(double);
-  if (n_exits > payload / kExitBytes) r.fail("exit count exceeds the file");
-  c.exits.resize(n_exits);
-  for (ExitEvent& e : c.exits) {
-    e.step = r.get<int64_t>("exit step");
-    e.id = r.get<int32_t>("exit id");
-    e.mass = r.get<double>("exit mass");
-  }
-  const auto n_obs = r.get<uint64_t>("observer count");
-  if (n_obs > payload / sizeof(uint64_t)) r.fail("observer count exceeds the file");
-  c.observer_states.resize(n_obs);
-  for (auto& s : c.observer_states) s = r.get_string("observer state");
+  walk_checkpoint(r, c);
   if (!r.done()) r.fail("unread bytes after the last field");
 
   // Consistency: what the engine indexes with must be in range; what it divides by must be positive.
+  if (fnv1a64(c.config_toml) != c.config_hash) r.fail("config hash does not match the stored config");
+  const RunProgressState& g = c.progress;
+  const ParticleArrays& p = c.particles;
+  const std::size_t n = p.size();
   if (c.threads < 1) r.fail("threads < 1");
   if (c.step < 0 || g.phase_steps < 0 || g.fill_steps < 0 || c.open_step < 0 || c.open_step > c.step)
     r.fail("negative or inconsistent step counters");
