@@ -26,11 +26,6 @@ const char* phase_name(RunPhase p) {
   return "?";
 }
 
-uint64_t fnv1a64(std::string_view bytes, uint64_t h) {
-  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ull;
-  return h;
-}
-
 uint64_t config_hash(const SimConfig& cfg) { return fnv1a64(cfg.to_toml()); }
 
 namespace {

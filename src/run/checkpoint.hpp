@@ -10,6 +10,7 @@
 
 #include "core/errors.hpp"
 #include "core/config.hpp"
+#include "core/fnv1a.hpp"
 #include "engine/particles.hpp"
 #include "sim/simulation.hpp"
 
@@ -56,7 +57,6 @@ struct CheckpointData {
   std::vector<std::string> observer_states;  // one per observer, recorded phase only
 };
 
-uint64_t fnv1a64(std::string_view bytes, uint64_t h = 0xcbf29ce484222325ull);
 uint64_t config_hash(const SimConfig& cfg);  // FNV-1a-64 of cfg.to_toml() (every key, round-trip exact)
 
 std::string encode_checkpoint(const CheckpointData& c);

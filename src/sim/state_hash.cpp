@@ -6,16 +6,18 @@
 #include <cstring>
 #include <vector>
 
+#include "core/fnv1a.hpp"
+
 namespace dem {
 
 uint64_t state_hash(const ParticleArrays& p) {
   std::vector<uint32_t> by_id(p.size());
   for (std::size_t k = 0; k < p.size(); ++k) by_id[static_cast<std::size_t>(p.id[k])] = static_cast<uint32_t>(k);
-  uint64_t h = 0xcbf29ce484222325ull;
+  uint64_t h = kFnv1aOffsetBasis;
   auto mix = [&h](double v) {
-    unsigned char b[sizeof v];
+    char b[sizeof v];
     std::memcpy(b, &v, sizeof v);
-    for (unsigned char c : b) h = (h ^ c) * 0x100000001b3ull;
+    h = fnv1a64(std::string_view(b, sizeof b), h);
   };
   for (uint32_t k : by_id) {
     mix(p.x[k]); mix(p.y[k]); mix(p.vx[k]); mix(p.vy[k]); mix(p.omega[k]);
