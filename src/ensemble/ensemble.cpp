@@ -24,6 +24,7 @@
 #include "core/io.hpp"
 #include "core/rng.hpp"
 #include "run/run_driver.hpp"
+#include "run/signals.hpp"
 
 namespace dem {
 namespace fs = std::filesystem;
@@ -34,30 +35,10 @@ constexpr int kPollMillis = 200;                // [ms] child polling period; on
 
 using Clock = std::chrono::steady_clock;
 
-// SIGINT/SIGTERM while members run: the scheduler forwards the signal to its members (each checkpoints and
-// stops), waits for them, and exits; a rerun resumes from those checkpoints. Without this, Ctrl-C would kill
-// the scheduler first and PR_SET_PDEATHSIG would kill the members before their checkpoint was written.
-volatile std::sig_atomic_t g_stop_signal = 0;
-void on_stop_signal(int sig) { g_stop_signal = sig; }
-
-class ForwardStopSignals {
- public:
-  ForwardStopSignals() {
-    g_stop_signal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    ::sigaction(SIGINT, &sa, &old_int_);
-    ::sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~ForwardStopSignals() {
-    ::sigaction(SIGINT, &old_int_, nullptr);
-    ::sigaction(SIGTERM, &old_term_, nullptr);
-  }
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
+// SIGINT/SIGTERM while members run (signals.hpp's flag): the scheduler forwards the signal to its members
+// (each checkpoints and stops), waits for them, and exits; a rerun resumes from those checkpoints. Without
+// this, Ctrl-C would kill the scheduler first and PR_SET_PDEATHSIG would kill the members before their
+// checkpoint was written.
 
 double seconds_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -205,10 +186,10 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
   std::map<pid_t, Running> running;
   std::vector<int> queue(todo.rbegin(), todo.rend());  // back = next
   std::string failure;
-  ForwardStopSignals signals;
+  const StopSignalScope signals;
   bool forwarded = false;
   while (!queue.empty() || !running.empty()) {
-    while (failure.empty() && !g_stop_signal && !queue.empty() && static_cast<int>(running.size()) < jobs) {
+    while (failure.empty() && !pending_stop_signal() && !queue.empty() && static_cast<int>(running.size()) < jobs) {
       const int k = queue.back();
       queue.pop_back();
       const bool resume = resumable(base, dir, k);
@@ -217,8 +198,8 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
       progress.print(static_cast<int>(running.size()), true);
     }
     if (running.empty()) break;
-    if (g_stop_signal && !forwarded) {
-      for (const auto& [pid, r] : running) ::kill(pid, g_stop_signal);
+    if (pending_stop_signal() && !forwarded) {
+      for (const auto& [pid, r] : running) ::kill(pid, pending_stop_signal());
       forwarded = true;
     }
     int status = 0;
@@ -238,7 +219,7 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
     if (ok) {
       publish_member(dir, k);
       progress.member_finished(seconds_between(r.t0, Clock::now()));
-    } else if (g_stop_signal) {
+    } else if (pending_stop_signal()) {
       // Stopped on request: its checkpoint (if any) stays in member-NNN.tmp for the rerun.
     } else if (r.resumed) {
       // A checkpoint that cannot be continued (format change, corruption): start the member afresh.
@@ -258,8 +239,8 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
     progress.print(static_cast<int>(running.size()), true);
   }
   if (!failure.empty()) throw RunError(failure);
-  if (g_stop_signal)
-    throw RunError(std::string("stopped by ") + (g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM") +
+  if (pending_stop_signal())
+    throw RunError(std::string("stopped by ") + (pending_stop_signal() == SIGINT ? "SIGINT" : "SIGTERM") +
                    "; finished members are kept and interrupted ones resume from their checkpoints: rerun the "
                    "same command");
 }

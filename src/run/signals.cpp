@@ -9,6 +9,7 @@ namespace {
 
 volatile std::sig_atomic_t g_stop_signal = 0;  // process-wide by nature: signals are
 struct sigaction g_old_int, g_old_term, g_old_xfsz;
+int g_depth = 0;  // scopes alive (main thread only)
 
 extern "C" void on_stop_signal(int sig) {
   if (g_stop_signal != 0) {  // second request: stop now, as the default action would
@@ -22,6 +23,7 @@ extern "C" void on_stop_signal(int sig) {
 }  // namespace
 
 StopSignalScope::StopSignalScope() {
+  if (g_depth++ > 0) return;
   g_stop_signal = 0;
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
@@ -36,6 +38,7 @@ StopSignalScope::StopSignalScope() {
 }
 
 StopSignalScope::~StopSignalScope() {
+  if (--g_depth > 0) return;
   sigaction(SIGINT, &g_old_int, nullptr);
   sigaction(SIGTERM, &g_old_term, nullptr);
   sigaction(SIGXFSZ, &g_old_xfsz, nullptr);

@@ -1,5 +1,6 @@
-// Owns: catching SIGINT/SIGTERM as a request to checkpoint and stop (a flag polled by the run driver),
-// and turning SIGXFSZ into a write error. Not here: what a stop writes (run_driver.cpp).
+// Owns: catching SIGINT/SIGTERM as a request to checkpoint and stop: the one flag of the process, polled by
+// the run driver and the ensemble scheduler (which forwards it to its members); and turning SIGXFSZ into a
+// write error. Not here: what a stop writes (run_driver.cpp), forwarding (ensemble.cpp).
 #pragma once
 
 namespace dem {
@@ -7,7 +8,8 @@ namespace dem {
 // While alive, SIGINT and SIGTERM set a flag instead of killing the process; a second one of either kills
 // it at once (the files on disk are whole either way: every write is atomic). SIGXFSZ is ignored, so a
 // write over the file-size limit fails with EFBIG (an OutputError) instead of killing the process.
-// The previous dispositions come back on destruction. One per process at a time (signals are global).
+// The previous dispositions come back on destruction. Scopes nest: only the outermost installs and restores
+// (an MPI rank's ensemble scope around its members' runs), and the flag is cleared when it begins.
 class StopSignalScope {
  public:
   StopSignalScope();
