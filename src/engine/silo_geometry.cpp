@@ -28,39 +28,24 @@ inline void apply_wall_contact(ParticleArrays& p, uint32_t i, double delta, doub
   if (log) log->push_back({static_cast<int32_t>(i), f.fx, f.fy, cx, cy});
 }
 
-// Point obstacle at (ex, ey): an orifice edge.
-inline void edge_contact(ParticleArrays& p, uint32_t i, double ex, double ey, const ContactParams& cp,
-                         std::vector<WallContact>* log) {
-  const double dx = p.x[i] - ex, dy = p.y[i] - ey;
-  const double rsq = dx * dx + dy * dy;
-  const double r = p.radius[i];
-  if (rsq >= r * r || rsq == 0.0) return;
-  const double dist = std::sqrt(rsq);
-  apply_wall_contact(p, i, r - dist, dx / dist, dy / dist, ex, ey, cp, log);
-}
-
 }  // namespace
+
+const char* wall_part_name(WallPart w) {
+  switch (w) {
+    case WallPart::kSideWall: return "a side wall";
+    case WallPart::kBase: return "the base";
+    case WallPart::kEdge: return "an orifice edge";
+  }
+  return "a wall";
+}
 
 void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
                      const ContactParams& cp, std::vector<WallContact>* log) {
-  const double hw = 0.5 * g.width;
-  const double ho = g.half_open();
-  for (const uint32_t i : candidates) {
-    const double x = p.x[i], y = p.y[i], r = p.radius[i];
-    // side walls x = -W/2 (normal +x) and x = +W/2 (normal -x)
-    if (x - r < -hw) apply_wall_contact(p, i, r - (x + hw), 1.0, 0.0, -hw, y, cp, log);
-    if (x + r > hw) apply_wall_contact(p, i, r - (hw - x), -1.0, 0.0, hw, y, cp, log);
-    // base y = 0: two segments [-W/2, -D/2] and [D/2, W/2]; a closed orifice (D = 0) is one plane
-    if (std::fabs(y) < r) {
-      if (std::fabs(x) >= ho) {
-        const double ny = y >= 0.0 ? 1.0 : -1.0;
-        apply_wall_contact(p, i, r - std::fabs(y), 0.0, ny, x, 0.0, cp, log);
-      } else {
-        edge_contact(p, i, -ho, 0.0, cp, log);
-        edge_contact(p, i, ho, 0.0, cp, log);
-      }
-    }
-  }
+  for (const uint32_t i : candidates)
+    for_each_wall_overlap(g, p.x[i], p.y[i], p.radius[i],
+                          [&](WallPart, double delta, double nx, double ny, double cx, double cy) {
+                            apply_wall_contact(p, i, delta, nx, ny, cx, cy, cp, log);
+                          });
 }
 
 }  // namespace dem

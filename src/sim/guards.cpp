@@ -80,19 +80,12 @@ std::optional<GuardViolation> check_physics(const Simulation& sim, double domain
                                     "(a static pile of depth h overlaps by ~ rho g h d / k_n)"};
       }
   }
-  const double ho = g.half_open();
   for (std::size_t i = 0; i < n; ++i) {
-    const double x = p.x[i], y = p.y[i], r = p.radius[i];
-    double overlap = std::max(r - (x + hw), r - (hw - x));  // side walls
-    const char* wall = "a side wall";
-    if (std::fabs(y) < r) {
-      if (std::fabs(x) >= ho) {
-        if (r - std::fabs(y) > overlap) { overlap = r - std::fabs(y); wall = "the base"; }
-      } else {
-        const double edge = r - std::hypot(std::fabs(x) - ho, y);
-        if (edge > overlap) { overlap = edge; wall = "an orifice edge"; }
-      }
-    }
+    double overlap = 0.0;
+    const char* wall = "a wall";
+    for_each_wall_overlap(g, p.x[i], p.y[i], p.radius[i], [&](WallPart part, double delta, double, double, double, double) {
+      if (delta > overlap) overlap = delta, wall = wall_part_name(part);
+    });
     if (overlap > limit)
       return GuardViolation{K::kWallOverlap, step, p.id[i], -1,
                             std::string("overlaps ") + wall + " by " + fmt(overlap) + " d (run.max_overlap = " +
