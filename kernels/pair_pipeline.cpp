@@ -6,6 +6,8 @@
 
 #include <algorithm>
 
+#include "core/branch_stats.hpp"
+
 namespace dem::kernels {
 namespace {
 
@@ -127,7 +129,13 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
 #pragma omp barrier
 #pragma omp single
     {
-      for (int u = 0; u < threads; ++u) apply_spills(p, *scratch[u]);
+      uint64_t spills = 0;
+      for (int u = 0; u < threads; ++u) {
+        apply_spills(p, *scratch[u]);
+        spills += scratch[u]->spill.size();
+      }
+      branch_stats::record(branch_stats::Branch::kPairsThreaded, omp_get_num_threads());
+      if (spills) branch_stats::record(branch_stats::Branch::kPairSpills, omp_get_num_threads(), spills);
       if (want_log)
         for (int u = 0; u < threads; ++u) log->insert(log->end(), scratch[u]->log.begin(), scratch[u]->log.end());
     }

@@ -8,6 +8,8 @@
 
 #include <limits>
 
+#include "core/branch_stats.hpp"
+
 namespace dem {
 
 namespace {
@@ -34,6 +36,7 @@ DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, d
   double y_min = std::numeric_limits<double>::infinity();
   double disp_sq = xb ? 0.0 : std::numeric_limits<double>::infinity();
   const int threads = loop_threads(p.size());
+  if (threads > 1) branch_stats::record(branch_stats::Branch::kDriftThreaded, threads);
 #pragma omp parallel for simd schedule(static) num_threads(threads) reduction(min : y_min) reduction(max : disp_sq) if (parallel : threads > 1)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const double ax = fx[i] * im[i], ay = fy[i] * im[i];
@@ -66,6 +69,7 @@ DEM_INTEGRATOR_CLONES void kick(ParticleArrays& p, double dt) {
   const double *fxo = p.fx_old.data(), *fyo = p.fy_old.data(), *to = p.torque_old.data();
   const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data();
   const int threads = loop_threads(n);
+  if (threads > 1) branch_stats::record(branch_stats::Branch::kKickThreaded, threads);
 #pragma omp parallel for simd schedule(static) num_threads(threads) if (parallel : threads > 1)
   for (std::size_t i = 0; i < n; ++i) {
     vx[i] += h * (fx[i] - fxo[i]) * im[i];

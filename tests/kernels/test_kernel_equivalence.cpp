@@ -1,6 +1,9 @@
 // Owns: every registered kernel checked against the scalar reference: forces, torques and the contact log on
-// dense polydisperse packings (with wall, edge and exactly-touching contacts), and 200 steps of a pile.
-// Not here: selection and run-to-run determinism (test_kernel_selection.cpp), the force law (test_contact_model.cpp).
+// dense polydisperse packings (with exactly-touching contacts), 200 steps of a pile, at 1-3 threads and at
+// sizes below and above the pair pipeline's and the integrator's fork thresholds (core/branch_stats.hpp
+// proves which branch ran); the wall forces on the same packings against a brute-force oracle.
+// Not here: selection and run-to-run determinism (test_kernel_selection.cpp), the force law against its
+// closed form (test_contact_analytic.cpp, test_contact_model.cpp).
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -9,6 +12,7 @@
 #include <string>
 #include <tuple>
 
+#include "core/branch_stats.hpp"
 #include "engine/cell_list.hpp"
 #include "kernels/contact_kernel.hpp"
 #include "support/dense_packing.hpp"
@@ -28,23 +32,32 @@ namespace {
 constexpr double kForceRelTol = 1e-12;
 constexpr double kRMax = 0.55;  // [d] largest radius of dense_packing()
 
+// [pairs] the pair pipeline forks only above this many candidates per thread (kernels/pair_pipeline.cpp)
+constexpr std::size_t kPipelinePairsPerThread = 8192;
+// [grains] the integrator loops fork only above this many grains per thread (engine/integrator.cpp)
+constexpr std::size_t kIntegratorGrainsPerThread = 4096;
+
 struct ForceResult {
   ParticleArrays p;
   std::vector<PairContact> pairs;
-  std::vector<WallContact> walls;
 };
 
 ContactParams default_params() { return make_contact_params(SimConfig{}); }
 
+// The kernel's grain-grain forces alone (walls are not the kernels' business: WallForces below).
 ForceResult forces_with(const KernelInfo& k, const test::DensePacking& dp, const NeighborList& nl, int threads) {
-  ForceResult r{dp.p, {}, {}};
+  ForceResult r{dp.p, {}};
   omp_set_num_threads(threads);
   const ContactParams cp = default_params();
   reset_forces(r.p, 1.0);
   k.fn(r.p, nl, cp, &r.pairs);
-  add_wall_forces(r.p, nl.wall_candidates, dp.g, cp, &r.walls);
   omp_set_num_threads(1);
   return r;
+}
+
+// The threads the pair pipeline splits `pairs` candidates over when `threads` are available (1: serial).
+int pipeline_threads(std::size_t pairs, int threads) {
+  return static_cast<int>(std::clamp<std::size_t>(pairs / kPipelinePairsPerThread, 1, threads));
 }
 
 struct Built {
@@ -76,7 +89,20 @@ TEST_P(KernelEquivalence, ForcesTorquesAndLogMatchScalar) {
   const int threads = std::get<2>(GetParam());
   const Built b = build(n, 42 + n);
   const ForceResult ref = forces_with(select_kernel("scalar"), b.dp, b.nl, 1);
+  branch_stats::reset();
   const ForceResult got = forces_with(k, b.dp, b.nl, threads);
+
+  // The branch the test claims to cover ran: the threaded pipeline (with cross-thread spills) exactly when
+  // the candidates exceed its threshold, with the thread count it should use; never for the scalar loop.
+  const auto forked = branch_stats::get(branch_stats::Branch::kPairsThreaded);
+  const int expect_threads = k.name == "scalar" ? 1 : pipeline_threads(b.nl.neighbors.size(), threads);
+  if (expect_threads > 1) {
+    EXPECT_EQ(forked.runs, 1u) << "the threaded pair pipeline did not run";
+    EXPECT_EQ(forked.max_threads, expect_threads);
+    EXPECT_GT(branch_stats::get(branch_stats::Branch::kPairSpills).runs, 0u) << "no contact crossed threads";
+  } else {
+    EXPECT_EQ(forked.runs, 0u) << b.nl.neighbors.size() << " candidates must not fork";
+  }
 
   // the packing really has what the test claims to cover
   std::size_t exact = 0;
@@ -87,11 +113,7 @@ TEST_P(KernelEquivalence, ForcesTorquesAndLogMatchScalar) {
       const double rs = b.dp.p.radius[i] + b.dp.p.radius[j];
       exact += dx * dx + dy * dy == rs * rs;
     }
-  std::size_t edge = 0;
-  for (const auto& w : ref.walls) edge += w.cy == 0.0 && std::fabs(std::fabs(w.cx) - 7.0) == 0.0;
   EXPECT_GT(exact, 10u) << "pairs exactly at contact";
-  EXPECT_GT(edge, 0u) << "orifice-edge contacts";
-  EXPECT_GT(ref.walls.size(), edge) << "side-wall and base contacts";
   EXPECT_GT(ref.pairs.size(), n / 2) << "a dense packing";
 
   double f_max = 0.0;
@@ -150,7 +172,19 @@ TEST_P(KernelEquivalence, TwoHundredStepsStayWithScalar) {
     return sim.particles();
   };
   const ParticleArrays ref = run("scalar", 1);
+  branch_stats::reset();
   const ParticleArrays got = run(k.name, threads);
+  // Both integrator loops forked exactly when the grains exceed their threshold, with that many threads.
+  const int loop_threads = static_cast<int>(std::clamp<std::size_t>(n / kIntegratorGrainsPerThread, 1, threads));
+  for (auto b : {branch_stats::Branch::kDriftThreaded, branch_stats::Branch::kKickThreaded}) {
+    const auto c = branch_stats::get(b);
+    if (loop_threads > 1) {
+      EXPECT_EQ(c.runs, 200u) << branch_stats::name(b);
+      EXPECT_EQ(c.max_threads, loop_threads) << branch_stats::name(b);
+    } else {
+      EXPECT_EQ(c.runs, 0u) << branch_stats::name(b) << " must not fork for " << n << " grains";
+    }
+  }
   if (threads == 1) EXPECT_EQ(state_hash(ref), state_hash(got)) << "one thread must be bitwise the reference";
   std::vector<std::size_t> at(n);
   for (std::size_t q = 0; q < n; ++q) at[static_cast<std::size_t>(got.id[q])] = q;
@@ -164,10 +198,61 @@ TEST_P(KernelEquivalence, TwoHundredStepsStayWithScalar) {
   EXPECT_LE(dv_max, 1e-10);
 }
 
+// Walls are added by add_wall_forces for every kernel alike. Oracle: every grain against every wall element
+// of the model by brute force (two side walls, the base outside the opening, the two edges as points), each
+// contact through contact_force with the wall as an immovable grain of zero radius; the dense packings have
+// all four kinds. Same law, same order of additions: equal to 1e-12 of max |F| (kForceRelTol's reasoning).
+TEST(WallForces, DensePackingMatchesABruteForceOracle) {
+  for (std::size_t n : {std::size_t{1000}, std::size_t{12500}}) {
+    const Built b = build(n, 42 + n);
+    const ContactParams cp = default_params();
+    ParticleArrays got = b.dp.p;
+    reset_forces(got, 0.0);
+    std::vector<WallContact> log;
+    add_wall_forces(got, b.nl.wall_candidates, b.dp.g, cp, &log);
+
+    ParticleArrays want = b.dp.p;
+    reset_forces(want, 0.0);
+    const double hw = 0.5 * b.dp.g.width, ho = 0.5 * b.dp.g.orifice_width;
+    std::size_t side = 0, base = 0, edge = 0;
+    auto touch = [&](std::size_t i, double px, double py) {  // contact with the wall point (px, py)
+      const double dx = want.x[i] - px, dy = want.y[i] - py, dist = std::sqrt(dx * dx + dy * dy);
+      const double r = want.radius[i];
+      const ContactForce f = contact_force(r - dist, dx / dist, dy / dist, want.vx[i], want.vy[i],
+                                           want.omega[i] * r, want.mass[i], cp.beta_w, cp.mu_w, cp);
+      want.fx[i] += f.fx;
+      want.fy[i] += f.fy;
+      want.torque[i] += -r * f.t_cross;
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = want.x[i], y = want.y[i], r = want.radius[i];
+      if (x - r < -hw) ++side, touch(i, -hw, y);  // nearest point of each wall element
+      if (x + r > hw) ++side, touch(i, hw, y);
+      if (std::fabs(y) < r && std::fabs(x) >= ho) ++base, touch(i, x, 0.0);
+      for (double ex : {-ho, ho})
+        if (std::fabs(x) < ho && std::hypot(x - ex, y) < r) ++edge, touch(i, ex, 0.0);
+    }
+    EXPECT_GT(side, 2u) << "side-wall contacts";
+    EXPECT_GT(base, 10u) << "base contacts";
+    EXPECT_GT(edge, 0u) << "orifice-edge contacts";
+    EXPECT_EQ(log.size(), side + base + edge) << "the contact log lists every wall contact once";
+    double f_max = 0.0;
+    for (std::size_t i = 0; i < n; ++i) f_max = std::max({f_max, std::fabs(want.fx[i]), std::fabs(want.fy[i])});
+    const double tol_f = kForceRelTol * f_max, tol_t = tol_f * kRMax;
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_NEAR(got.fx[i], want.fx[i], tol_f) << "grain " << i;
+      ASSERT_NEAR(got.fy[i], want.fy[i], tol_f) << "grain " << i;
+      ASSERT_NEAR(got.torque[i], want.torque[i], tol_t) << "grain " << i;
+    }
+  }
+}
+
 std::vector<std::tuple<std::string, std::size_t, int>> cases() {
   std::vector<std::tuple<std::string, std::size_t, int>> out;
   for (const auto& k : available_kernels())
-    for (std::size_t n : {std::size_t{1000}, std::size_t{100000}})
+    // 1000: below every fork threshold; 12500: every threaded branch at 3 threads (the sanitizer builds run
+    // it); 100000: the pipeline's many blocks per thread.
+    for (std::size_t n : {std::size_t{1000}, std::size_t{12500}, std::size_t{100000}})
       for (int t : {1, 2, 3}) out.emplace_back(std::string(k.name), n, t);
   return out;
 }

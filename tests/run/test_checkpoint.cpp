@@ -22,6 +22,7 @@
 #include "cli/default_observers.hpp"
 #include "run/run_driver.hpp"
 #include "sim/state_hash.hpp"
+#include "support/run_outputs.hpp"
 #include "support/test_support.hpp"
 
 namespace dem {
@@ -61,32 +62,9 @@ fs::path write_config(const fs::path& dir, const std::string& text) {
   return f;
 }
 
-// summary.json without the keys that measure wall time (any depth: "wall_seconds", "analysis.sample_seconds",
-// "particle_steps_per_second", "sampling_overhead").
-nlohmann::json deterministic_part(nlohmann::json s) {
-  if (!s.is_object()) return s;
-  nlohmann::json out = nlohmann::json::object();
-  for (auto& [k, v] : s.items())
-    if (k.find("second") == std::string::npos && k.find("overhead") == std::string::npos)
-      out[k] = deterministic_part(v);
-  return out;
-}
-
-nlohmann::json read_json(const fs::path& f) { return nlohmann::json::parse(read_file(f)); }
-
-// Every output file (fields.h5 and tables/ included; the summary but its timings) is byte-identical between
-// the two run dirs.
-void expect_same_outputs(const fs::path& a, const fs::path& b) {
-  EXPECT_EQ(deterministic_part(read_json(a / "summary.json")), deterministic_part(read_json(b / "summary.json")));
-  for (const auto& e : fs::recursive_directory_iterator(a)) {
-    if (!e.is_regular_file()) continue;
-    const auto rel = fs::relative(e.path(), a);
-    const std::string name = rel.filename().string();
-    if (name == "summary.json") continue;
-    ASSERT_TRUE(fs::exists(b / rel)) << rel;
-    EXPECT_EQ(read_file(e.path()), read_file(b / rel)) << rel << " differs";
-  }
-}
+using test::deterministic_part;
+using test::expect_same_outputs;
+using test::read_json;
 
 nlohmann::json run_quiet(const SimConfig& cfg, const fs::path& dir, const CheckpointData* resume = nullptr,
                          int64_t stop_at = -1) {
