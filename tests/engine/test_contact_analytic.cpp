@@ -16,8 +16,8 @@
 #include <numbers>
 #include <string>
 
-#include "contact_analytic.hpp"
-#include "test_support.hpp"
+#include "support/contact_analytic.hpp"
+#include "support/test_support.hpp"
 
 namespace dem {
 namespace {
