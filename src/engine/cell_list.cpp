@@ -8,20 +8,19 @@
 namespace dem {
 
 bool NeighborList::needs_rebuild(const ParticleArrays& p) const {
-  if (x_at_build.size() != p.size()) return true;
-  const double limit_sq = 0.25 * skin * skin;
+  if (!built_for(p.size())) return true;
   const std::size_t n = p.size();
   const double* x = p.x.data();
   const double* y = p.y.data();
   const double* xb = x_at_build.data();
   const double* yb = y_at_build.data();
-  int moved = 0;
-#pragma omp simd reduction(| : moved)
+  double max_sq = 0.0;
+#pragma omp simd reduction(max : max_sq)
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x[i] - xb[i], dy = y[i] - yb[i];
-    moved |= (dx * dx + dy * dy > limit_sq) ? 1 : 0;
+    const double d2 = moved_sq(x[i], y[i], xb[i], yb[i]);
+    max_sq = d2 > max_sq ? d2 : max_sq;
   }
-  return moved != 0;
+  return stale(max_sq);
 }
 
 void build_neighbor_list(ParticleArrays& p, const SiloGeometry& g, double d_max, double skin, NeighborList& nl,

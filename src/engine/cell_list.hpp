@@ -23,7 +23,17 @@ struct NeighborList {
   int64_t builds = 0;
 
   std::size_t pair_count() const { return neighbors.size(); }
-  // True when some grain moved more than skin/2 since the last build.
+  // The rebuild rule, in one place. A list is usable for n grains when it was built for n; it is stale once
+  // some grain moved more than skin/2 since the build, i.e. when the largest squared displacement exceeds
+  // (skin/2)^2. The step finds that maximum in its fused kick-drift pass (integrator.cpp), needs_rebuild in
+  // a pass of its own; both measure a grain's move with moved_sq.
+  bool built_for(std::size_t n) const { return x_at_build.size() == n; }
+  bool stale(double max_moved_sq) const { return max_moved_sq > 0.25 * skin * skin; }
+  static double moved_sq(double x, double y, double xb, double yb) {
+    const double dx = x - xb, dy = y - yb;
+    return dx * dx + dy * dy;
+  }
+  // !built_for(p.size()) || stale(largest moved_sq over p's grains).
   bool needs_rebuild(const ParticleArrays& p) const;
 };
 

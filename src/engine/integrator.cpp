@@ -4,6 +4,8 @@
 #pragma GCC optimize("fp-contract=off")
 #include "engine/integrator.hpp"
 
+#include "engine/cell_list.hpp"
+
 #include <omp.h>
 
 #include <limits>
@@ -53,8 +55,7 @@ DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, d
     t[i] = 0.0;
     y_min = y[i] < y_min ? y[i] : y_min;
     if (xb) {
-      const double dx = x[i] - xb[i], dy = y[i] - yb[i];
-      const double d2 = dx * dx + dy * dy;
+      const double d2 = NeighborList::moved_sq(x[i], y[i], xb[i], yb[i]);
       disp_sq = d2 > disp_sq ? d2 : disp_sq;
     }
   }

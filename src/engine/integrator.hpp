@@ -18,7 +18,7 @@ void reset_forces(ParticleArrays& p, double gravity);
 // What the step needs to know after the drift, found in the same pass.
 struct DriftScan {
   double y_min;     // lowest centre [d]: no grain has left while y_min >= -exit_depth
-  double disp_sq;   // largest squared displacement since (xb, yb) [d^2]; +inf when xb is null
+  double disp_sq;   // largest NeighborList::moved_sq since (xb, yb) [d^2]; +inf when xb is null
 };
 // The kick-drift x += dt (v + dt/2 a), v += dt a (the predicted end-of-step velocity the forces see),
 // then reset_forces, fused into one pass over the arrays, plus the scan above. xb, yb: positions at the last list build (or null). OpenMP over grains.

@@ -89,12 +89,12 @@ void Simulation::step() {
   }
   // One pass: kick-drift, the force reset (F -> F_old, gravity), and the scans that decide whether exits
   // need handling and the list a rebuild (the same tests as handle_exits and NeighborList::needs_rebuild).
-  const bool have_build = nl_.x_at_build.size() == p_.size();
+  const bool have_build = nl_.built_for(p_.size());
   const DriftScan scan = kick_drift_reset(p_, cfg_.time_dt, cfg_.time_gravity,
                                           have_build ? nl_.x_at_build.data() : nullptr,
                                           have_build ? nl_.y_at_build.data() : nullptr);
   if (scan.y_min < -geom_.exit_depth) handle_exits();
-  if (rebuild_pending_ || scan.disp_sq > 0.25 * nl_.skin * nl_.skin) {
+  if (rebuild_pending_ || nl_.stale(scan.disp_sq)) {
     build_neighbor_list(p_, geom_, d_max_, cfg_.neighbor_skin, nl_, grid_);
     rebuild_pending_ = false;
   }
