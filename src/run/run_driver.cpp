@@ -109,17 +109,14 @@ class StepHooks {
   Clock::time_point last_checkpoint_;
 };
 
-// Runs the current phase's remaining steps; stops early when `settled` says so (fill). Adds wall time.
-template <class Settled>
-void run_phase(Simulation& sim, RunProgressState& st, int64_t total, double& wall, StepHooks& hooks, bool quiet,
-               Settled settled) {
+// Runs the current phase's remaining steps (transient, recorded; the fill is fill_loop). Adds wall time.
+void run_phase(Simulation& sim, RunProgressState& st, int64_t total, double& wall, StepHooks& hooks, bool quiet) {
   const int64_t start = st.phase_steps;
   Progress progress(phase_name(st.phase), total - start, sim.particles().size(), sim.config().run_progress_every);
   const auto t0 = Clock::now();
   while (st.phase_steps < total) {
     sim.step();
     ++st.phase_steps;
-    if (settled(st.phase_steps)) break;
     hooks.after_step(t0);
     if (!quiet && (st.phase_steps & 255) == 0) progress.update(st.phase_steps - start);
   }
@@ -141,20 +138,32 @@ bool fill_settled_at(const Simulation& sim, int64_t k) {
          sim.mean_kinetic_energy() < cfg.fill_ke_threshold;
 }
 
+// The fill loop, written once (run_member's fill phase and settle_fill): steps the orifice-closed pile from
+// fill step `done` until it is settled (fill_settled_at) or fill.max_steps have passed (then RunError).
+// after_step(k) runs after every step that did not settle it (the run's guards and checkpoints); progress
+// lines unless quiet. Returns the fill's steps.
+template <class AfterStep>
+int64_t fill_loop(Simulation& sim, int64_t done, bool quiet, AfterStep after_step) {
+  const SimConfig& cfg = sim.config();
+  Progress progress("fill", cfg.fill_max_steps - done, sim.particles().size(), cfg.run_progress_every);
+  int64_t k = done;
+  while (k < cfg.fill_max_steps) {
+    sim.step();
+    ++k;
+    if (fill_settled_at(sim, k)) {
+      if (!quiet) progress.finish();
+      return k;
+    }
+    after_step(k);
+    if (!quiet && (k & 255) == 0) progress.update(k - done);
+  }
+  throw RunError(fill_failure(sim));
+}
+
 }  // namespace
 
 int64_t settle_fill(Simulation& sim, bool quiet) {
-  const SimConfig& cfg = sim.config();
-  Progress progress("fill", cfg.fill_max_steps, sim.particles().size(), cfg.run_progress_every);
-  int64_t k = 0;
-  while (true) {
-    for (int64_t j = 0; j < cfg.fill_check_every; ++j, ++k) sim.step();
-    if (!quiet) progress.update(k);
-    if (fill_settled_at(sim, k)) break;
-    if (k >= cfg.fill_max_steps) throw RunError(fill_failure(sim));
-  }
-  if (!quiet) progress.finish();
-  return k;
+  return fill_loop(sim, 0, quiet, [](int64_t) {});
 }
 
 nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
@@ -183,7 +192,6 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
                    static_cast<long long>(st.phase_steps));
   }
   StepHooks hooks(sim, st, observers, out_dir, opts);
-  auto never = [](int64_t) { return false; };
   auto start_recording = [&] {
     if (!observers.empty())
       sim.set_sampler(cfg.analysis_sample_every, [&observers](const SampleView& v) {
@@ -193,19 +201,20 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
   nlohmann::json summary;
   try {
     if (st.phase == RunPhase::kFill) {
-      bool settled = false;
-      run_phase(sim, st, cfg.fill_max_steps, st.wall_fill, hooks, opts.quiet, [&](int64_t k) {
-        return settled = fill_settled_at(sim, k);
+      const auto t0 = Clock::now();
+      st.fill_steps = fill_loop(sim, st.phase_steps, opts.quiet, [&](int64_t k) {
+        st.phase_steps = k;
+        hooks.after_step(t0);
       });
-      if (!settled) throw RunError(fill_failure(sim));
-      st.fill_steps = st.phase_steps;
+      st.wall_fill += seconds_since(t0);
+      st.phase_steps = st.fill_steps;
       sim.open_orifice();
       st.domain_top = std::max(st.domain_top, sim.band_lo() + cfg.insertion_band_height);
       st.phase = RunPhase::kTransient;
       st.phase_steps = 0;
     }
     if (st.phase == RunPhase::kTransient) {
-      run_phase(sim, st, cfg.run_transient_steps, st.wall_transient, hooks, opts.quiet, never);
+      run_phase(sim, st, cfg.run_transient_steps, st.wall_transient, hooks, opts.quiet);
       st.exits_before_recording = sim.exits().size();
       for (auto& o : observers) o->on_recording_start(sim);
       st.phase = RunPhase::kRecorded;
@@ -218,7 +227,7 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
       for (std::size_t k = 0; k < observers.size(); ++k) observers[k]->load_state(blobs[k]);
     }
     start_recording();
-    run_phase(sim, st, cfg.run_steps, st.wall_recorded, hooks, opts.quiet, never);
+    run_phase(sim, st, cfg.run_steps, st.wall_recorded, hooks, opts.quiet);
     const double recorded_time = static_cast<double>(cfg.run_steps) * cfg.time_dt;
     const std::size_t exits_before = st.exits_before_recording;
     const std::size_t exits_recorded = sim.exits().size() - exits_before;
