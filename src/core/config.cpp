@@ -2,6 +2,8 @@
 // Not here: the meaning of each key (docs/MODEL.md, and the comment beside each member in config.hpp).
 #include "core/config.hpp"
 
+#include "core/damping.hpp"
+
 #include "core/io.hpp"
 
 #include <cmath>
@@ -252,8 +254,7 @@ double SimConfig::collision_time_smallest_pair() const {
   const double d = particles_diameter_min;
   const double m = particles_density * std::numbers::pi * d * d / 4.0;
   auto tc = [&](double m_eff, double e) {
-    const double le = std::log(e);
-    const double eta = 2.0 * std::sqrt(m_eff * contact_k_n) * (-le) / std::sqrt(std::numbers::pi * std::numbers::pi + le * le);
+    const double eta = 2.0 * damping_beta(e) * std::sqrt(m_eff * contact_k_n);  // contact_model.hpp's eta_n
     return std::numbers::pi / std::sqrt(contact_k_n / m_eff - std::pow(eta / (2.0 * m_eff), 2));
   };
   return std::min(tc(0.5 * m, contact_e_p), tc(m, contact_e_w));

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/damping.hpp"
+
 namespace dem {
 
 struct ContactParams {
@@ -23,10 +25,6 @@ struct ContactParams {
   bool clip_normal;    // F_n = max(F_n, 0) when set
 };
 
-inline double damping_beta(double e) {
-  const double le = std::log(e);
-  return -le / std::sqrt(std::numbers::pi * std::numbers::pi + le * le);
-}
 
 // Force on i (fx, fy) and the torque factor: the caller adds torque_i = -r_i * t_cross, torque_j = -r_j * t_cross.
 struct ContactForce {
