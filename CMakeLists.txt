@@ -63,8 +63,22 @@ target_link_libraries(silodem_run PUBLIC nlohmann_json::nlohmann_json)
 silodem_layer(silodem_analysis silodem_run SOURCES ${SILODEM_ANALYSIS_SRC})
 target_include_directories(silodem_analysis PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(silodem_analysis PRIVATE ${HDF5_C_LIBRARIES})
-# study_figures.cpp stays at src/ until the Python figures replace it; it is the study's, so it lives here.
-silodem_layer(silodem_ensemble silodem_analysis SOURCES ${SILODEM_ENSEMBLE_SRC} src/study_figures.cpp)
+silodem_layer(silodem_ensemble silodem_analysis SOURCES ${SILODEM_ENSEMBLE_SRC})
+# The figures and the report are the Python package python/silodem, run by Debian's python3: the binary looks
+# for it in the source tree, then where `cmake --install` puts it (a dist-packages folder Debian's python3
+# searches under the prefix); SILODEM_PYTHON / SILODEM_PYTHONPATH override both at run time.
+set(SILODEM_PYTHON_INSTALL_SUBDIR "lib/python3/dist-packages")
+if(EXISTS /usr/bin/python3)
+  execute_process(COMMAND /usr/bin/python3 -c "import sys; print(f'lib/python3.{sys.version_info.minor}/dist-packages')"
+    OUTPUT_VARIABLE _py_subdir OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _py_rc)
+  if(_py_rc EQUAL 0 AND _py_subdir)
+    set(SILODEM_PYTHON_INSTALL_SUBDIR "${_py_subdir}")
+  endif()
+endif()
+set(SILODEM_PYTHON_INSTALL_DIR "${SILODEM_PYTHON_INSTALL_SUBDIR}" CACHE STRING
+  "where cmake --install puts the silodem Python package, relative to CMAKE_INSTALL_PREFIX")
+set_source_files_properties(src/ensemble/python_tools.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SILODEM_PYTHON_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/python\";SILODEM_PYTHON_INSTALL_DIR=\"${CMAKE_INSTALL_PREFIX}/${SILODEM_PYTHON_INSTALL_DIR}\"")
 target_link_libraries(silodem_ensemble PRIVATE tomlplusplus::tomlplusplus)
 if(MPI_CXX_FOUND)
   target_link_libraries(silodem_ensemble PRIVATE MPI::MPI_CXX)

@@ -1,5 +1,5 @@
 // Owns: parsing a study config's [study] table, the case list, and running the cases and the figures.
-// Not here: members and merging (ensemble.cpp), rendering (study_figures.cpp).
+// Not here: members and merging (ensemble.cpp), the figures (python_tools.hpp, python/silodem/figures.py).
 #include "ensemble/study.hpp"
 
 #include <chrono>
@@ -12,7 +12,7 @@
 #include <toml++/toml.h>
 
 #include "ensemble/ensemble_mpi.hpp"
-#include "study_figures.hpp"
+#include "ensemble/python_tools.hpp"
 #include "core/io.hpp"
 
 namespace dem {

@@ -1,6 +1,6 @@
 // Owns: the paper's study as data (the D sweep at one H, the H sweep at one D, the paper's N per H) read
 // from a study config's [study] table, and running it: one ensemble per case, then the figures.
-// Not here: an ensemble (ensemble.hpp), the figures (study_figures.hpp).
+// Not here: an ensemble (ensemble.hpp), the figures (python_tools.hpp).
 #pragma once
 #include <filesystem>
 #include <string>

@@ -1,6 +1,8 @@
-// Owns: tests of `silodem study` end to end on a tiny study and of `silodem figures`: every figure is a valid
-// PNG beside a CSV with the columns it plots; the Beverloo fit; the VTK snapshots and Fig. 1's data.
-// Not here: ensemble resume (test_ensemble.cpp), the tables' numbers (analysis tests).
+// Owns: tests of `silodem study` end to end on a tiny study and of `silodem figures` (the Python package run
+// by the binary): every figure is a valid PNG and PDF beside a CSV with the columns it plots, and fits.json;
+// a missing interpreter is named; the VTK snapshots and Fig. 1's data.
+// Not here: ensemble resume (test_ensemble.cpp), the tables' numbers (analysis tests), the figures' and fits'
+// content (python/tests).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +15,6 @@
 #include <nlohmann/json.hpp>
 
 #include "core/io.hpp"
-#include "study_figures.hpp"
 #include "support/test_support.hpp"
 
 namespace dem {
@@ -100,9 +101,9 @@ void check_figures(const TinyStudyRun& run) {
   const std::map<std::string, std::string> expected = {
       {"fig1", "x,y,r,reinserted"},
       {"fig2", "H,x_bar,v_o,v_o_se"},
-      {"fig3", "x,y,v,vx,vy,I"},
+      {"fig3", "x,y,v,vx,vy,I,arrow"},
       {"fig4", "D,x_bar,v_o,v_o_se,v_bar_o,v_bar_o_se"},
-      {"fig5", "D,y,v_bar"},
+      {"fig5", "D,y,v_bar,v,v_se"},
       {"fig6", "y,x_bar,I"},
       {"fig7", "D,I_star,x_bar,h_e,h_e_se,v_e"},
       {"fig8", "D,I_star,x_bar,h_e,h_e_se,v_e,v_e_se,v_hat_e,v_bar_e"},
@@ -119,8 +120,11 @@ void check_figures(const TinyStudyRun& run) {
     ASSERT_TRUE(fs::exists(png)) << name << " missing; " << result_.output;
     EXPECT_TRUE(is_png(png)) << name;
     EXPECT_GT(fs::file_size(png), 2000u) << name << " is suspiciously small";
+    EXPECT_EQ(read_file(figs / (name + ".pdf")).rfind("%PDF-", 0), 0u) << name << ".pdf";
     EXPECT_EQ(header_of(figs / (name + ".csv")).rfind(cols, 0), 0u) << name << ": " << header_of(figs / (name + ".csv"));
   }
+  const auto fits = nlohmann::json::parse(read_file(figs / "fits.json"));
+  EXPECT_TRUE(fits.contains("beverloo") && fits.contains("outlet_profile"));
   // The D-sweep figures hold both orifices' rows.
   const std::string fig4 = read_file(figs / "fig4.csv");
   EXPECT_NE(fig4.find("\n5,"), std::string::npos);
@@ -136,14 +140,22 @@ void check_rerender(const TinyStudyRun& run) {
   const auto again = test::run_silodem("figures " + (dir_ / "out").string());
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_TRUE(is_png(figs / "fig7.png"));
-  const std::string cmd = "env PATH=/nonexistent " + std::string(SILODEM_BINARY) + " figures " + (dir_ / "out").string() + " 2>&1";
+  // A missing interpreter is named, with the variable that overrides it; nothing else is attempted.
+  const std::string cmd = "env SILODEM_PYTHON=/nonexistent/python3 " + std::string(SILODEM_BINARY) + " figures " +
+                          (dir_ / "out").string() + " 2>&1";
   FILE* pipe = ::popen(cmd.c_str(), "r");
   std::string out;
   char buf[512];
   while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
   const int rc = ::pclose(pipe);
   EXPECT_NE(WEXITSTATUS(rc), 0);
-  EXPECT_NE(out.find("gnuplot not found"), std::string::npos) << out;
+  EXPECT_EQ(WEXITSTATUS(rc), kExitRunFailure);
+  EXPECT_NE(out.find("/nonexistent/python3"), std::string::npos) << out;
+  EXPECT_NE(out.find("SILODEM_PYTHON"), std::string::npos) << out;
+  // A folder that is not a study: exit status 2, the message names it.
+  const auto bad = test::run_silodem("figures " + (dir_ / "nope").string());
+  EXPECT_EQ(bad.status, kExitBadInput) << bad.output;
+  EXPECT_NE(bad.output.find((dir_ / "nope").string()), std::string::npos) << bad.output;
 }
 
 void check_snapshots(const TinyStudyRun& run) {
@@ -184,22 +196,9 @@ TEST(TinyStudy, RunsEndToEndIntoEveryFigureAndSnapshot) {
     check_snapshots(run);
   }
   {
-    SCOPED_TRACE("rerender, missing gnuplot");
+    SCOPED_TRACE("rerender, missing interpreter, bad folder");
     check_rerender(run);
   }
-}
-
-TEST(Beverloo, FitRecoversKnownParameters) {
-  std::vector<double> D = {9, 10, 11, 12, 13, 14}, W;
-  for (double d : D) W.push_back(1.3 * std::pow(d - 1.4, 1.5));
-  const BeverlooFit fit = fit_beverloo(D, W);
-  EXPECT_NEAR(fit.C, 1.3, 1e-5);
-  EXPECT_NEAR(fit.k, 1.4, 1e-5);
-  EXPECT_LT(fit.rms, 1e-6);
-  std::vector<double> Wn;  // short runs can favour k < 0; the fit must not pin it at 0
-  for (double d : D) Wn.push_back(0.9 * std::pow(d + 0.8, 1.5));
-  EXPECT_NEAR(fit_beverloo(D, Wn).k, -0.8, 1e-5);
-  EXPECT_THROW(fit_beverloo({9}, {1}), std::invalid_argument);
 }
 
 }  // namespace
