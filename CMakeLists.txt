@@ -50,6 +50,26 @@ file(GLOB SILODEM_CLI_SRC CONFIGURE_DEPENDS src/cli/*.cpp)
 list(REMOVE_ITEM SILODEM_CLI_SRC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/main.cpp)
 
 silodem_layer(silodem_core "" SOURCES ${SILODEM_CORE_SRC})
+# Provenance fixed at configure time (core/provenance.hpp): version, git commit ("unknown" outside a clone,
+# "-dirty" with uncommitted changes to tracked files), compiler and flags.
+set(SILODEM_GIT_COMMIT "unknown")
+find_package(Git QUIET)
+if(GIT_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/.git")
+  execute_process(COMMAND ${GIT_EXECUTABLE} -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse HEAD
+    OUTPUT_VARIABLE _commit OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _rc ERROR_QUIET)
+  if(_rc EQUAL 0 AND _commit)
+    set(SILODEM_GIT_COMMIT "${_commit}")
+    execute_process(COMMAND ${GIT_EXECUTABLE} -C ${CMAKE_CURRENT_SOURCE_DIR} status --porcelain --untracked-files=no
+      OUTPUT_VARIABLE _dirty OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+    if(_dirty)
+      string(APPEND SILODEM_GIT_COMMIT "-dirty")
+    endif()
+  endif()
+endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}" SILODEM_BUILD_FLAGS)
+configure_file(src/core/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/build_info.hpp @ONLY)
+target_include_directories(silodem_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(silodem_core PRIVATE tomlplusplus::tomlplusplus)
 silodem_layer(silodem_engine silodem_core SOURCES ${SILODEM_ENGINE_SRC})
 target_link_libraries(silodem_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -68,6 +68,7 @@ void CoarseGrainObserver::on_finish(const Simulation& sim, const std::filesystem
   st.acc = acc_;
   st.params = field_params(cfg_);
   st.config_toml = cfg_.to_toml();
+  st.kernel = summary.contains("kernel") && summary["kernel"].is_string() ? summary["kernel"].get<std::string>() : "";
   st.members = 1;
   write_analysis_outputs(out_dir, st);
   std::vector<int64_t> steps;

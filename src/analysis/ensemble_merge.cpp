@@ -10,6 +10,7 @@
 #include "analysis/run_outputs.hpp"
 #include "core/config.hpp"
 #include "core/io.hpp"
+#include "core/provenance.hpp"
 
 namespace dem::analysis {
 
@@ -59,6 +60,10 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
   merged.acc = members.front().acc;
   merged.params = members.front().params;
   merged.config_toml = members.front().config_toml;
+  std::vector<std::string> kernels;  // the members' kernels, in first-seen order ("avx2" or "avx2, scalar")
+  for (const auto& m : members)
+    if (std::find(kernels.begin(), kernels.end(), m.kernel) == kernels.end()) kernels.push_back(m.kernel);
+  for (const auto& k : kernels) merged.kernel += (merged.kernel.empty() ? "" : ", ") + k;
   for (std::size_t k = 1; k < members.size(); ++k) {
     const auto& m = members[k];
     if (!merged.acc.grid.compatible(m.acc.grid) || m.params.min_samples != merged.params.min_samples ||
@@ -86,6 +91,8 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
   nlohmann::json dirs = nlohmann::json::array();
   for (const auto& d : member_dirs) dirs.push_back(d.string());
   summary["member_dirs"] = dirs;
+  summary["kernel"] = merged.kernel;
+  for (const auto& [key, value] : provenance_fields()) summary[key] = value;  // the merging process's
   write_file_atomic(merged_dir / "summary.json", summary.dump(2) + "\n");
 }
 

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "core/config.hpp"
+#include "core/provenance.hpp"
 #include "core/io.hpp"
 
 namespace dem::analysis {
@@ -169,6 +170,9 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
     w.attr_int(f, "samples", st.acc.samples);
     w.attr_int(f, "members", st.members);
     w.attr_string(f, "config", st.config_toml);
+    // Build-stable provenance only (no host, time or command line): the same sums give the same bytes.
+    for (const auto& [key, value] : build_fields()) w.attr_string(f, key.c_str(), value);
+    w.attr_string(f, "kernel", st.kernel);
     std::vector<double> xs(nx), ys(ny);
     for (int ix = 0; ix < g.nx; ++ix) xs[ix] = g.x_centre(ix);
     for (int iy = 0; iy < g.ny; ++iy) ys[iy] = g.y_centre(iy);
@@ -233,6 +237,7 @@ StoredFields read_fields_h5(const std::filesystem::path& path) {
   st.params.min_samples = r.attr_int(f, "min_samples");
   st.members = r.attr_int(f, "members");
   st.config_toml = r.attr_string(f, "config");
+  st.kernel = H5Aexists(f, "kernel") > 0 ? r.attr_string(f, "kernel") : "";  // files before provenance lack it
   st.acc.reset(g);
   st.acc.samples = r.attr_int(f, "samples");
   const hsize_t ny = static_cast<hsize_t>(g.ny), nx = static_cast<hsize_t>(g.nx);

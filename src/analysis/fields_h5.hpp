@@ -17,13 +17,15 @@ struct StoredFields {
   CgAccumulators acc;
   FieldParams params;
   std::string config_toml;                     // the resolved config of the run (or of member 0)
+  std::string kernel;                          // the contact kernel that made the sums ("a, b" if members differ)
   int64_t members = 1;
   std::vector<MemberFields> member_fields;     // written and read only when members > 1
   std::vector<double> member_discharge_rates;  // [grains per unit time], when members > 1
 };
 
 // Layout: root attributes (format, units, bin_width, k_min, nx, l_min, ny, width, orifice_width,
-// exit_depth, diameter, density, gravity, min_samples, samples, members, config); /x (nx) and /y (ny) bin
+// exit_depth, diameter, density, gravity, min_samples, samples, members, config; the build-stable provenance
+// silodem_version, git_commit, compiler and the contact kernel); /x (nx) and /y (ny) bin
 // centres; /fields/<name> (ny, nx) with a `units` attribute; /accumulators/<sum> (ny, nx) and
 // /accumulators/stream_quadrants (ny, nx, 72); for members > 1, /members/{v,P,gammadot,I,phi} (M, ny, nx)
 // and /members/discharge_rate (M).

@@ -3,9 +3,12 @@
 #include <cstdio>
 
 #include "cli/cli.hpp"
+#include "core/provenance.hpp"
 
 int main(int argc, char** argv) {
+  dem::record_invocation(argc, argv);
   CLI::App app{"silodem: 2-D silo discharge DEM and its coarse-grained analysis"};
+  app.set_version_flag("--version", dem::version_text(), "print the version, git commit, compiler and flags");
   app.require_subcommand(1);
   dem::cli::Action action;
   dem::cli::register_run(app, action);

@@ -14,6 +14,7 @@
 #include "engine/insertion.hpp"
 #include "core/csv.hpp"
 #include "core/io.hpp"
+#include "core/provenance.hpp"
 #include "run/progress.hpp"
 #include "run/signals.hpp"
 #include "sim/state_hash.hpp"
@@ -258,6 +259,8 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
   } catch (const InsertionError& e) {
     throw RunError(e.what());
   }
+  // What made this result (`silodem --version`, the machine, the invocation); kernel and threads are above.
+  for (const auto& [key, value] : provenance_fields()) summary[key] = value;
   for (auto& o : observers) o->on_finish(sim, out_dir, summary);
   write_file_atomic(out_dir / "discharge.csv", discharge_csv(sim));
   write_file_atomic(out_dir / "summary.json", summary.dump(2) + "\n");
