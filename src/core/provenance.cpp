@@ -9,7 +9,14 @@
 #include <ctime>
 #include <fstream>
 
-#include "core/build_info.hpp"
+// SILODEM_BUILD_*: compile definitions CMake sets on this file at configure time (CMakeLists.txt).
+#ifndef SILODEM_BUILD_VERSION
+#define SILODEM_BUILD_VERSION "unknown"
+#define SILODEM_BUILD_GIT_COMMIT "unknown"
+#define SILODEM_BUILD_COMPILER "unknown"
+#define SILODEM_BUILD_FLAGS "unknown"
+#define SILODEM_BUILD_TYPE "unknown"
+#endif
 
 namespace dem {
 namespace {
