@@ -23,7 +23,7 @@ find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(HDF5 REQUIRED COMPONENTS C HL)
 find_package(MPI COMPONENTS CXX)
 
 # One static library per layer, each linking only the layer below it (docs/HACKING.md has the graph;
@@ -82,7 +82,7 @@ silodem_layer(silodem_run silodem_sim SOURCES ${SILODEM_RUN_SRC})
 target_link_libraries(silodem_run PUBLIC nlohmann_json::nlohmann_json)
 silodem_layer(silodem_analysis silodem_run SOURCES ${SILODEM_ANALYSIS_SRC})
 target_include_directories(silodem_analysis PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(silodem_analysis PRIVATE ${HDF5_C_LIBRARIES})
+target_link_libraries(silodem_analysis PRIVATE ${HDF5_C_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 silodem_layer(silodem_ensemble silodem_analysis SOURCES ${SILODEM_ENSEMBLE_SRC})
 # The figures and the report are the Python package python/silodem, run by Debian's python3: the binary looks
 # for it in the source tree, then where `cmake --install` puts it (a dist-packages folder Debian's python3

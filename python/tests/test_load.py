@@ -154,3 +154,22 @@ def test_units_and_nan_semantics(tiny_run):
     # Untrusted bins (below the closed base: zero accessible area) hold NaN, never 0; n_samples keeps counts.
     below = f.sel(y=-1.0, x=f.x.max())
     assert float(below["trusted"]) == 0 and math.isnan(float(below["v"])) and float(below["n_samples"]) == 0
+
+
+def test_fields_h5_dimension_scales(tiny_run, tiny_study):
+    """/x and /y are HDF5 dimension scales attached to every gridded dataset, so h5py names the axes."""
+    for path in (tiny_run / "fields.h5", tiny_study / "D8-H20" / "merged" / "fields.h5"):
+        with h5py.File(path, "r") as f:
+            assert h5py.h5ds.is_scale(f["x"].id) and h5py.h5ds.is_scale(f["y"].id)
+            for group, first in (("fields", 0), ("accumulators", 0), ("members", 1)):
+                if group not in f:
+                    assert group == "members" and path.parent == tiny_run
+                    continue
+                for name, ds in f[group].items():
+                    if ds.ndim < 2:  # /members/discharge_rate
+                        continue
+                    assert ds.dims[first].label == "y" and ds.dims[first + 1].label == "x", (group, name)
+                    assert ds.dims[first][0] == f["y"] and ds.dims[first + 1][0] == f["x"], (group, name)
+            # the loader still reads it (the scales' own attributes are not fields)
+        run = silodem.load_run(path.parent)
+        assert run.fields["v"].dims == ("y", "x")

@@ -4,6 +4,7 @@
 
 #include <fcntl.h>
 #include <hdf5.h>
+#include <hdf5_hl.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -178,15 +179,33 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
     for (int iy = 0; iy < g.ny; ++iy) ys[iy] = g.y_centre(iy);
     w.dataset(f, "x", xs.data(), {nx}, "d");
     w.dataset(f, "y", ys.data(), {ny}, "d");
+    // /x and /y are HDF5 dimension scales attached to every gridded dataset (dimension order y, x), so h5py,
+    // xarray and HDFView name the axes without help.
+    Id xs_id(H5Dopen2(f, "x", H5P_DEFAULT), H5Dclose), ys_id(H5Dopen2(f, "y", H5P_DEFAULT), H5Dclose);
+    w.check(H5DSset_scale(xs_id, "x"), "dimension scale x");
+    w.check(H5DSset_scale(ys_id, "y"), "dimension scale y");
+    auto attach = [&](hid_t loc, const char* name, unsigned y_dim) {
+      Id ds(H5Dopen2(loc, name, H5P_DEFAULT), H5Dclose);
+      w.check(ds.id < 0 ? -1 : H5DSattach_scale(ds, ys_id, y_dim), std::string("attach y to ") + name);
+      w.check(H5DSattach_scale(ds, xs_id, y_dim + 1), std::string("attach x to ") + name);
+      w.check(H5DSset_label(ds, y_dim, "y"), std::string("label ") + name);
+      w.check(H5DSset_label(ds, y_dim + 1, "x"), std::string("label ") + name);
+    };
     {
       Id grp(w.group(f, "fields"), H5Gclose);
-      for (const auto& nf : derived.named()) w.dataset(grp, nf.name, nf.data->data(), {ny, nx}, nf.units);
+      for (const auto& nf : derived.named()) {
+        w.dataset(grp, nf.name, nf.data->data(), {ny, nx}, nf.units);
+        attach(grp, nf.name, 0);
+      }
     }
     {
       Id grp(w.group(f, "accumulators"), H5Gclose);
-      for (int k = 0; k < CgAccumulators::kNumScalar; ++k)
+      for (int k = 0; k < CgAccumulators::kNumScalar; ++k) {
         w.dataset(grp, CgAccumulators::kScalarNames[k], st.acc.scalar_array(k).data(), {ny, nx});
+        attach(grp, CgAccumulators::kScalarNames[k], 0);
+      }
       w.dataset(grp, "stream_quadrants", st.acc.quad_array().data(), {ny, nx, static_cast<hsize_t>(kQuadPerBin)});
+      attach(grp, "stream_quadrants", 0);
     }
     if (st.members > 1) {
       Id grp(w.group(f, "members"), H5Gclose);
@@ -198,6 +217,7 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
         buf.clear();
         for (const auto& mf : st.member_fields) buf.insert(buf.end(), (mf.*field).begin(), (mf.*field).end());
         w.dataset(grp, name, buf.data(), {m, ny, nx});
+        attach(grp, name, 1);
       }
       w.dataset(grp, "discharge_rate", st.member_discharge_rates.data(), {st.member_discharge_rates.size()});
     }
