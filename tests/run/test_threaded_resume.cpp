@@ -90,13 +90,19 @@ TEST_P(ThreadedResume, StopsInTransientAndRecordingResumeBitwiseWithEveryThreade
   const fs::path base = test::fresh_dir("threaded_" + kernel + std::to_string(threads));
   branch_stats::reset();
   const nlohmann::json full = run_quiet(cfg, base / "full", start, -1);
-  // The counters prove the branches ran, with the thread count asked for.
+  // The counters prove the branches ran, with the thread count asked for. The scalar reference has no
+  // threaded pair loop (by design: it is the oracle); its runs thread the integrator only.
+  const bool pipeline = kernel != "scalar";
   for (Branch b : {Branch::kPairsThreaded, Branch::kDriftThreaded, Branch::kKickThreaded}) {
     const auto c = branch_stats::get(b);
+    if (b == Branch::kPairsThreaded && !pipeline) {
+      EXPECT_EQ(c.runs, 0u) << branch_stats::name(b);
+      continue;
+    }
     EXPECT_GT(c.runs, 1000u) << branch_stats::name(b);
     EXPECT_EQ(c.max_threads, threads) << branch_stats::name(b);
   }
-  EXPECT_GT(branch_stats::get(Branch::kPairSpills).runs, 0u) << "no contact crossed a thread boundary";
+  if (pipeline) EXPECT_GT(branch_stats::get(Branch::kPairSpills).runs, 0u) << "no contact crossed a thread boundary";
   ASSERT_GT(full["exits_recorded"].get<int64_t>(), 0) << "the silo must drain while recording";
 
   const fs::path dir = base / "resumed";
