@@ -39,6 +39,7 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
   // Read and check everything first: a bad member leaves nothing written.
   std::vector<StoredFields> members;
   std::vector<double> rates, mass_rates, overheads;
+  nlohmann::json resumes = nlohmann::json::object();  // member folder name -> the steps it resumed from
   for (const auto& dir : member_dirs) {
     members.push_back(read_fields_h5(dir / "fields.h5"));
     if (members.back().members != 1)
@@ -55,6 +56,7 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
                              ? j["discharge_mass_rate"].get<double>() : NAN);
     overheads.push_back(j.contains("sampling_overhead") && j["sampling_overhead"].is_number()
                             ? j["sampling_overhead"].get<double>() : NAN);
+    resumes[dir.filename().string()] = j.contains("resumes") ? j["resumes"] : nlohmann::json::array();
   }
   StoredFields merged;
   merged.acc = members.front().acc;
@@ -88,11 +90,13 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
                             {"discharge_mass_rate_se", num(mass.se)},
                             {"sampling_overhead", num(over.mean)},
                             {"samples", merged.acc.samples}};
+  // Folder names only, relative to the ensemble folder: a study can be moved or copied and re-analysed.
   nlohmann::json dirs = nlohmann::json::array();
-  for (const auto& d : member_dirs) dirs.push_back(d.string());
+  for (const auto& d : member_dirs) dirs.push_back(d.filename().string());
   summary["member_dirs"] = dirs;
   summary["kernel"] = merged.kernel;
   for (const auto& [key, value] : provenance_fields()) summary[key] = value;  // the merging process's
+  summary["resumes"] = resumes;
   write_file_atomic(merged_dir / "summary.json", summary.dump(2) + "\n");
 }
 

@@ -54,6 +54,7 @@ void walk_checkpoint(V& v, C& c) {
   v.value("wall seconds", g.wall_transient);
   v.value("wall seconds", g.wall_recorded);
   v.value("neighbour builds", g.neighbor_builds);
+  v.list("resume", g.resumes, sizeof(int64_t), [&v](auto& s) { v.value("resume step", s); });
   v.value("step", c.step);
   v.flag("orifice state", c.orifice_open);
   v.value("open step", c.open_step);
@@ -213,7 +214,9 @@ CheckpointData decode_checkpoint(std::string_view b, const std::string& source) 
   const auto version = read_le<uint32_t>(b, 8);
   if (version != kCheckpointFormatVersion)
     refuse("checkpoint format version " + std::to_string(version) + ", this silodem reads version " +
-           std::to_string(kCheckpointFormatVersion) + " (written by another silodem version)");
+           std::to_string(kCheckpointFormatVersion) + " only (written by " +
+           (version < kCheckpointFormatVersion ? "an older" : "a newer") +
+           " silodem): finish the run with the silodem that wrote it, or start it again without --resume");
   const auto payload = read_le<uint64_t>(b, 16);
   const uint64_t body = b.size() - kCheckpointHeaderBytes;
   if (body < kCheckpointTrailerBytes || payload != body - kCheckpointTrailerBytes) {
@@ -252,6 +255,8 @@ CheckpointData decode_checkpoint(std::string_view b, const std::string& source) 
   }
   for (const ExitEvent& e : c.exits)
     if (e.id < 0 || static_cast<uint64_t>(e.id) >= n || e.step > c.step) r.fail("an exit event is out of range");
+  for (int64_t s : g.resumes)
+    if (s < 0 || s > c.step) r.fail("a resume step is out of range");
   return c;
 }
 

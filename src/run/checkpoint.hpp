@@ -20,8 +20,10 @@ namespace dem {
 // input, so it derives from ConfigError (exit status 2); the message names the file and the reason.
 
 // Layout (little-endian): "SDEMCKPT" | u32 format version | u32 0 | u64 payload bytes | payload |
-// u64 FNV-1a-64 of everything before it. Bump the version whenever the payload changes.
-constexpr uint32_t kCheckpointFormatVersion = 1;
+// u64 FNV-1a-64 of everything before it. Bump the version whenever the payload changes; other versions are
+// refused (a run is finished by the silodem that started it, or started again).
+// 2: the list of steps resumed from (RunProgressState::resumes); the snapshot observer's state (frames on disk).
+constexpr uint32_t kCheckpointFormatVersion = 2;
 constexpr std::string_view kCheckpointMagic = "SDEMCKPT";
 constexpr std::size_t kCheckpointHeaderBytes = 24;   // magic + version + reserved + payload size
 constexpr std::size_t kCheckpointTrailerBytes = 8;   // checksum
@@ -39,6 +41,7 @@ struct RunProgressState {
   double domain_top = 0.0;        // [d] highest a grain can legitimately be (guards)
   double wall_fill = 0.0, wall_transient = 0.0, wall_recorded = 0.0;  // [s] summed over sessions
   int64_t neighbor_builds = 0;    // builds in earlier sessions (the resumed Simulation counts from 0)
+  std::vector<int64_t> resumes;   // the step each earlier session resumed from (summary.json "resumes")
 };
 
 struct CheckpointData {

@@ -174,6 +174,7 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
   if (opts.resume) {  // refuses a checkpoint it cannot step before anything is written
     sim_slot.emplace(restore_simulation(cfg, *opts.resume, (out_dir / kCheckpointFileName).string()));
     st = opts.resume->progress;
+    st.resumes.push_back(sim_slot->step_count());
   } else {
     sim_slot.emplace(cfg);
     st.domain_top = sim_slot->pile_top();
@@ -182,6 +183,7 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
   ensure_directory(out_dir);
   // The resolved config first: a run dir always says what it is running.
   write_file_atomic(out_dir / "config.toml", cfg.to_toml());
+  for (auto& o : observers) o->on_start(out_dir);
   if (!opts.quiet) {
     std::fprintf(stderr, "silodem: N = %zu, W = %g, D = %g, dt = %g, kernel = %s, threads = %lld, seed = %lld\n",
                  sim.particles().size(), cfg.silo_width, cfg.silo_orifice_width, cfg.time_dt,
@@ -255,6 +257,7 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
         {"neighbor_builds", st.neighbor_builds + sim.neighbor_list().builds},
         {"insertion_band_lo", sim.band_lo()},
         {"state_hash", hash_hex(state_hash(sim.particles()))},
+        {"resumes", st.resumes},  // steps this run resumed from a checkpoint at; [] if never interrupted
     };
   } catch (const InsertionError& e) {
     throw RunError(e.what());

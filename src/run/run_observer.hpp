@@ -17,11 +17,15 @@ namespace dem {
 class RunObserver {
  public:
   virtual ~RunObserver() = default;
+  // Before the first step of every session (fresh or resumed): the run's output folder, so an observer can
+  // write as it goes (its files then belong to its checkpointed state: see save_state).
+  virtual void on_start(const std::filesystem::path& /*out_dir*/) {}
   virtual void on_recording_start(const Simulation&) {}
   virtual void on_sample(const SampleView&) {}
   // Writes this observer's outputs into out_dir (atomically) and adds its keys to summary.json.
   virtual void on_finish(const Simulation&, const std::filesystem::path& /*out_dir*/, nlohmann::json& /*summary*/) {}
-  // Checkpoint support: everything needed to continue exactly.
+  // Checkpoint support: everything needed to continue exactly, including what it has already written (a
+  // resumed run rewrites anything written after the checkpoint, byte for byte, from the same state).
   virtual std::string save_state() const { return {}; }
   virtual void load_state(std::string_view /*blob*/) {}
 };

@@ -1,12 +1,15 @@
-// Owns: capturing snapshots at the sample steps and writing .vtp/.pvd and snapshot.csv.
-// Not here: the sampling cadence (Simulation::set_sampler), Fig. 1's picture (study_figures.cpp).
+// Owns: writing a .vtp frame at the sample steps as they come, the frame list's checkpoint blob, and
+// snapshots.pvd and snapshot.csv at the end. Not here: the sampling cadence (Simulation::set_sampler),
+// Fig. 1's picture (study_figures.cpp).
 #include "run/snapshot.hpp"
 
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include "core/csv.hpp"
 #include "core/io.hpp"
+#include "run/checkpoint.hpp"
 
 namespace dem {
 namespace fs = std::filesystem;
@@ -15,38 +18,83 @@ constexpr int kSnapshotCsvDigits = 8;  // significant digits of snapshot.csv (Fi
 
 SnapshotObserver::SnapshotObserver(const SimConfig& cfg) : every_(cfg.output_snapshot_every), dt_(cfg.time_dt) {}
 
+std::string snapshot_frame_name(int64_t step) {
+  char name[64];
+  std::snprintf(name, sizeof name, "snap-%09lld.vtp", static_cast<long long>(step));
+  return name;
+}
+
+void SnapshotObserver::on_start(const fs::path& out_dir) { out_dir_ = out_dir; }
+
 void SnapshotObserver::on_recording_start(const Simulation& sim) {
   start_step_ = sim.step_count();
   open_step_ = sim.open_step();
   next_at_ = every_;  // snapshots after every_, 2 every_, ... recorded steps (the last at the end)
+  frames_.clear();
 }
 
-void SnapshotObserver::capture(const ParticleArrays& p, int64_t step) {
-  Frame f;
-  f.step = step;
-  f.time = static_cast<double>(step - open_step_) * dt_;
+void SnapshotObserver::write_frame(const ParticleArrays& p, int64_t step) {
   const std::size_t n = p.size();
-  f.x.resize(n), f.y.resize(n), f.r.resize(n), f.vx.resize(n), f.vy.resize(n), f.id.resize(n), f.reinserted.resize(n);
+  std::vector<float> x(n), y(n), r(n), vx(n), vy(n);
+  const std::vector<int32_t> id(p.id.begin(), p.id.end());
+  const std::vector<uint8_t> reinserted(p.reinserted.begin(), p.reinserted.end());
   for (std::size_t i = 0; i < n; ++i) {
-    f.x[i] = static_cast<float>(p.x[i]);
-    f.y[i] = static_cast<float>(p.y[i]);
-    f.r[i] = static_cast<float>(p.radius[i]);
-    f.vx[i] = static_cast<float>(p.vx[i]);
-    f.vy[i] = static_cast<float>(p.vy[i]);
-    f.id[i] = p.id[i];
-    f.reinserted[i] = p.reinserted[i];
+    x[i] = static_cast<float>(p.x[i]);
+    y[i] = static_cast<float>(p.y[i]);
+    r[i] = static_cast<float>(p.radius[i]);
+    vx[i] = static_cast<float>(p.vx[i]);
+    vy[i] = static_cast<float>(p.vy[i]);
   }
-  frames_.push_back(std::move(f));
+  ensure_directory(out_dir_ / "snapshots");
+  write_file_atomic(out_dir_ / "snapshots" / snapshot_frame_name(step), vtp_text(x, y, r, vx, vy, id, reinserted));
+  frames_.push_back({step, static_cast<double>(step - open_step_) * dt_});
 }
 
 // Snapshots fall on sample steps (analysis.sample_every): the first sample at or after each multiple of
-// output.snapshot_every recorded steps.
+// output.snapshot_every recorded steps. v.step is the number of steps done, the state is after the last.
 void SnapshotObserver::on_sample(const SampleView& v) {
   if (every_ <= 0) return;
-  const int64_t recorded = v.step + 1 - start_step_;
+  const int64_t recorded = v.step - start_step_;
   if (recorded < next_at_) return;
-  capture(v.particles, v.step + 1);
+  write_frame(v.particles, v.step);
   while (next_at_ <= recorded) next_at_ += every_;
+}
+
+// Blob: magic | start step | open step | next_at | frame count | (step, time) per frame, little-endian.
+namespace {
+constexpr char kSnapMagic[8] = {'S', 'D', 'S', 'N', 'A', 'P', 'S', '1'};
+}
+
+std::string SnapshotObserver::save_state() const {
+  std::string out(kSnapMagic, sizeof kSnapMagic);
+  auto put = [&out](const auto& v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(start_step_);
+  put(open_step_);
+  put(next_at_);
+  put(static_cast<uint64_t>(frames_.size()));
+  for (const Frame& f : frames_) put(f.step), put(f.time);
+  return out;
+}
+
+void SnapshotObserver::load_state(std::string_view blob) {
+  std::size_t pos = sizeof kSnapMagic;
+  auto bad = [](const char* why) { throw CheckpointError(std::string("snapshot observer state: ") + why); };
+  if (blob.size() < pos || std::memcmp(blob.data(), kSnapMagic, sizeof kSnapMagic) != 0)
+    bad("not a silodem snapshot checkpoint blob");
+  auto get = [&](auto& v) {
+    if (blob.size() - pos < sizeof v) bad("truncated");
+    std::memcpy(&v, blob.data() + pos, sizeof v);
+    pos += sizeof v;
+  };
+  get(start_step_);
+  get(open_step_);
+  get(next_at_);
+  uint64_t n = 0;
+  get(n);
+  if (n > (blob.size() - pos) / (sizeof(int64_t) + sizeof(double))) bad("frame count exceeds the blob");
+  frames_.resize(n);
+  for (Frame& f : frames_) get(f.step), get(f.time);
+  if (pos != blob.size()) bad("trailing bytes");
 }
 
 std::string vtp_text(const std::vector<float>& x, const std::vector<float>& y, const std::vector<float>& r,
@@ -82,12 +130,9 @@ void SnapshotObserver::on_finish(const Simulation& sim, const fs::path& out_dir,
   ensure_directory(out_dir / "snapshots");
   std::ostringstream pvd;
   pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-  for (const Frame& f : frames_) {
-    char name[64];
-    std::snprintf(name, sizeof name, "snap-%09lld.vtp", static_cast<long long>(f.step));
-    write_file_atomic(out_dir / "snapshots" / name, vtp_text(f.x, f.y, f.r, f.vx, f.vy, f.id, f.reinserted));
-    pvd << "<DataSet timestep=\"" << f.time << "\" part=\"0\" file=\"snapshots/" << name << "\"/>\n";
-  }
+  for (const Frame& f : frames_)  // written when taken (write_frame), this session or an earlier one
+    pvd << "<DataSet timestep=\"" << f.time << "\" part=\"0\" file=\"snapshots/" << snapshot_frame_name(f.step)
+        << "\"/>\n";
   pvd << "</Collection>\n</VTKFile>\n";
   write_file_atomic(out_dir / "snapshots.pvd", pvd.str());
   // The final state at full precision for Fig. 1 (disks to scale, reinserted grains marked).

@@ -73,6 +73,10 @@ class BadInputTable : public ::testing::TestWithParam<BadInput> {
     const uint32_t other = kCheckpointFormatVersion + 1;
     std::memcpy(v2.data() + 8, &other, sizeof other);
     variant("ck_version", v2);
+    std::string v_old = bytes;
+    const uint32_t older = kCheckpointFormatVersion - 1;
+    std::memcpy(v_old.data() + 8, &older, sizeof older);
+    variant("ck_old_version", v_old);
     variant("ck_truncated", bytes.substr(0, bytes.size() * 2 / 3));
     std::string flipped = bytes;
     flipped[bytes.size() / 3] ^= 0x10;
@@ -184,7 +188,8 @@ const std::vector<BadInput> kRows = {
     // checkpoints
     {"resume_no_checkpoint", "", "run --resume {ck:missing}", "checkpoint.bin: no checkpoint to resume from"},
     {"resume_nonexistent_dir", "", "run --resume /nonexistent/run", "/nonexistent/run/checkpoint.bin: no checkpoint"},
-    {"checkpoint_other_version", "", "run --resume {ck:version}", "checkpoint format version 2, this silodem reads version 1"},
+    {"checkpoint_other_version", "", "run --resume {ck:version}", "checkpoint format version 3, this silodem reads version 2 only (written by a newer silodem)"},
+    {"checkpoint_old_version", "", "run --resume {ck:old_version}", "checkpoint format version 1, this silodem reads version 2 only (written by an older silodem): finish the run with the silodem that wrote it, or start it again"},
     {"checkpoint_truncated", "", "run --resume {ck:truncated}", "truncated checkpoint"},
     {"checkpoint_bad_checksum", "", "run --resume {ck:checksum}", "checksum mismatch"},
     {"checkpoint_garbage", "", "run --resume {ck:garbage}", "not a silodem checkpoint"},

@@ -21,6 +21,7 @@
 #include "core/io.hpp"
 #include "cli/default_observers.hpp"
 #include "run/run_driver.hpp"
+#include "run/snapshot.hpp"
 #include "sim/state_hash.hpp"
 #include "support/run_outputs.hpp"
 #include "support/test_support.hpp"
@@ -193,9 +194,12 @@ TEST_P(BitwiseResume, ChainOfResumesEqualsUninterruptedRun) {
   const auto [kernel, threads] = GetParam();
   const KernelInfo& k = select_kernel(kernel);
   if (!kernel_supported(k)) GTEST_SKIP() << kernel << " needs an ISA this CPU lacks";
-  const SimConfig cfg = small_silo(kernel, threads);
+  SimConfig cfg = small_silo(kernel, threads);
+  cfg.output_snapshot_every = 4000;  // 5 frames, written as taken: the resumed ones must be byte-identical
   const fs::path base = test::fresh_dir("bitwise_" + kernel + std::to_string(threads));
   const nlohmann::json full = run_quiet(cfg, base / "full");
+  EXPECT_EQ(full["resumes"], nlohmann::json::array()) << "an uninterrupted run resumed from nothing";
+  EXPECT_EQ(full["snapshots"], 5);
   ASSERT_GT(full["exits_recorded"].get<int64_t>(), 0) << "the test silo must drain while recording";
   const int64_t fill = full["fill_steps"].get<int64_t>();
   const int64_t stops[] = {fill / 2, fill + cfg.run_transient_steps / 2,
@@ -203,8 +207,10 @@ TEST_P(BitwiseResume, ChainOfResumesEqualsUninterruptedRun) {
   const fs::path dir = base / "resumed";
   EXPECT_THROW(run_quiet(cfg, dir, nullptr, stops[0]), Interrupted);
   const char* phases[] = {"fill", "transient", "recorded"};
+  std::vector<int64_t> resumed_at;
   for (int s = 0; s < 3; ++s) {
     const CheckpointData c = read_checkpoint(dir / kCheckpointFileName);
+    resumed_at.push_back(c.step);
     EXPECT_STREQ(phase_name(c.progress.phase), phases[s]);
     EXPECT_GE(c.step, stops[s]);
     EXPECT_EQ(c.step % kCheckpointGridSteps, 0);
@@ -212,6 +218,7 @@ TEST_P(BitwiseResume, ChainOfResumesEqualsUninterruptedRun) {
     else run_quiet(cfg, dir, &c);
   }
   const nlohmann::json resumed = read_json(dir / "summary.json");
+  EXPECT_EQ(resumed["resumes"], nlohmann::json(resumed_at)) << "the steps it resumed from, in order";
   EXPECT_EQ(resumed["state_hash"], full["state_hash"]);
   EXPECT_EQ(resumed["neighbor_builds"], full["neighbor_builds"]);
   EXPECT_FALSE(fs::exists(dir / kCheckpointFileName)) << "a finished run keeps no checkpoint";
@@ -332,6 +339,37 @@ TEST_F(CliCrashSafety, RandomSigkillsThenResumeGiveTheUninterruptedHash) {
   ASSERT_TRUE(done);
   EXPECT_GE(kills, 1);
   EXPECT_EQ(summary_hash(dir), reference_) << "after " << kills << " SIGKILLs";
+}
+
+// The reproduction: silo_tiny with a frame every 2000 steps, stopped half way through the recording
+// and resumed: the same snapshots.pvd and frames, byte for byte, named after the step each was taken at.
+TEST(SnapshotResume, StoppedAndResumedRunWritesTheSameFramesAsAnUninterruptedOne) {
+  const fs::path base = test::fresh_dir("snapshot_resume");
+  const std::string run = "run " + test::source_path("configs/silo_tiny.toml") + " --set output.snapshot_every=2000";
+  auto r = test::run_silodem(run + " --out " + (base / "full").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json full = read_json(base / "full" / "summary.json");
+  const int64_t rec0 = full["fill_steps"].get<int64_t>() + full["transient_steps"].get<int64_t>();
+  const int64_t half = rec0 + full["steps"].get<int64_t>() / 2;
+  r = test::run_silodem(run + " --out " + (base / "resumed").string() + " --stop-at-step " + std::to_string(half));
+  ASSERT_EQ(r.status, 3) << r.output;
+  EXPECT_TRUE(fs::exists(base / "resumed" / "snapshots")) << "frames before the stop are on disk already";
+  r = test::run_silodem("run --resume " + (base / "resumed").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string pvd = read_file(base / "full" / "snapshots.pvd");
+  EXPECT_EQ(read_file(base / "resumed" / "snapshots.pvd"), pvd);
+  // The first frame: the first sample at 2000 recorded steps, named after its step, timed from the opening.
+  const int64_t first = rec0 + 2000 + (50 - (rec0 + 2000) % 50) % 50;  // analysis.sample_every = 50
+  EXPECT_NE(pvd.find(snapshot_frame_name(first)), std::string::npos) << pvd;
+  std::size_t frames = 0;
+  for (const auto& e : fs::directory_iterator(base / "full" / "snapshots")) {
+    ++frames;
+    EXPECT_EQ(read_file(e.path()), read_file(base / "resumed" / "snapshots" / e.path().filename())) << e.path();
+  }
+  EXPECT_EQ(frames, 5u);
+  EXPECT_EQ(full["snapshots"], 5);
+  EXPECT_EQ(read_json(base / "resumed" / "summary.json")["resumes"], nlohmann::json::array({half}));
+  fs::remove_all(base);
 }
 
 TEST_F(CliCrashSafety, StopAtStepThenResumeWithTheConfigGiven) {

@@ -47,7 +47,7 @@ SimConfig threaded_silo(const std::string& kernel, int threads) {
   cfg.run_transient_steps = 1000;
   cfg.run_steps = 2000;
   cfg.analysis_sample_every = 100;
-  cfg.output_snapshot_every = 0;  // snapshots: issue 11 (c)
+  cfg.output_snapshot_every = 500;  // frames written as taken: the resumed ones must be byte-identical
   cfg.validate();
   return cfg;
 }
