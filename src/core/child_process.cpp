@@ -38,6 +38,7 @@ pid_t spawn_child(const ChildSpec& spec) {
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid != 0) return pid;  // the parent, or -1
+  if (spec.own_process_group) ::setpgid(0, 0);
   if (spec.die_with_parent) {
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (::getppid() != parent) ::_exit(127);  // the parent died before prctl took effect

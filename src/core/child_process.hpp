@@ -18,6 +18,7 @@ struct ChildSpec {
   std::filesystem::path cwd;                  // empty: the parent's
   std::vector<std::pair<std::string, std::string>> env;  // set on top of the parent's environment
   bool die_with_parent = true;                // PR_SET_PDEATHSIG SIGKILL: no orphan outlives a killed parent
+  bool own_process_group = false;             // setpgid(0, 0): terminal signals reach the parent only
 };
 
 // Forks and execs `spec`; returns the child's pid, or -1 when fork fails (the caller names what it started).

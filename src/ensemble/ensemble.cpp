@@ -15,6 +15,7 @@
 #include <csignal>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -23,6 +24,7 @@
 #include "core/child_process.hpp"
 #include "core/io.hpp"
 #include "core/rng.hpp"
+#include "run/checkpoint.hpp"
 #include "run/run_driver.hpp"
 #include "run/signals.hpp"
 
@@ -120,6 +122,9 @@ pid_t spawn_member(const fs::path& exe, const fs::path& dir, int k, bool resume)
                      : std::vector<std::string>{"run", (tmp / "input.toml").string(), "--out", tmp.string()};
   spec.log = tmp / "log.txt";
   spec.append_log = resume;
+  // Its own process group: a Ctrl-C at the terminal reaches the scheduler alone, which forwards it once (a
+  // member getting it twice, from the terminal and the scheduler, would die at once without a checkpoint).
+  spec.own_process_group = true;
   const pid_t pid = spawn_child(spec);
   if (pid < 0) throw RunError("cannot fork a member process");
   return pid;
@@ -246,18 +251,50 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
 }
 
 // MPI rank: its members one at a time, in this process (a rank is already an isolated process). Goes through
-// the same input.toml as a child process would, so both paths run the identical config.
-void run_in_process(const fs::path& dir, const std::vector<int>& todo, const ObserverFactory& observers,
-                    ProgressLine& progress) {
+// the same input.toml as a child process would, so both paths run the identical config, and continues a
+// member from its checkpoint exactly as a local rerun does. SIGINT/SIGTERM (mpirun forwards them to the
+// ranks) make the running member checkpoint and stop. A rank whose launcher dies gets SIGTERM
+// (PR_SET_PDEATHSIG), checkpoints, and exits without the collectives it could no longer complete.
+void run_in_process(const SimConfig& base, const fs::path& dir, const std::vector<int>& todo,
+                    const ObserverFactory& observers, ProgressLine& progress) {
+  const pid_t launcher = ::getppid();
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  const StopSignalScope signals;
+  if (::getppid() != launcher) std::raise(SIGTERM);  // it died before the prctl: stop now (checkpoint-free)
   for (const int k : todo) {
+    if (pending_stop_signal()) break;
     const auto t0 = Clock::now();
     const fs::path tmp = member_tmp(dir, k);
+    std::optional<CheckpointData> ck;
+    if (resumable(base, dir, k)) {
+      try {
+        ck = read_checkpoint(tmp / kCheckpointFileName);
+      } catch (const CheckpointError& e) {  // as run_local: a checkpoint that cannot be continued restarts it
+        std::fprintf(stderr, "ensemble: %s: %s; starting it again\n", member_name(k).c_str(), e.what());
+      }
+    }
+    if (!ck) write_member_input(base, dir, k);
     const SimConfig cfg = load_config((tmp / "input.toml").string());
-    run_member(cfg, tmp, RunOptions{true}, observers(cfg));
+    RunOptions opts;
+    opts.quiet = true;
+    opts.resume = ck ? &*ck : nullptr;
+    try {
+      run_member(cfg, tmp, opts, observers(cfg));
+    } catch (const Interrupted& e) {
+      if (::getppid() != launcher) {  // orphaned: nobody to report to, and MPI collectives would hang
+        std::fprintf(stderr, "ensemble: %s: %s; the launcher is gone, exiting\n", member_name(k).c_str(), e.what());
+        std::_Exit(128 + SIGTERM);
+      }
+      throw RunError(member_name(k) + ": " + e.what() + "; rerun the same command to continue");
+    }
     publish_member(dir, k);
     progress.member_finished(seconds_between(t0, Clock::now()));
     progress.print(0, true);
   }
+  if (const int sig = pending_stop_signal())
+    throw RunError(std::string("stopped by ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
+                   "; finished members are kept and interrupted ones resume from their checkpoints: rerun the "
+                   "same command");
 }
 
 }  // namespace
@@ -321,8 +358,7 @@ EnsembleResult run_ensemble(const SimConfig& base, const fs::path& dir, const En
   std::string failure;
   try {
     if (world.active) {
-      for (const int k : todo) write_member_input(base, dir, k);
-      run_in_process(dir, todo, opts.observers, progress);
+      run_in_process(base, dir, todo, opts.observers, progress);
     } else {
       run_local(base, dir, todo, jobs, progress);
     }

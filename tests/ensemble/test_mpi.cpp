@@ -1,7 +1,12 @@
 // Owns: the MPI scale-out test: `mpirun -np 2 silodem ensemble` equals the local ensemble bitwise (same
 // seeds, same kernel). Not here: resume and seeds (test_ensemble.cpp). Skipped without MPI or mpirun.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include <filesystem>
 #include <map>
@@ -56,6 +61,70 @@ TEST(Mpi, TwoRanksEqualTheLocalEnsemble) {
   EXPECT_EQ(nlohmann::json::parse(read_file(mpi / "merged" / "summary.json")).at("members").get<int>(), 3);
   fs::remove_all(mpi);
   fs::remove_all(local);
+#endif
+}
+
+// SIGTERM to mpirun reaches every rank (Open MPI forwards it): each running member checkpoints and stops;
+// the same command again resumes them (summary "resumes") and ends with the uninterrupted local result.
+// SIGKILL of mpirun: the ranks' parent-death signal stops them too (no rank outlives the launcher).
+TEST(Mpi, SigtermCheckpointsEveryRankAndTheRerunResumesBitwise) {
+#ifndef SILODEM_HAVE_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not on PATH";
+  const fs::path mpi = test::fresh_dir("mpi_term"), local = test::fresh_dir("mpi_term_local"),
+                 orphan = test::fresh_dir("mpi_orphan");
+  const std::string args = " ensemble " + test::source_path("configs/silo_tiny.toml") +
+                           " --runs 2 --quiet --set run.transient_steps=2000 --set run.steps=30000"
+                           " --set run.checkpoint_every=2000";
+  auto start = [&](const fs::path& out) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const std::string cmd = "exec mpirun --allow-run-as-root --oversubscribe -np 2 " + std::string(SILODEM_BINARY) +
+                              args + " --out " + out.string() + " > " + out.string() + ".log 2>&1";
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+      ::_exit(127);
+    }
+    return pid;
+  };
+  auto both_checkpointed = [](const fs::path& out) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (fs::exists(out / "member-000.tmp" / "checkpoint.bin") && fs::exists(out / "member-001.tmp" / "checkpoint.bin"))
+        return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  };
+  pid_t pid = start(mpi);
+  ASSERT_TRUE(both_checkpointed(mpi));
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::string log = read_file(mpi.string() + ".log");
+  EXPECT_NE(log.find("member-000: SIGTERM: stopped at step"), std::string::npos) << log;
+  EXPECT_NE(log.find("member-001: SIGTERM: stopped at step"), std::string::npos) << log;
+  const std::string cmd = "mpirun --allow-run-as-root --oversubscribe -np 2 " + std::string(SILODEM_BINARY) + args +
+                          " --out " + mpi.string() + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const auto r = test::run_silodem(args + " --out " + local.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto a = outputs(mpi, 2), b = outputs(local, 2);
+  for (const auto& [k, v] : a) EXPECT_EQ(v, b.at(k)) << k << " differs from the uninterrupted local ensemble";
+  const auto resumes = nlohmann::json::parse(read_file(mpi / "merged" / "summary.json")).at("resumes");
+  for (const char* m : {"member-000", "member-001"}) EXPECT_EQ(resumes.at(m).size(), 1u) << m << " did not resume";
+
+  pid = start(orphan);
+  ASSERT_TRUE(both_checkpointed(orphan));
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  bool gone = false;
+  for (int k = 0; k < 200 && !gone; ++k) {  // up to 10 s: the next checkpoint-grid step, then exit
+    gone = std::system(("pgrep -f -- '--out " + orphan.string() + "' > /dev/null").c_str()) != 0;
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(gone) << "a rank outlived its killed launcher";
+  for (const auto& d : {mpi, local, orphan}) fs::remove_all(d);
 #endif
 }
 
