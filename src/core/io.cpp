@@ -45,6 +45,16 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
     ::unlink(tmp.c_str());
     throw OutputError(path.string() + ": cannot rename into place: " + std::strerror(err));
   }
+  // The rename lives in the directory: sync it too, or a power loss can bring back the old file (or none).
+  const std::filesystem::path parent = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+  const int dfd = ::open(parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) throw OutputError(parent.string() + ": cannot open directory to sync it: " + std::strerror(errno));
+  const int rc = ::fsync(dfd);
+  const int err = errno;
+  ::close(dfd);
+  if (rc != 0 && err != EINVAL && err != EROFS)  // EINVAL/EROFS: a file system without directory sync
+    throw OutputError(parent.string() + ": cannot sync directory after writing " + path.filename().string() + ": " +
+                      std::strerror(err));
 }
 
 std::optional<std::string> try_read_file(const std::filesystem::path& path, std::string_view what, std::string& error) {
