@@ -56,6 +56,8 @@ std::optional<GuardViolation> check_physics(const Simulation& sim, double domain
     std::string where;
     if (std::fabs(x) > hw) where = "is outside the side walls at x = " + fmt(x) + " (|x| > W/2 = " + fmt(hw) + ")";
     else if (!g.orifice_open && y < 0.0) where = "is below the closed base at y = " + fmt(y);
+    else if (g.orifice_open && y < 0.0 && std::fabs(x) - g.half_open() - p.radius[i] > kBelowBaseSlope * -y)
+      where = "is below the closed part of the base at (" + fmt(x) + ", " + fmt(y) + "), not under the opening";
     else if (g.orifice_open && y < -g.exit_depth) where = "is below the exit at y = " + fmt(y) + " but was not removed";
     else if (y > ceiling) where = "is above the domain at y = " + fmt(y) + " (limit " + fmt(ceiling) + ")";
     if (!where.empty())

@@ -105,6 +105,28 @@ TEST(Guards, GrainOutsideTheDomain) {
   EXPECT_NE(v->what.find("above the domain"), std::string::npos) << v->what;
 }
 
+// Once the orifice (D = 3) is open, a grain below the base is legitimate under the opening and just beside it
+// (an exiting grain drifting outwards as it falls), but not further out than kBelowBaseSlope times its depth.
+TEST(Guards, GrainBelowTheClosedPartOfAnOpenBase) {
+  Scene sc;
+  Simulation s(sc.cfg, sc.p);
+  s.open_orifice();
+  s.step();
+  const std::size_t i = Scene::at(s, 1);
+  auto place = [&](double x, double y) {
+    s.particles_mut().x[i] = x;
+    s.particles_mut().y[i] = y;
+    return check_physics(s, kTop);
+  };
+  EXPECT_FALSE(place(0.0, -0.7).has_value()) << "under the opening: leaving";
+  EXPECT_FALSE(place(1.5 + 0.5 + 1.0, -1.0).has_value()) << "beside the opening, falling steeply";
+  auto v = place(4.0, -0.3);  // 2 d beyond the opening, 0.3 d down: came through the closed base
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(v->kind, Kind::kOutside);
+  EXPECT_NE(v->what.find("below the closed part of the base"), std::string::npos) << v->what;
+  EXPECT_NE(v->cause.find("tunnelled through a wall"), std::string::npos);
+}
+
 TEST(Guards, WallOverlap) {
   Scene sc;
   sc.p.x[2] = 5.0 - 0.5 + 0.1;  // 0.1 d into the right wall
