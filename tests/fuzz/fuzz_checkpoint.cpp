@@ -3,14 +3,19 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 
+#include "core/errors.hpp"
 #include "run/checkpoint.hpp"
 
 // An input whose first byte is odd is a bare payload: the target wraps it in a valid header and checksum,
 // so mutations reach the field parser instead of dying at the checksum. Even first byte: the whole file.
-// Contract checked: bad input is a CheckpointError/ConfigError, never another exception, a crash or UB;
-// an accepted checkpoint re-encodes to bytes that decode to the same encoding.
+// Contract checked: bad input ends in one of the documented exception types of core/errors.hpp (ConfigError
+// and CheckpointError; RunError, OutputError; std::invalid_argument, which exit_status_of maps to bad input,
+// e.g. a kernel this CPU lacks named in the embedded config), never another exception (libFuzzer reports
+// an escaping one as a crash), a crash or UB; an accepted checkpoint re-encodes to bytes that decode to the
+// same encoding.
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string bytes;
   if (size > 0 && (data[0] & 1)) {
@@ -34,6 +39,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     dem::Simulation sim = dem::restore_simulation(cfg, c, "fuzz.bin");
     (void)sim.pile_top();
   } catch (const dem::ConfigError&) {  // CheckpointError included
+  } catch (const dem::RunError&) {
+  } catch (const dem::OutputError&) {
+  } catch (const std::invalid_argument&) {
   }
   return 0;
 }
