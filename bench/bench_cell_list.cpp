@@ -68,10 +68,10 @@ void traversal_bench(benchmark::State& st, const KernelInfo* k, std::size_t n, b
   ParticleArrays p = sorted ? s.dp.p : u->p;
   const NeighborList& nl = sorted ? s.nl : u->nl;
   const ContactParams cp = make_contact_params(SimConfig{});
-  omp_set_num_threads(1);  // the memory-order effect alone, one thread
-  for (auto _ : st) {
+  KernelScratch scratch;
+  for (auto _ : st) {  // the memory-order effect alone, one thread
     reset_forces(p, 1.0);
-    k->fn(p, nl, cp, nullptr);
+    k->fn(p, nl, cp, nullptr, 1, scratch);
     benchmark::DoNotOptimize(p.fx.data());
   }
   st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * static_cast<int64_t>(n));

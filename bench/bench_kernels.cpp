@@ -18,18 +18,17 @@ void kernel_bench(benchmark::State& st, const KernelInfo* k, std::size_t n, int 
   ParticleArrays p = s.dp.p;
   const ContactParams cp = make_contact_params(SimConfig{});
   std::vector<PairContact> log;
-  omp_set_num_threads(threads);
+  KernelScratch scratch;
   for (auto _ : st) {
     reset_forces(p, 1.0);
     log.clear();
-    k->fn(p, s.nl, cp, with_log ? &log : nullptr);
+    k->fn(p, s.nl, cp, with_log ? &log : nullptr, threads, scratch);
     benchmark::DoNotOptimize(p.fx.data());
   }
-  omp_set_num_threads(1);
   st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * static_cast<int64_t>(n));
   std::vector<PairContact> contacts;
   ParticleArrays q = s.dp.p;
-  k->fn(q, s.nl, cp, &contacts);
+  k->fn(q, s.nl, cp, &contacts, 1, scratch);
   st.counters["contacts_per_grain"] = static_cast<double>(contacts.size()) / static_cast<double>(n);
   st.counters["candidates_per_grain"] = static_cast<double>(s.nl.pair_count()) / static_cast<double>(n);
 }

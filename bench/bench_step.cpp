@@ -22,7 +22,6 @@ void step_bench(benchmark::State& st, const KernelInfo* k, int threads) {
   for (int s = 0; s < 200; ++s) sim.step();  // first list build and warm caches outside the timing
   const int64_t builds0 = sim.neighbor_list().builds;
   for (auto _ : st) sim.step();
-  omp_set_num_threads(1);
   st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * static_cast<int64_t>(sim.particles().size()));
   st.counters["steps_per_build"] =
       static_cast<double>(st.iterations()) / static_cast<double>(std::max<int64_t>(1, sim.neighbor_list().builds - builds0));

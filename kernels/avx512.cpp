@@ -116,8 +116,9 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
 
 }  // namespace
 
-void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log) {
-  run_pair_pipeline(p, nl, cp, log, PairStages{&find_contacts, &contact_forces});
+void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
+             int threads, KernelScratch& scratch) {
+  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces});
 }
 
 }  // namespace dem::kernels::avx512

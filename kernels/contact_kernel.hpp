@@ -2,6 +2,7 @@
 // Not here: neighbour search (src/engine/cell_list.hpp), the force law (src/engine/contact_model.hpp), walls.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -19,11 +20,28 @@ struct PairContact {
   double fx, fy;
 };
 
+// Memory a kernel keeps between calls (per-thread contact blocks, spill lists, log pieces), owned by the
+// caller: the Simulation holds one, a test or benchmark makes its own. Only capacity survives a call (every
+// entry is written before it is read), so results never depend on it; a copy starts empty.
+class KernelScratch {
+ public:
+  struct Impl;  // defined by the kernels that use it (pair_pipeline.cpp)
+  KernelScratch();
+  ~KernelScratch();
+  KernelScratch(const KernelScratch&);
+  KernelScratch& operator=(const KernelScratch&);
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 // Adds the grain-grain forces and torques of every pair in `nl` with overlap > 0 to p.fx, p.fy, p.torque
 // (the caller zeroes them and adds gravity). When `log` is non-null, appends every active contact
-// (in an order that is deterministic for a given kernel and thread count).
+// (in an order that is deterministic for a given kernel and thread count). threads: OpenMP threads this call
+// may use (its parallel regions say num_threads; nothing reads omp_get_max_threads()).
 using ContactKernelFn = void (*)(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
-                                 std::vector<PairContact>* log);
+                                 std::vector<PairContact>* log, int threads, KernelScratch& scratch);
 
 namespace isa {
 constexpr uint32_t kAvx2Fma = 1u << 0;

@@ -4,8 +4,8 @@
 #include "kernels/contact_kernel.hpp"
 
 namespace dem::kernels {
-namespace scalar { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*); }
-namespace compact { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*); }
-namespace avx2 { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*); }
-namespace avx512 { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*); }
+namespace scalar { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
+namespace compact { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
+namespace avx2 { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
+namespace avx512 { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
 }  // namespace dem::kernels

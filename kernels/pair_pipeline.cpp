@@ -19,8 +19,8 @@ struct Spill {  // the j-side of a contact whose j belongs to a later thread's r
   double fx, fy, tj;
 };
 
-// Per-thread scratch. Only capacity survives between calls: every entry is written before it is read, so
-// results never depend on it (it is not state, just memory kept to avoid page faults every step).
+// One thread's scratch, in KernelScratch::Impl. Only capacity survives between calls: every entry is written
+// before it is read, so results never depend on it (it is not state, just memory kept to avoid page faults).
 struct Scratch {
   AlignedVector<uint32_t> ci, cj;
   AlignedVector<double> dx, dy, rsq, fx, fy, ti, tj;
@@ -35,8 +35,6 @@ struct Scratch {
     return {ci.data(), cj.data(), dx.data(), dy.data(), rsq.data(), fx.data(), fy.data(), ti.data(), tj.data()};
   }
 };
-thread_local Scratch tls_scratch;
-thread_local AlignedVector<uint32_t> tls_pair_i;  // CSR row of each candidate, when the list carries none
 
 // Pairs of grains [i0, i1): distance pass, force pass, accumulation of everything that lands in [i0, i1).
 void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, const PairInputs& in,
@@ -86,26 +84,50 @@ void apply_spills(ParticleArrays& p, const Scratch& s) {
 }
 
 }  // namespace
+}  // namespace dem::kernels
+
+namespace dem {
+
+// One Scratch per thread of the widest call so far, plus the rows of a list built without them.
+struct KernelScratch::Impl {
+  std::vector<kernels::Scratch> threads;
+  AlignedVector<uint32_t> pair_i;  // CSR row of each candidate, when the list carries none
+  kernels::Scratch& at(int t) {
+    if (threads.size() <= static_cast<std::size_t>(t)) threads.resize(t + 1);
+    return threads[t];
+  }
+};
+
+KernelScratch::KernelScratch() : impl_(std::make_unique<Impl>()) {}
+KernelScratch::~KernelScratch() = default;
+KernelScratch::KernelScratch(const KernelScratch&) : impl_(std::make_unique<Impl>()) {}
+KernelScratch& KernelScratch::operator=(const KernelScratch&) { return *this; }
+
+}  // namespace dem
+
+namespace dem::kernels {
 
 void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
-                       std::vector<PairContact>* log, const PairStages& stages) {
+                       std::vector<PairContact>* log, int max_threads, KernelScratch& scratch_owner,
+                       const PairStages& stages) {
+  KernelScratch::Impl& mem = scratch_owner.impl();
   const uint32_t n = static_cast<uint32_t>(p.size());
   const uint32_t npairs = static_cast<uint32_t>(nl.neighbors.size());
   if (n == 0 || npairs == 0) return;
   const uint32_t* pair_i = nl.pair_i.data();
   if (nl.pair_i.size() != npairs) {  // a list built elsewhere (tests): derive the rows here
-    tls_pair_i.resize(npairs);
+    mem.pair_i.resize(npairs);
     for (uint32_t i = 0; i < n; ++i)
-      for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) tls_pair_i[k] = i;
-    pair_i = tls_pair_i.data();
+      for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) mem.pair_i[k] = i;
+    pair_i = mem.pair_i.data();
   }
   const PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data(), n};
   const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data()};
   const bool want_log = log != nullptr;
 
-  const int threads = std::clamp(static_cast<int>(npairs / kMinPairsPerThread), 1, omp_get_max_threads());
+  const int threads = std::clamp(static_cast<int>(npairs / kMinPairsPerThread), 1, std::max(1, max_threads));
   if (threads == 1) {
-    Scratch& s = tls_scratch;
+    Scratch& s = mem.at(0);
     process_rows(p, nl, cp, in, fin, stages, 0, n, want_log, s);
     if (want_log) log->insert(log->end(), s.log.begin(), s.log.end());
     return;
@@ -119,25 +141,25 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
                                                                       static_cast<uint32_t>(target)) -
                                                      nl.offsets.begin());
   }
-  std::vector<Scratch*> scratch(threads);
+  mem.at(threads - 1);  // every thread's Scratch exists before the region (no resize inside it)
+  std::vector<Scratch>& scratch = mem.threads;
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num();
-    Scratch& s = tls_scratch;
-    scratch[t] = &s;
+    Scratch& s = scratch[t];
     process_rows(p, nl, cp, in, fin, stages, bounds[t], bounds[t + 1], want_log, s);
 #pragma omp barrier
 #pragma omp single
     {
       uint64_t spills = 0;
       for (int u = 0; u < threads; ++u) {
-        apply_spills(p, *scratch[u]);
-        spills += scratch[u]->spill.size();
+        apply_spills(p, scratch[u]);
+        spills += scratch[u].spill.size();
       }
       branch_stats::record(branch_stats::Branch::kPairsThreaded, omp_get_num_threads());
       if (spills) branch_stats::record(branch_stats::Branch::kPairSpills, omp_get_num_threads(), spills);
       if (want_log)
-        for (int u = 0; u < threads; ++u) log->insert(log->end(), scratch[u]->log.begin(), scratch[u]->log.end());
+        for (int u = 0; u < threads; ++u) log->insert(log->end(), scratch[u].log.begin(), scratch[u].log.end());
     }
   }
 }

@@ -51,8 +51,8 @@ struct PairStages {
   void (*contact_forces)(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc);
 };
 
-// The ContactKernelFn contract (see contact_kernel.hpp), with the threads of omp_get_max_threads().
+// The ContactKernelFn contract (see contact_kernel.hpp): up to `threads` OpenMP threads, scratch.impl() for memory.
 void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
-                       std::vector<PairContact>* log, const PairStages& stages);
+                       std::vector<PairContact>* log, int threads, KernelScratch& scratch, const PairStages& stages);
 
 }  // namespace dem::kernels

@@ -6,7 +6,9 @@
 
 namespace dem::kernels::scalar {
 
-void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log) {
+// One thread whatever `threads` says; no scratch.
+void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
+             int /*threads*/, KernelScratch& /*scratch*/) {
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) {

@@ -21,14 +21,14 @@ namespace {
 #define DEM_INTEGRATOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 // [grains] below this per thread, a fork/join (~1-2 us) costs more than the loop it splits
 constexpr std::size_t kMinGrainsPerThread = 4096;
-int loop_threads(std::size_t n) {
+int loop_threads(std::size_t n, int max) {
   const int by_size = static_cast<int>(n / kMinGrainsPerThread);
-  const int max = omp_get_max_threads();
   return by_size < 1 ? 1 : (by_size < max ? by_size : max);
 }
 }  // namespace
 
-DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb, const double* yb) {
+DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb,
+                                                  const double* yb, int max_threads) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   const double h = 0.5 * dt;
   double *x = p.x.data(), *y = p.y.data(), *vx = p.vx.data(), *vy = p.vy.data(), *w = p.omega.data();
@@ -37,7 +37,7 @@ DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, d
   const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data(), *m = p.mass.data();
   double y_min = std::numeric_limits<double>::infinity();
   double disp_sq = xb ? 0.0 : std::numeric_limits<double>::infinity();
-  const int threads = loop_threads(p.size());
+  const int threads = loop_threads(p.size(), max_threads);
   if (threads > 1) branch_stats::record(branch_stats::Branch::kDriftThreaded, threads);
 #pragma omp parallel for simd schedule(static) num_threads(threads) reduction(min : y_min) reduction(max : disp_sq) if (parallel : threads > 1)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
@@ -62,14 +62,14 @@ DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, d
   return {y_min, disp_sq};
 }
 
-DEM_INTEGRATOR_CLONES void kick(ParticleArrays& p, double dt) {
+DEM_INTEGRATOR_CLONES void kick(ParticleArrays& p, double dt, int max_threads) {
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
   double *vx = p.vx.data(), *vy = p.vy.data(), *w = p.omega.data();
   const double *fx = p.fx.data(), *fy = p.fy.data(), *t = p.torque.data();
   const double *fxo = p.fx_old.data(), *fyo = p.fy_old.data(), *to = p.torque_old.data();
   const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data();
-  const int threads = loop_threads(n);
+  const int threads = loop_threads(n, max_threads);
   if (threads > 1) branch_stats::record(branch_stats::Branch::kKickThreaded, threads);
 #pragma omp parallel for simd schedule(static) num_threads(threads) if (parallel : threads > 1)
   for (std::size_t i = 0; i < n; ++i) {

@@ -12,7 +12,8 @@
 namespace dem {
 
 // v += dt/2 (a_new - a_old): turns the prediction into velocity Verlet's v(t+dt).
-void kick(ParticleArrays& p, double dt);
+// threads (here and below): OpenMP threads the pass may use (small N uses fewer).
+void kick(ParticleArrays& p, double dt, int threads);
 // Moves F, T into F_old, T_old; then F = (0, -m g), T = 0.
 void reset_forces(ParticleArrays& p, double gravity);
 // What the step needs to know after the drift, found in the same pass.
@@ -22,7 +23,8 @@ struct DriftScan {
 };
 // The kick-drift x += dt (v + dt/2 a), v += dt a (the predicted end-of-step velocity the forces see),
 // then reset_forces, fused into one pass over the arrays, plus the scan above. xb, yb: positions at the last list build (or null). OpenMP over grains.
-DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb, const double* yb);
+DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb, const double* yb,
+                           int threads);
 // Sum of translational and rotational kinetic energy [rho g d^3].
 double kinetic_energy(const ParticleArrays& p);
 

@@ -2,8 +2,6 @@
 // Not here: the physics of each operation (integrator, kernels, silo_geometry, insertion).
 #include "sim/simulation.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 
 #include "engine/insertion.hpp"
@@ -25,11 +23,10 @@ Simulation::Simulation(const SimConfig& cfg, ParticleArrays initial)
       cp_(make_contact_params(cfg)),
       geom_{cfg.silo_width, cfg.silo_orifice_width, cfg.silo_exit_depth, false},
       kernel_(&select_kernel(cfg.run_kernel)),
+      threads_(static_cast<int>(cfg.run_threads)),
       rng_(static_cast<uint64_t>(cfg.run_seed)),
       p_(std::move(initial)),
-      d_max_(cfg.particles_diameter_max) {
-  omp_set_num_threads(static_cast<int>(cfg.run_threads));
-}
+      d_max_(cfg.particles_diameter_max) {}
 
 void Simulation::set_sampler(int64_t every, std::function<void(const SampleView&)> fn) {
   sample_every_ = every;
@@ -77,7 +74,7 @@ void Simulation::compute_forces(bool sample, bool reset) {
   if (reset) reset_forces(p_, cfg_.time_gravity);
   pair_log_.clear();
   wall_log_.clear();
-  kernel_->fn(p_, nl_, cp_, sample ? &pair_log_ : nullptr);
+  kernel_->fn(p_, nl_, cp_, sample ? &pair_log_ : nullptr, threads_, scratch_);
   add_wall_forces(p_, nl_.wall_candidates, geom_, cp_, sample ? &wall_log_ : nullptr);
 }
 
@@ -92,7 +89,7 @@ void Simulation::step() {
   const bool have_build = nl_.built_for(p_.size());
   const DriftScan scan = kick_drift_reset(p_, cfg_.time_dt, cfg_.time_gravity,
                                           have_build ? nl_.x_at_build.data() : nullptr,
-                                          have_build ? nl_.y_at_build.data() : nullptr);
+                                          have_build ? nl_.y_at_build.data() : nullptr, threads_);
   if (scan.y_min < -geom_.exit_depth) handle_exits();
   if (rebuild_pending_ || nl_.stale(scan.disp_sq)) {
     build_neighbor_list(p_, geom_, d_max_, cfg_.neighbor_skin, nl_, grid_);
@@ -100,7 +97,7 @@ void Simulation::step() {
   }
   const bool sample = sampler_ && sample_every_ > 0 && (step_ + 1) % sample_every_ == 0;
   compute_forces(sample, false);
-  kick(p_, cfg_.time_dt);
+  kick(p_, cfg_.time_dt, threads_);
   ++step_;
   if (sample) sampler_(SampleView{p_, pair_log_, wall_log_, step_});
 }

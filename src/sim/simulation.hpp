@@ -70,6 +70,8 @@ class Simulation {
   ContactParams cp_;
   SiloGeometry geom_;
   const KernelInfo* kernel_;
+  int threads_;              // run.threads: passed to every parallel region of the step
+  KernelScratch scratch_;    // the kernel's memory between steps
   Rng rng_;
   ParticleArrays p_;
   NeighborList nl_;

@@ -47,11 +47,10 @@ ContactParams default_params() { return make_contact_params(SimConfig{}); }
 // The kernel's grain-grain forces alone (walls are not the kernels' business: WallForces below).
 ForceResult forces_with(const KernelInfo& k, const test::DensePacking& dp, const NeighborList& nl, int threads) {
   ForceResult r{dp.p, {}};
-  omp_set_num_threads(threads);
   const ContactParams cp = default_params();
+  KernelScratch scratch;
   reset_forces(r.p, 1.0);
-  k.fn(r.p, nl, cp, &r.pairs);
-  omp_set_num_threads(1);
+  k.fn(r.p, nl, cp, &r.pairs, threads, scratch);
   return r;
 }
 
@@ -168,7 +167,6 @@ TEST_P(KernelEquivalence, TwoHundredStepsStayWithScalar) {
     Simulation sim(cfg, dp.p);
     sim.open_orifice();
     for (int s = 0; s < 200; ++s) sim.step();
-    omp_set_num_threads(1);
     return sim.particles();
   };
   const ParticleArrays ref = run("scalar", 1);

@@ -95,7 +95,6 @@ uint64_t tiny_silo_hash(const std::string& kernel, int threads) {
   for (int s = 0; s < 3000; ++s) sim.step();
   sim.open_orifice();
   for (int s = 0; s < 2000; ++s) sim.step();
-  omp_set_num_threads(1);
   return state_hash(sim.particles());
 }
 
@@ -109,7 +108,6 @@ uint64_t packing_hash(const std::string& kernel, int threads) {
   Simulation sim(cfg, dp.p);
   sim.open_orifice();
   for (int s = 0; s < 20; ++s) sim.step();
-  omp_set_num_threads(1);
   return state_hash(sim.particles());
 }
 
