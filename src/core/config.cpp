@@ -55,6 +55,11 @@ const std::vector<KeySpec>& key_table() {
       {"fill.max_steps", &SimConfig::fill_max_steps, 1, 1e12},
       {"fill.check_every", &SimConfig::fill_check_every, 1, 1e9},
       {"fill.lattice_gap", &SimConfig::fill_lattice_gap, 0.0, 10.0},
+      {"fill.protocol", &SimConfig::fill_protocol, 0, 0},
+      {"fill.gravity_boost", &SimConfig::fill_gravity_boost, 1.0, 100.0},
+      {"fill.boost_steps", &SimConfig::fill_boost_steps, 0, 1e12},
+      {"fill.ramp_steps", &SimConfig::fill_ramp_steps, 0, 1e12},
+      {"fill.restitution", &SimConfig::fill_restitution, 1e-3, 1.0},
       {"insertion.band_gap", &SimConfig::insertion_band_gap, 0.0, 1e4},
       {"insertion.band_height", &SimConfig::insertion_band_height, 1.0, 1e5},
       {"insertion.max_attempts", &SimConfig::insertion_max_attempts, 1, 1e9},
@@ -283,6 +288,8 @@ void SimConfig::validate() const {
   if (fill_min_steps > fill_max_steps)
     throw ConfigError("fill.min_steps: exceeds fill.max_steps");
   if (run_kernel.empty()) throw ConfigError("run.kernel: must name a kernel or be \"auto\"");
+  if (fill_protocol != "dense" && fill_protocol != "drop")
+    throw ConfigError("fill.protocol: \"" + fill_protocol + "\" is neither \"dense\" nor \"drop\"");
 }
 
 std::string SimConfig::to_toml() const {

@@ -38,6 +38,11 @@ struct SimConfig {
   int64_t fill_max_steps = 2000000;   // the fill fails (exit 1) if it has not settled by then
   int64_t fill_check_every = 1000;    // steps between settling checks
   double fill_lattice_gap = 0.02;     // [d] extra spacing of the initial lattice beyond d_max
+  std::string fill_protocol = "dense";  // "dense" or "drop" (run/fill.hpp): how the pile is built and settled
+  double fill_gravity_boost = 10.0;   // dense: gravity factor while the grains fall
+  int64_t fill_boost_steps = 0;       // dense: steps at the boosted gravity; 0: 1.3 x the free fall of the fill's top
+  int64_t fill_ramp_steps = 5000;     // dense: then a linear ramp back to time.gravity over this many steps
+  double fill_restitution = 0.1;      // dense: e_p and e_w during the fill (the run's apply from the opening)
   // [insertion]
   double insertion_band_gap = 1.0;    // [d] band starts this far above the settled pile top
   double insertion_band_height = 30.0;  // [d] tall enough never to run out of free spots (docs/MODEL.md)

@@ -11,7 +11,49 @@
 
 namespace dem {
 
+namespace {
+
+// fill.protocol = "dense": rows of a hexagonal lattice of spacing d_max + gap (every neighbour at that distance),
+// even rows of per_row sites, odd rows of per_row - 1, each row centred; each grain at a random point of the disk
+// of radius (spacing - d)/2 around its site, so no two overlap. 2/sqrt(3) denser than the square boxes.
+ParticleArrays hex_fill(const SimConfig& cfg, Rng& rng) {
+  const double box = cfg.particles_diameter_max + cfg.fill_lattice_gap;
+  const int per_row = static_cast<int>(std::floor(cfg.silo_width / box));
+  if (per_row < 2) throw InsertionError("silo.width: narrower than two fill sites");
+  const double row_dy = 0.5 * std::sqrt(3.0) * box;
+  const int64_t n = cfg.particles_count;
+  ParticleArrays p;
+  int32_t next_id = 0;
+  auto sites = [&](int64_t row) { return row % 2 == 0 ? per_row : per_row - 1; };
+  int64_t row = 0;
+  for (; next_id < n; ++row) {
+    const int m = sites(row);
+    const int64_t left = n - next_id;
+    std::vector<int> cols(m);
+    for (int k = 0; k < m; ++k) cols[k] = k;
+    if (left < m)  // the top row: a random subset of its sites
+      for (int k = m - 1; k > 0; --k) std::swap(cols[k], cols[static_cast<int>(rng.uniform() * (k + 1))]);
+    const int take = left < m ? static_cast<int>(left) : m;
+    const double x0 = -0.5 * m * box;
+    for (int k = 0; k < take; ++k) {
+      const double d = rng.uniform(cfg.particles_diameter_min, cfg.particles_diameter_max);
+      const double reach = 0.5 * (box - d);
+      double ux, uy;
+      do {
+        ux = rng.uniform(-1.0, 1.0);
+        uy = rng.uniform(-1.0, 1.0);
+      } while (ux * ux + uy * uy > 1.0);
+      p.add(x0 + (cols[k] + 0.5) * box + reach * ux, 0.5 * box + row * row_dy + reach * uy, d, cfg.particles_density,
+            next_id++);
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
 ParticleArrays random_fill(const SimConfig& cfg, Rng& rng) {
+  if (cfg.fill_protocol == "dense") return hex_fill(cfg, rng);
   const double box = cfg.particles_diameter_max + cfg.fill_lattice_gap;
   const int per_row = static_cast<int>(std::floor(cfg.silo_width / box));
   if (per_row < 1) throw InsertionError("silo.width: narrower than one fill box");

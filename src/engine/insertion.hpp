@@ -11,9 +11,11 @@ namespace dem {
 struct SimConfig;
 
 
-// Places cfg.particles_count grains (diameters uniform in [d_min, d_max]) in boxes of edge d_max + gap
-// filling the silo row by row from the base, each at a random point of its box; the top row's boxes are
-// chosen at random. Returns the particles at rest.
+// Places cfg.particles_count grains (diameters uniform in [d_min, d_max]) row by row from the base, the top
+// row's places chosen at random; returns them at rest. fill.protocol "drop": square boxes of edge d_max + gap,
+// each grain at a random point of its box; "dense": a hexagonal lattice of spacing s = d_max + gap (rows of
+// per_row and per_row - 1 sites, centred), each grain at a random point within (s - d)/2 of its site.
+// Either way no two grains overlap.
 ParticleArrays random_fill(const SimConfig& cfg, Rng& rng);
 
 // Moves grain i to a random free spot in the band [y_lo, y_lo + height], |x| <= W/2 - r, at rest.

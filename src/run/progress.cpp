@@ -21,6 +21,11 @@ double Progress::elapsed_seconds() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
+void Progress::update(int64_t done, int64_t total) {
+  total_ = total;
+  update(done);
+}
+
 void Progress::update(int64_t done) {
   const bool due_log = !tty_ && done - last_logged_ >= log_every_;
   if (!tty_ && !due_log) return;

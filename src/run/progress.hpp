@@ -11,6 +11,7 @@ class Progress {
  public:
   Progress(std::string label, int64_t total_steps, std::size_t particles, int64_t log_every);
   void update(int64_t done);  // cheap; prints at most a few times per second
+  void update(int64_t done, int64_t total);  // the same with a new estimate of the total (the fill's)
   void finish();
   double elapsed_seconds() const;
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "run/checkpoint.hpp"
+#include "run/fill.hpp"
 #include "sim/guards.hpp"
 #include "engine/insertion.hpp"
 #include "core/csv.hpp"
@@ -133,30 +134,39 @@ std::string fill_failure(const Simulation& sim) {
   return s.str();
 }
 
-bool fill_settled_at(const Simulation& sim, int64_t k) {
+bool fill_settled_at(const Simulation& sim, const FillSchedule& schedule, int64_t k) {
   const SimConfig& cfg = sim.config();
-  return k % cfg.fill_check_every == 0 && k >= cfg.fill_min_steps &&
+  return k % cfg.fill_check_every == 0 && k >= cfg.fill_min_steps && k >= schedule.settled_from() &&
          sim.mean_kinetic_energy() < cfg.fill_ke_threshold;
 }
 
 // The fill loop, written once (run_member's fill phase and settle_fill): steps the orifice-closed pile from
-// fill step `done` until it is settled (fill_settled_at) or fill.max_steps have passed (then RunError).
+// fill step `done` under the fill schedule (run/fill.hpp) until it is settled (fill_settled_at) or
+// fill.max_steps have passed (then RunError); the run's gravity and contacts are back when it returns.
 // after_step(k) runs after every step that did not settle it (the run's guards and checkpoints); progress
-// lines unless quiet. Returns the fill's steps.
+// lines (with FillEstimate's total) unless quiet. Returns the fill's steps.
 template <class AfterStep>
 int64_t fill_loop(Simulation& sim, int64_t done, bool quiet, AfterStep after_step) {
   const SimConfig& cfg = sim.config();
-  Progress progress("fill", cfg.fill_max_steps - done, sim.particles().size(), cfg.run_progress_every);
+  const FillSchedule schedule = FillSchedule::of(cfg);
+  sim.set_contact_params(fill_contact_params(cfg));
+  sim.set_gravity(cfg.time_gravity * schedule.gravity_factor(done));
+  FillEstimate estimate(cfg);
+  Progress progress("fill", estimate.to_go(done), sim.particles().size(), cfg.run_progress_every);
   int64_t k = done;
   while (k < cfg.fill_max_steps) {
     sim.step();
     ++k;
-    if (fill_settled_at(sim, k)) {
+    if (fill_settled_at(sim, schedule, k)) {
       if (!quiet) progress.finish();
+      sim.set_gravity(cfg.time_gravity);
+      sim.set_contact_params(make_contact_params(cfg));
       return k;
     }
+    sim.set_gravity(cfg.time_gravity * schedule.gravity_factor(k));
+    if (!quiet && k % cfg.fill_check_every == 0) estimate.observe(k, sim.mean_kinetic_energy());
     after_step(k);
-    if (!quiet && (k & 255) == 0) progress.update(k - done);
+    if (!quiet && (k & 255) == 0) progress.update(k - done, k - done + estimate.to_go(k));
   }
   throw RunError(fill_failure(sim));
 }

@@ -26,7 +26,9 @@ Simulation::Simulation(const SimConfig& cfg, ParticleArrays initial)
       threads_(static_cast<int>(cfg.run_threads)),
       rng_(static_cast<uint64_t>(cfg.run_seed)),
       p_(std::move(initial)),
-      d_max_(cfg.particles_diameter_max) {}
+      d_max_(cfg.particles_diameter_max),
+      gravity_(cfg.time_gravity) {
+}
 
 void Simulation::set_sampler(int64_t every, std::function<void(const SampleView&)> fn) {
   sample_every_ = every;
@@ -71,7 +73,7 @@ void Simulation::handle_exits() {
 }
 
 void Simulation::compute_forces(bool sample, bool reset) {
-  if (reset) reset_forces(p_, cfg_.time_gravity);
+  if (reset) reset_forces(p_, gravity_);
   pair_log_.clear();
   wall_log_.clear();
   kernel_->fn(p_, nl_, cp_, sample ? &pair_log_ : nullptr, threads_, scratch_);
@@ -87,7 +89,7 @@ void Simulation::step() {
   // One pass: kick-drift, the force reset (F -> F_old, gravity), and the scans that decide whether exits
   // need handling and the list a rebuild (the same tests as handle_exits and NeighborList::needs_rebuild).
   const bool have_build = nl_.built_for(p_.size());
-  const DriftScan scan = kick_drift_reset(p_, cfg_.time_dt, cfg_.time_gravity,
+  const DriftScan scan = kick_drift_reset(p_, cfg_.time_dt, gravity_,
                                           have_build ? nl_.x_at_build.data() : nullptr,
                                           have_build ? nl_.y_at_build.data() : nullptr, threads_);
   if (scan.y_min < -geom_.exit_depth) handle_exits();

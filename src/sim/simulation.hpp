@@ -58,6 +58,9 @@ class Simulation {
   int64_t open_step() const { return open_step_; }  // step at which the orifice opened
   Rng& rng() { return rng_; }
   void force_rebuild() { rebuild_pending_ = true; }
+  // The fill schedule's knobs (run_driver.cpp): gravity along -y, and the contact parameters.
+  void set_gravity(double g) { gravity_ = g; }
+  void set_contact_params(const ContactParams& cp) { cp_ = cp; }
 
   // Restores counters for checkpoint resume (state arrays are restored through particles_mut()).
   void restore_counters(int64_t step, bool open, int64_t open_step, double band_lo, std::vector<ExitEvent> exits);
@@ -77,6 +80,7 @@ class Simulation {
   NeighborList nl_;
   CellGrid grid_;
   double d_max_;
+  double gravity_;
   int64_t step_ = 0;
   double band_lo_ = 0.0;
   int64_t open_step_ = 0;
