@@ -7,6 +7,7 @@
 
 #include "support/dense_packing.hpp"
 #include "engine/cell_list.hpp"
+#include "run/run_driver.hpp"
 #include "sim/simulation.hpp"
 
 namespace dem::bench {
@@ -58,6 +59,24 @@ inline const ParticleArrays& flowing_silo_state() {
     Simulation sim(cfg, test::dense_packing(10920, 40, 14.0, 99).p);
     sim.open_orifice();
     constexpr int kTransientSteps = 20000;  // 2 time units: the model's outlet flow is established within ~1
+    for (int s = 0; s < kTransientSteps; ++s) sim.step();
+    state = std::make_unique<ParticleArrays>(sim.particles());
+  }
+  return *state;
+}
+
+// The same silo as a run makes it (the workload the engine is for): the config's own fill (fill.protocol
+// "dense", settled to fill.ke_threshold), the orifice opened, then 2 time units of discharge with re-insertion.
+// ~2.5 half-list candidates and ~1.3 contacts per grain (the dense packing above: ~2.9 and ~0.8). Built once
+// per process (~60k steps: ~30 s on one idle core).
+inline const ParticleArrays& run_pile_state() {
+  static std::unique_ptr<ParticleArrays> state;
+  if (!state) {
+    const SimConfig cfg = flowing_silo_config("auto", 1);
+    Simulation sim(cfg);
+    settle_fill(sim, /*quiet=*/true);
+    sim.open_orifice();
+    constexpr int kTransientSteps = 20000;  // 2 time units: SPEC's outlet flow is established within ~1
     for (int s = 0; s < kTransientSteps; ++s) sim.step();
     state = std::make_unique<ParticleArrays>(sim.particles());
   }
