@@ -1,9 +1,12 @@
 // Owns: `silodem study STUDY_CONFIG [--runs N] [--steps S] [--jobs J] [--out DIR] [--set k=v]... [--no-figures]`.
 // Not here: the case list and running it (study.cpp).
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "cli/cli.hpp"
 #include "cli/default_observers.hpp"
@@ -12,6 +15,47 @@
 #include "ensemble/study.hpp"
 
 namespace dem::cli {
+namespace {
+
+void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
+  if (json) {
+    nlohmann::json j = {{"jobs", pr.jobs},
+                        {"projected_seconds", pr.projected_seconds},
+                        {"particle_steps", pr.particle_steps},
+                        {"calibration",
+                         {{"seconds", pr.calibration_seconds},
+                          {"fill_seconds_per_particle_step", pr.fill_seconds_per_particle_step},
+                          {"flow_seconds_per_particle_step", pr.flow_seconds_per_particle_step}}},
+                        {"cases", nlohmann::json::array()}};
+    for (const auto& c : pr.cases)
+      j["cases"].push_back({{"name", c.c.name()},
+                            {"D", c.c.orifice_width},
+                            {"H", c.c.height},
+                            {"N", c.c.particles},
+                            {"members", c.members},
+                            {"fill_steps", c.fill_steps},
+                            {"particle_steps", c.particle_steps},
+                            {"projected_seconds", c.seconds}});
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("calibration: %.1f s (%d members of the first case at N <= 1500 side by side); per member, "
+              "%.3g s per particle-step in the fill, %.3g after the opening\n",
+              pr.calibration_seconds, pr.jobs, pr.fill_seconds_per_particle_step, pr.flow_seconds_per_particle_step);
+  std::printf("%-10s %5s %5s %7s %8s %10s %14s %10s\n", "case", "D", "H", "N", "members", "fill steps",
+              "particle-steps", "projected");
+  for (const auto& c : pr.cases)
+    std::printf("%-10s %5g %5g %7lld %8d %10lld %14.3e %9.2f h\n", c.c.name().c_str(), c.c.orifice_width, c.c.height,
+                static_cast<long long>(c.c.particles), c.members, static_cast<long long>(c.fill_steps),
+                static_cast<double>(c.particle_steps), c.seconds / 3600.0);
+  std::printf("study: %zu cases, %d members each (%lld recorded + %lld transient steps), %.3e particle-steps to run; "
+              "projected wall time %.2f h with %d jobs at a time\n",
+              pr.cases.size(), plan.runs, static_cast<long long>(plan.steps),
+              static_cast<long long>(plan.base.run_transient_steps), static_cast<double>(pr.particle_steps),
+              pr.projected_seconds / 3600.0, pr.jobs);
+}
+
+}  // namespace
 
 void register_study(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("study", "Run the paper's D and H sweeps (one ensemble per case), then the figures");
@@ -32,11 +76,23 @@ void register_study(CLI::App& app, Action& action) {
   cmd->add_option("--set", *sets, "override a key for every member: section.key=value (repeatable)");
   cmd->add_flag("--quiet", *quiet, "no progress lines");
   cmd->add_flag("--no-figures", *no_figures, "skip rendering (run `silodem figures DIR` later)");
+  auto plan_only = std::make_shared<bool>(false);
+  auto json = std::make_shared<bool>(false);
+  auto* out_opt = cmd->get_option("--out");
+  cmd->add_flag("--plan", *plan_only,
+                "run nothing but a short calibration: print each case's cost and the projected wall time with the "
+                "jobs it would use (with --out: only what remains of that study)");
+  cmd->add_flag("--json", *json, "with --plan: print the projection as JSON");
   cmd->callback([=, &action] {
     action = [=] {
       StudyPlan plan = load_study(*config_path);
       resolve_config(plan.base, *sets);
       apply_study_overrides(plan, {}, *runs, *steps);  // --runs/--steps on top; validates every case
+      if (*plan_only) {
+        const std::filesystem::path out = *out_dir;
+        print_plan(project_study(plan, out_opt->count() > 0 ? &out : nullptr, *jobs), plan, *json);
+        return kExitOk;
+      }
       StudyOptions opts;
       opts.jobs = *jobs;
       opts.quiet = *quiet;

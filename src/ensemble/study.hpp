@@ -45,6 +45,27 @@ struct StudyOptions {
   ObserverFactory observers;  // as EnsembleOptions::observers
 };
 
+// `silodem study --plan`: the study's cost on this machine, from a short calibration (study_plan.cpp).
+struct PlanCase {
+  StudyCase c;
+  int members = 0;             // members still to run (all; with an out folder, those not finished in it)
+  int64_t fill_steps = 0;      // expected fill steps per member (run/fill.hpp expected_fill_steps)
+  int64_t particle_steps = 0;  // members x N x (fill + transient + recorded steps)
+  double seconds = 0.0;        // projected wall time: ceil(members / jobs) x one member's time
+};
+struct StudyProjection {
+  std::vector<PlanCase> cases;
+  int jobs = 1;                                  // members at a time (the study's --jobs; default one per core)
+  double fill_seconds_per_particle_step = 0.0;   // one member's, with `jobs` members sharing the machine
+  double flow_seconds_per_particle_step = 0.0;   // the same after the opening, analysis sampling included
+  double calibration_seconds = 0.0;              // wall time the calibration took
+  int64_t particle_steps = 0;                    // over the cases
+  double projected_seconds = 0.0;                // over the cases (they run one after another)
+};
+// Calibrates (a few seconds: `jobs` small members of the first case side by side, fill then flow) and projects
+// every case. out: a study folder whose finished members are not counted (null: count every member).
+StudyProjection project_study(const StudyPlan& plan, const std::filesystem::path* out, int jobs);
+
 // Runs every case as an ensemble in out/<case name>/ (resumable), writes out/study.json, then the figures.
 void run_study(const StudyPlan& plan, const std::filesystem::path& out, const StudyOptions& opts);
 

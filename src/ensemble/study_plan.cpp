@@ -1,0 +1,102 @@
+// Owns: `silodem study --plan`: the calibration on this machine and the projection of a study's wall time.
+// Not here: running the study (study.cpp), the fill protocol (run/fill.hpp).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "ensemble/ensemble.hpp"
+#include "ensemble/study.hpp"
+#include "run/fill.hpp"
+#include "run/run_driver.hpp"
+#include "sim/simulation.hpp"
+
+namespace dem {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// [grains] the calibration silo: the first case's W, D and config at this N (a pile ~ 40 d tall at W = 40)
+constexpr int64_t kCalibrationGrains = 1500;
+constexpr int64_t kCalibrationFlowSteps = 5000;  // [steps] after opening, timed
+// Cost of the analysis sampling on top of the step (summary.json's sampling_overhead at the defaults, D = 14)
+constexpr double kSamplingOverhead = 0.07;
+
+struct CalibrationRun {
+  double fill_seconds = 0, flow_seconds = 0;
+  int64_t fill_steps = 0;
+};
+
+// One calibration member: the config's own fill (timed), then kCalibrationFlowSteps of discharge (timed).
+CalibrationRun calibrate_one(SimConfig cfg) {
+  CalibrationRun r;
+  Simulation sim(cfg);
+  const auto t0 = Clock::now();
+  r.fill_steps = settle_fill(sim, /*quiet=*/true);
+  const auto t1 = Clock::now();
+  sim.open_orifice();
+  for (int64_t s = 0; s < kCalibrationFlowSteps; ++s) sim.step();
+  const auto t2 = Clock::now();
+  r.fill_seconds = std::chrono::duration<double>(t1 - t0).count();
+  r.flow_seconds = std::chrono::duration<double>(t2 - t1).count();
+  return r;
+}
+
+}  // namespace
+
+StudyProjection project_study(const StudyPlan& plan, const fs::path* out, int jobs) {
+  StudyProjection pr;
+  const auto cases = plan.cases();
+  pr.jobs = jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+
+  // Calibration: `jobs` members side by side, as the study runs them (one thread each).
+  SimConfig cal = member_config(plan.case_config(cases.front()), 0);
+  cal.particles_count = std::min<int64_t>(cal.particles_count, kCalibrationGrains);
+  cal.validate();
+  std::vector<CalibrationRun> runs(pr.jobs);
+  const auto t0 = Clock::now();
+  {
+    std::vector<std::thread> threads;
+    for (int j = 0; j < pr.jobs; ++j) {
+      SimConfig c = cal;
+      c.run_seed = cal.run_seed + j;
+      threads.emplace_back([&runs, j, c] { runs[j] = calibrate_one(c); });
+    }
+    for (auto& t : threads) t.join();
+  }
+  pr.calibration_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  double fill_ps = 0, flow_ps = 0, fill_s = 0, flow_s = 0;
+  for (const auto& r : runs) {
+    fill_ps += static_cast<double>(r.fill_steps * cal.particles_count);
+    flow_ps += static_cast<double>(kCalibrationFlowSteps * cal.particles_count);
+    fill_s += r.fill_seconds;
+    flow_s += r.flow_seconds;
+  }
+  // seconds per particle-step of one member while `jobs` members share the machine
+  pr.fill_seconds_per_particle_step = fill_s / fill_ps;
+  pr.flow_seconds_per_particle_step = flow_s / flow_ps * (1.0 + kSamplingOverhead);
+
+  for (const auto& c : cases) {
+    const SimConfig cfg = plan.case_config(c);
+    PlanCase pc;
+    pc.c = c;
+    pc.fill_steps = expected_fill_steps(cfg);
+    for (int k = 0; k < plan.runs; ++k)
+      if (!(out && member_finished(*out / c.name(), k))) ++pc.members;
+    const double n = static_cast<double>(c.particles);
+    const double flow_steps = static_cast<double>(cfg.run_transient_steps + cfg.run_steps);
+    pc.particle_steps = static_cast<int64_t>(pc.members * n * (static_cast<double>(pc.fill_steps) + flow_steps));
+    const double member_seconds = n * (static_cast<double>(pc.fill_steps) * pr.fill_seconds_per_particle_step +
+                                       flow_steps * pr.flow_seconds_per_particle_step);
+    // members run `jobs` at a time: ceil(members / jobs) rounds of one member's time
+    const int rounds = (pc.members + pr.jobs - 1) / pr.jobs;
+    pc.seconds = rounds * member_seconds;
+    pr.projected_seconds += pc.seconds;
+    pr.particle_steps += pc.particle_steps;
+    pr.cases.push_back(pc);
+  }
+  return pr;
+}
+
+}  // namespace dem
