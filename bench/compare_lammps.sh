@@ -9,8 +9,9 @@
 # LAMMPS: bench/lammps/flow_D14.restart (8 time units after opening), 20k steps with re-insertion, rate =
 # N * steps / "Loop time". silodem: bench/silo_flow_D14.toml (own fill, then 5 time units of transient and
 # 2 recorded with analysis sampling every 100 steps), rate = summary.json's particle_steps_per_second over
-# transient + recorded (the fill is not timed). Measured: 1 core / 1 thread, 2 ranks / 2 threads, and two
-# silodem members side by side (the ensemble way to use 2 cores; their rates are summed).
+# transient + recorded (the fill is not timed). Measured: 1 core / 1 thread, 2 ranks / 2 threads, two
+# silodem members side by side (the ensemble way to use 2 cores; their rates are summed), and
+# `silodem ensemble --runs 2 --jobs 2`: particle-steps of every phase (fill included) over its wall time.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 silodem=${1:-$here/../build/silodem}
@@ -48,15 +49,29 @@ for rep in $(seq 1 "$reps"); do
   silodem_run m2_r$rep 1 2 & p2=$!
   wait $p1 $p2
   m1=$(silodem_rate m1_r$rep); m2=$(silodem_rate m2_r$rep)
-  python3 - "$l1" "$l2" "$s1" "$s2" "$m1" "$m2" <<'EOF'
+  # the machine as a study uses it: an ensemble of 2 members, 2 at a time, every phase (fill included) over the
+  # command's wall time
+  t0=$(date +%s.%N)
+  OMP_WAIT_POLICY=active "$silodem" ensemble "$here/silo_flow_D14.toml" --runs 2 --jobs 2 --quiet --out e_r$rep \
+    >e_r$rep.log 2>&1
+  t1=$(date +%s.%N)
+  e=$(python3 -c "
+import json, sys
+t = float(sys.argv[1]) - float(sys.argv[2]); ps = 0
+for k in range(2):
+    s = json.load(open('e_r$rep/member-%03d/summary.json' % k))
+    ps += s['particles'] * (s['fill_steps'] + s['transient_steps'] + s['steps'])
+print('%.4g' % (ps / t))" "$t1" "$t0")
+  python3 - "$l1" "$l2" "$s1" "$s2" "$m1" "$m2" "$e" <<'EOF'
 import sys
-l1, l2, s1, s2, m1, m2 = map(float, sys.argv[1:])
+l1, l2, s1, s2, m1, m2, e = map(float, sys.argv[1:])
 print("%-44s %14s %8s" % ("run (particle-steps/s)", "rate", "ratio"))
 print("%-44s %14.3e %8s" % ("LAMMPS 1 core", l1, ""))
 print("%-44s %14.3e %8s" % ("LAMMPS 2 MPI ranks", l2, ""))
 print("%-44s %14.3e %7.2fx" % ("silodem 1 thread          / LAMMPS 1 core", s1, s1 / l1))
 print("%-44s %14.3e %7.2fx" % ("silodem 2 threads         / LAMMPS 2 ranks", s2, s2 / l2))
 print("%-44s %14.3e %7.2fx" % ("silodem 2 members x 1 th. / LAMMPS 2 ranks", m1 + m2, (m1 + m2) / l2))
+print("%-44s %14.3e %7.2fx" % ("ensemble --jobs 2, all phases / LAMMPS 1 core", e, e / l1))
 EOF
 done
 echo "logs and summaries: $work"
