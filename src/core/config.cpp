@@ -60,6 +60,7 @@ const std::vector<KeySpec>& key_table() {
       {"fill.boost_steps", &SimConfig::fill_boost_steps, 0, 1e12},
       {"fill.ramp_steps", &SimConfig::fill_ramp_steps, 0, 1e12},
       {"fill.restitution", &SimConfig::fill_restitution, 1e-3, 1.0},
+      {"fill.damping", &SimConfig::fill_damping, 0.0, 1e3},
       {"insertion.band_gap", &SimConfig::insertion_band_gap, 0.0, 1e4},
       {"insertion.band_height", &SimConfig::insertion_band_height, 1.0, 1e5},
       {"insertion.max_attempts", &SimConfig::insertion_max_attempts, 1, 1e9},

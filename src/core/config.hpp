@@ -43,6 +43,7 @@ struct SimConfig {
   int64_t fill_boost_steps = 0;       // dense: steps at the boosted gravity; 0: 1.3 x the free fall of the fill's top
   int64_t fill_ramp_steps = 5000;     // dense: then a linear ramp back to time.gravity over this many steps
   double fill_restitution = 0.1;      // dense: e_p and e_w during the fill (the run's apply from the opening)
+  double fill_damping = 5.0;          // dense: from the end of the boost on, velocities decay at this rate [1/sqrt(d/g)]
   // [insertion]
   double insertion_band_gap = 1.0;    // [d] band starts this far above the settled pile top
   double insertion_band_height = 30.0;  // [d] tall enough never to run out of free spots (docs/MODEL.md)

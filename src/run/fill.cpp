@@ -38,6 +38,7 @@ FillSchedule FillSchedule::of(const SimConfig& cfg) {
   s.boost = cfg.fill_gravity_boost;
   s.ramp_steps = cfg.fill_ramp_steps;
   s.boost_steps = cfg.fill_boost_steps;
+  s.damping_factor = 1.0 / (1.0 + cfg.fill_damping * cfg.time_dt);
   if (s.boost_steps == 0 && cfg.time_gravity > 0.0) {
     const double t_fall = std::sqrt(2.0 * fall_height(cfg) / (s.boost * cfg.time_gravity));
     s.boost_steps = static_cast<int64_t>(std::ceil(1.3 * t_fall / cfg.time_dt));
@@ -49,6 +50,17 @@ double FillSchedule::gravity_factor(int64_t k) const {
   if (!dense || k >= boost_steps + ramp_steps) return 1.0;
   if (k < boost_steps) return boost;
   return boost + (1.0 - boost) * static_cast<double>(k - boost_steps) / static_cast<double>(ramp_steps);
+}
+
+void damp_velocities(ParticleArrays& p, double factor) {
+  const std::size_t n = p.size();
+  double *vx = p.vx.data(), *vy = p.vy.data(), *w = p.omega.data();
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    vx[i] *= factor;
+    vy[i] *= factor;
+    w[i] *= factor;
+  }
 }
 
 ContactParams fill_contact_params(const SimConfig& cfg) {

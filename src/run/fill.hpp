@@ -5,7 +5,8 @@
 //
 // "dense" (the default): grains start on a jittered hexagonal lattice (2/sqrt(3) denser than square boxes), fall
 // under boosted gravity G g with inelastic contacts (e_p = e_w = fill.restitution), gravity then ramps linearly
-// back to g, and the fill ends once the mean kinetic energy is below fill.ke_threshold. "drop": the square-box
+// back to g while velocities decay at fill.damping (from the end of the boost on: a drag during the fall would
+// slow it), and the fill ends once the mean kinetic energy is below fill.ke_threshold. "drop": the square-box
 // lattice under plain gravity and the run's contacts (the protocol before the dense one). Either way the pile is
 // random (every member draws its own), overlap-free at the start and at rest at the end; the contact
 // parameters of the run apply from the opening on.
@@ -14,6 +15,7 @@
 
 #include "core/config.hpp"
 #include "engine/contact_model.hpp"
+#include "engine/particles.hpp"
 
 namespace dem {
 
@@ -22,11 +24,16 @@ struct FillSchedule {
   double boost = 1.0;       // gravity factor while the grains fall
   int64_t boost_steps = 0;  // steps at boost x g: fill.boost_steps, or (0) 1.3 x the free-fall time of the fall height
   int64_t ramp_steps = 0;   // then a linear ramp to g over this many steps
+  double damping_factor = 1.0;  // velocities are multiplied by this after each step from boost_steps on
 
   static FillSchedule of(const SimConfig& cfg);
   double gravity_factor(int64_t k) const;  // before fill step k (0-based): a function of k alone (resume-safe)
   int64_t settled_from() const { return boost_steps + ramp_steps; }  // earliest step the pile may count as settled
+  bool damped_after(int64_t k) const { return dense && damping_factor != 1.0 && k > boost_steps; }  // k: steps done
 };
+
+// Multiplies every grain's velocity and spin by factor (the fill's damping; a pass over three arrays).
+void damp_velocities(ParticleArrays& p, double factor);
 
 // Contact parameters during the fill: the run's, with e_p = e_w = fill.restitution under the dense protocol.
 ContactParams fill_contact_params(const SimConfig& cfg);

@@ -157,6 +157,7 @@ int64_t fill_loop(Simulation& sim, int64_t done, bool quiet, AfterStep after_ste
   while (k < cfg.fill_max_steps) {
     sim.step();
     ++k;
+    if (schedule.damped_after(k)) damp_velocities(sim.particles_mut(), schedule.damping_factor);
     if (fill_settled_at(sim, schedule, k)) {
       if (!quiet) progress.finish();
       sim.set_gravity(cfg.time_gravity);
