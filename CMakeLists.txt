@@ -12,6 +12,10 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(SILODEM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(BUILD_TESTING "Build the GoogleTest suite (tests/) and register the tests with ctest" ON)
+option(SILODEM_BUILD_BENCHMARKS "Build the Google Benchmark suite (bench/)" ON)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 option(SILODEM_FUZZ "Build libFuzzer targets (clang only)" OFF)
 if(SILODEM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -33,7 +37,8 @@ set(SILODEM_LAYERS silodem_core silodem_engine silodem_kernels silodem_sim silod
 function(silodem_layer name below)
   cmake_parse_arguments(L "" "" "SOURCES" ${ARGN})
   add_library(${name} STATIC ${L_SOURCES})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/silodem>)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
   if(below)
     target_link_libraries(${name} PUBLIC ${below})
@@ -110,6 +115,7 @@ target_link_libraries(silodem_cli PUBLIC CLI11::CLI11)
 add_executable(silodem src/cli/main.cpp)
 target_link_libraries(silodem PRIVATE silodem_cli)
 
+if(BUILD_TESTING)
 enable_testing()
 find_package(GTest REQUIRED)
 include(GoogleTest)
@@ -121,15 +127,41 @@ target_compile_definitions(silodem_tests PRIVATE
   SILODEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" SILODEM_BINARY="$<TARGET_FILE:silodem>")
 add_dependencies(silodem_tests silodem)
 gtest_discover_tests(silodem_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# cmake --install into a scratch prefix, then examples/consumer built against it with find_package(silodem).
+add_test(NAME InstallConsumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install/install_consumer.sh
+  ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(InstallConsumer PROPERTIES TIMEOUT 600)
+endif()
 
+if(SILODEM_BUILD_BENCHMARKS)
 find_package(benchmark REQUIRED)
 file(GLOB SILODEM_BENCH CONFIGURE_DEPENDS bench/bench_*.cpp)
-if(SILODEM_BENCH)
+endif()
+if(SILODEM_BUILD_BENCHMARKS AND SILODEM_BENCH)
   add_executable(silodem_bench ${SILODEM_BENCH})
   target_link_libraries(silodem_bench PRIVATE silodem_cli benchmark::benchmark)
   target_include_directories(silodem_bench PRIVATE tests)
   target_compile_definitions(silodem_bench PRIVATE SILODEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()
+
+# cmake --install: the binary, every layer library, the headers (include/silodem/<layer>/...), the package
+# config (find_package(silodem) -> silodem::silodem, all layers) and the Python package where Debian's
+# python3 looks under the prefix (SILODEM_PYTHON_INSTALL_DIR).
+add_library(silodem_all INTERFACE)
+target_link_libraries(silodem_all INTERFACE ${SILODEM_LAYERS})
+set_target_properties(silodem_all PROPERTIES EXPORT_NAME silodem)
+install(TARGETS silodem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ${SILODEM_LAYERS} silodem_all EXPORT silodemTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/silodem FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY kernels/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/silodem/kernels FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT silodemTargets NAMESPACE silodem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/silodem)
+configure_package_config_file(cmake/silodemConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/silodemConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/silodem PATH_VARS SILODEM_PYTHON_INSTALL_DIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/silodemConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/silodemConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/silodemConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/silodem)
+install(DIRECTORY python/silodem DESTINATION ${SILODEM_PYTHON_INSTALL_DIR} PATTERN __pycache__ EXCLUDE)
 
 # Extra CMake pieces owned by other files (fuzzers, MPI tests) are included when present.
 file(GLOB SILODEM_CMAKE_PARTS CONFIGURE_DEPENDS cmake/*.cmake)
