@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "analysis/fields_vti.hpp"
 #include "analysis/paper_quantities.hpp"
 #include "analysis/run_outputs.hpp"
 #include "core/config.hpp"
@@ -22,6 +23,7 @@ void write_analysis_outputs(const std::filesystem::path& dir, const StoredFields
   else set.members = {member_fields(set.merged, stored.acc.grid)};
   ensure_directory(dir);
   write_fields_h5(dir / "fields.h5", stored, set.merged);
+  write_fields_vti(dir / "fields.vti", set.merged);  // the same fields for ParaView
   write_tables(dir, set);
 }
 
