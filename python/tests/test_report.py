@@ -23,3 +23,14 @@ def test_report_is_self_contained(rendered, tmp_path):
         assert f"{r:.4g} ± " in text, c.name
     assert "Beverloo" in text and "Outlet profile" in text and "Provenance" in text
     assert report.main([str(study), "--out", str(tmp_path / "r2.html")]) == 0
+
+
+def test_silodem_report_command(rendered, tmp_path):
+    """`silodem report DIR --out FILE` runs the same module through the binary."""
+    from conftest import run_silodem
+
+    study, _ = rendered
+    out = tmp_path / "via-binary.html"
+    run_silodem("report", str(study), "--out", str(out))
+    text = out.read_text()
+    assert len(re.findall(r'src="data:image/png;base64,', text)) == len(figures.NAMES)
