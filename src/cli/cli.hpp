@@ -22,6 +22,7 @@ void register_study(CLI::App& app, Action& action);
 void register_figures(CLI::App& app, Action& action);
 void register_analyze(CLI::App& app, Action& action);
 void register_report(CLI::App& app, Action& action);
+void register_config(CLI::App& app, Action& action);
 
 // The one way a command finishes its config: each --set in order, validation, then the kernel (a bad name
 // fails here, before anything is written). Returns the kernel the command will run.

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   dem::cli::register_figures(app, action);
   dem::cli::register_analyze(app, action);
   dem::cli::register_report(app, action);
+  dem::cli::register_config(app, action);
   if (argc > 1 && argv[1][0] != '-') {  // name the word when it is not a subcommand
     bool known = false;
     for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) known |= sub->get_name() == argv[1];

@@ -1,6 +1,7 @@
-// Owns: the table of config keys (name, member, range), parsing and validation of SimConfig.
-// Not here: the meaning of each key (docs/MODEL.md, and the comment beside each member in config.hpp).
+// Owns: the table of config keys (name, member, range, unit, meaning), parsing and validation of SimConfig,
+// and the listing of the table (config_keys.hpp). Not here: what the keys do in the model (docs/MODEL.md).
 #include "core/config.hpp"
+#include "core/config_keys.hpp"
 
 #include "core/damping.hpp"
 
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <type_traits>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -28,57 +30,104 @@ struct KeySpec {
   const char* name;  // "section.key"
   Member member;
   double lo, hi;     // inclusive range for numbers
+  const char* unit;  // d = rho = g = 1 units, "steps", "1" (dimensionless), "bool", "name"
+  const char* meaning;
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 const std::vector<KeySpec>& key_table() {
   static const std::vector<KeySpec> table = {
-      {"silo.width", &SimConfig::silo_width, 2.0, 1e5},
-      {"silo.orifice_width", &SimConfig::silo_orifice_width, 0.0, 1e5},
-      {"silo.exit_depth", &SimConfig::silo_exit_depth, 1.0, 1e3},
-      {"particles.count", &SimConfig::particles_count, 1, 1e8},
-      {"particles.diameter_min", &SimConfig::particles_diameter_min, 0.1, 10.0},
-      {"particles.diameter_max", &SimConfig::particles_diameter_max, 0.1, 10.0},
-      {"particles.density", &SimConfig::particles_density, 1e-6, 1e6},
-      {"contact.k_n", &SimConfig::contact_k_n, 1.0, 1e12},
-      {"contact.e_p", &SimConfig::contact_e_p, 1e-3, 1.0},
-      {"contact.e_w", &SimConfig::contact_e_w, 1e-3, 1.0},
-      {"contact.mu_p", &SimConfig::contact_mu_p, 0.0, 10.0},
-      {"contact.mu_w", &SimConfig::contact_mu_w, 0.0, 10.0},
-      {"contact.eta_t_ratio", &SimConfig::contact_eta_t_ratio, 0.0, 100.0},
-      {"contact.clip_normal", &SimConfig::contact_clip_normal, 0, 1},
-      {"time.dt", &SimConfig::time_dt, 1e-9, 1.0},
-      {"time.gravity", &SimConfig::time_gravity, 0.0, 1e3},
-      {"fill.ke_threshold", &SimConfig::fill_ke_threshold, 0.0, 1e6},
-      {"fill.min_steps", &SimConfig::fill_min_steps, 0, 1e12},
-      {"fill.max_steps", &SimConfig::fill_max_steps, 1, 1e12},
-      {"fill.check_every", &SimConfig::fill_check_every, 1, 1e9},
-      {"fill.lattice_gap", &SimConfig::fill_lattice_gap, 0.0, 10.0},
-      {"fill.protocol", &SimConfig::fill_protocol, 0, 0},
-      {"fill.gravity_boost", &SimConfig::fill_gravity_boost, 1.0, 100.0},
-      {"fill.boost_steps", &SimConfig::fill_boost_steps, 0, 1e12},
-      {"fill.ramp_steps", &SimConfig::fill_ramp_steps, 0, 1e12},
-      {"fill.restitution", &SimConfig::fill_restitution, 1e-3, 1.0},
-      {"fill.damping", &SimConfig::fill_damping, 0.0, 1e3},
-      {"insertion.band_gap", &SimConfig::insertion_band_gap, 0.0, 1e4},
-      {"insertion.band_height", &SimConfig::insertion_band_height, 1.0, 1e5},
-      {"insertion.max_attempts", &SimConfig::insertion_max_attempts, 1, 1e9},
-      {"neighbor.skin", &SimConfig::neighbor_skin, 0.01, 5.0},
-      {"run.seed", &SimConfig::run_seed, 0, 9.2e18},
-      {"run.transient_steps", &SimConfig::run_transient_steps, 0, 1e12},
-      {"run.steps", &SimConfig::run_steps, 0, 1e12},
-      {"run.kernel", &SimConfig::run_kernel, 0, 0},
-      {"run.threads", &SimConfig::run_threads, 1, 1024},
-      {"run.progress_every", &SimConfig::run_progress_every, 1, 1e12},
-      {"run.checkpoint_every", &SimConfig::run_checkpoint_every, 0, 1e12},
-      {"run.max_overlap_check_every", &SimConfig::run_max_overlap_check_every, 1, 1e12},
-      {"run.max_overlap", &SimConfig::run_max_overlap, 1e-6, 1.0},
-      {"analysis.sample_every", &SimConfig::analysis_sample_every, 1, 1e12},
-      {"analysis.bin_width", &SimConfig::analysis_bin_width, 0.05, 100.0},
-      {"analysis.min_samples", &SimConfig::analysis_min_samples, 1, 1e12},
-      {"analysis.y_max", &SimConfig::analysis_y_max, 0.0, 1e6},
-      {"output.snapshot_every", &SimConfig::output_snapshot_every, 0, 1e12},
+      {"silo.width", &SimConfig::silo_width, 2.0, 1e5, "d",
+       "W: silo width, side walls at x = +-W/2"},
+      {"silo.orifice_width", &SimConfig::silo_orifice_width, 0.0, 1e5, "d",
+       "D: orifice width, the base is open for |x| < D/2"},
+      {"silo.exit_depth", &SimConfig::silo_exit_depth, 1.0, 1e3, "d",
+       "grains below y = -exit_depth have left the silo and are reinserted"},
+      {"particles.count", &SimConfig::particles_count, 1, 1e8, "1",
+       "N: number of grains"},
+      {"particles.diameter_min", &SimConfig::particles_diameter_min, 0.1, 10.0, "d",
+       "smallest diameter; diameters uniform in [min, max]"},
+      {"particles.diameter_max", &SimConfig::particles_diameter_max, 0.1, 10.0, "d",
+       "largest diameter"},
+      {"particles.density", &SimConfig::particles_density, 1e-6, 1e6, "rho",
+       "grain density per unit area"},
+      {"contact.k_n", &SimConfig::contact_k_n, 1.0, 1e12, "rho g d",
+       "normal spring stiffness (linear spring-dashpot, no tangential spring)"},
+      {"contact.e_p", &SimConfig::contact_e_p, 1e-3, 1.0, "1",
+       "grain-grain restitution coefficient"},
+      {"contact.e_w", &SimConfig::contact_e_w, 1e-3, 1.0, "1",
+       "grain-wall restitution coefficient"},
+      {"contact.mu_p", &SimConfig::contact_mu_p, 0.0, 10.0, "1",
+       "grain-grain Coulomb friction coefficient"},
+      {"contact.mu_w", &SimConfig::contact_mu_w, 0.0, 10.0, "1",
+       "grain-wall Coulomb friction coefficient"},
+      {"contact.eta_t_ratio", &SimConfig::contact_eta_t_ratio, 0.0, 100.0, "1",
+       "tangential damping as a fraction of the normal one (eta_t = ratio eta_n)"},
+      {"contact.clip_normal", &SimConfig::contact_clip_normal, 0, 1, "bool",
+       "clip the normal force at 0 (off: restitution exactly e)"},
+      {"time.dt", &SimConfig::time_dt, 1e-9, 1.0, "sqrt(d/g)",
+       "time step (t_c/20 for mean disks by default)"},
+      {"time.gravity", &SimConfig::time_gravity, 0.0, 1e3, "g",
+       "gravity along -y"},
+      {"fill.ke_threshold", &SimConfig::fill_ke_threshold, 0.0, 1e6, "rho g d^3",
+       "the pile is settled when the mean kinetic energy per grain is below this"},
+      {"fill.min_steps", &SimConfig::fill_min_steps, 0, 1e12, "steps",
+       "never call the pile settled before this many steps"},
+      {"fill.max_steps", &SimConfig::fill_max_steps, 1, 1e12, "steps",
+       "the fill fails (exit 1) if it has not settled by then"},
+      {"fill.check_every", &SimConfig::fill_check_every, 1, 1e9, "steps",
+       "steps between settling checks"},
+      {"fill.lattice_gap", &SimConfig::fill_lattice_gap, 0.0, 10.0, "d",
+       "extra spacing of the initial lattice beyond d_max"},
+      {"fill.protocol", &SimConfig::fill_protocol, 0, 0, "name",
+       "how the pile is built and settled: \"dense\" (boosted gravity, low restitution, damping) or \"drop\""},
+      {"fill.gravity_boost", &SimConfig::fill_gravity_boost, 1.0, 100.0, "1",
+       "dense fill: gravity factor while the grains fall"},
+      {"fill.boost_steps", &SimConfig::fill_boost_steps, 0, 1e12, "steps",
+       "dense fill: steps at the boosted gravity; 0: 1.3 x the free fall of the fill's top"},
+      {"fill.ramp_steps", &SimConfig::fill_ramp_steps, 0, 1e12, "steps",
+       "dense fill: linear ramp back to time.gravity over this many steps"},
+      {"fill.restitution", &SimConfig::fill_restitution, 1e-3, 1.0, "1",
+       "dense fill: e_p and e_w during the fill (the run's values apply from the opening)"},
+      {"fill.damping", &SimConfig::fill_damping, 0.0, 1e3, "1/sqrt(d/g)",
+       "dense fill: rate at which velocities decay from the end of the boost on"},
+      {"insertion.band_gap", &SimConfig::insertion_band_gap, 0.0, 1e4, "d",
+       "the insertion band starts this far above the settled pile top"},
+      {"insertion.band_height", &SimConfig::insertion_band_height, 1.0, 1e5, "d",
+       "height of the insertion band"},
+      {"insertion.max_attempts", &SimConfig::insertion_max_attempts, 1, 1e9, "1",
+       "random tries for a free spot before an insertion is an error"},
+      {"neighbor.skin", &SimConfig::neighbor_skin, 0.01, 5.0, "d",
+       "Verlet skin; the list is rebuilt when a grain has moved more than skin/2"},
+      {"run.seed", &SimConfig::run_seed, 0, 9.2e18, "1",
+       "random seed (fill positions, diameters, insertions)"},
+      {"run.transient_steps", &SimConfig::run_transient_steps, 0, 1e12, "steps",
+       "steps after opening the orifice, before recording"},
+      {"run.steps", &SimConfig::run_steps, 0, 1e12, "steps",
+       "recorded steps"},
+      {"run.kernel", &SimConfig::run_kernel, 0, 0, "name",
+       "contact kernel (silodem kernels lists them), or auto"},
+      {"run.threads", &SimConfig::run_threads, 1, 1024, "1",
+       "OpenMP threads of one run"},
+      {"run.progress_every", &SimConfig::run_progress_every, 1, 1e12, "steps",
+       "steps between progress lines when not on a terminal"},
+      {"run.checkpoint_every", &SimConfig::run_checkpoint_every, 0, 1e12, "steps",
+       "steps between checkpoints; 0: about every 10 minutes of wall time"},
+      {"run.max_overlap_check_every", &SimConfig::run_max_overlap_check_every, 1, 1e12, "steps",
+       "steps between physics-guard scans"},
+      {"run.max_overlap", &SimConfig::run_max_overlap, 1e-6, 1.0, "d",
+       "an overlap above this stops the run (physics guard)"},
+      {"analysis.sample_every", &SimConfig::analysis_sample_every, 1, 1e12, "steps",
+       "steps between coarse-graining samples"},
+      {"analysis.bin_width", &SimConfig::analysis_bin_width, 0.05, 100.0, "d",
+       "coarse-graining bin width w"},
+      {"analysis.min_samples", &SimConfig::analysis_min_samples, 1, 1e12, "1",
+       "a bin with fewer grain-samples is untrusted (NaN)"},
+      {"analysis.y_max", &SimConfig::analysis_y_max, 0.0, 1e6, "d",
+       "top of the analysis grid; 0: the settled pile top"},
+      {"output.snapshot_every", &SimConfig::output_snapshot_every, 0, 1e12, "steps",
+       "recorded steps between VTK snapshots; 0: none"},
   };
   return table;
 }
@@ -306,6 +355,46 @@ std::string SimConfig::to_toml() const {
   std::ostringstream s;
   s << root << "\n";
   return s.str();
+}
+
+std::vector<ConfigKeyInfo> config_key_table() {
+  const SimConfig defaults;
+  std::vector<ConfigKeyInfo> out;
+  for (const auto& k : key_table()) {
+    ConfigKeyInfo info{k.name, "", "", k.unit, k.lo, k.hi, k.meaning};
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_cvref_t<decltype(defaults.*member)>;
+          std::ostringstream v;
+          if constexpr (std::is_same_v<T, double>) {
+            info.type = "float";
+            const double d = defaults.*member;
+            for (int digits = 1; digits <= 17; ++digits) {  // the shortest text that reads back exactly
+              std::ostringstream t;
+              t.precision(digits);
+              t << d;
+              if (std::stod(t.str()) == d || digits == 17) {
+                v << t.str();
+                break;
+              }
+            }
+          } else if constexpr (std::is_same_v<T, int64_t>) {
+            info.type = "integer";
+            v << defaults.*member;
+          } else if constexpr (std::is_same_v<T, bool>) {
+            info.type = "bool";
+            v << (defaults.*member ? "true" : "false");
+          } else {
+            info.type = "string";
+            v << defaults.*member;
+          }
+          info.default_value = v.str();
+        },
+        k.member);
+    if (info.type == "bool" || info.type == "string") info.lo = info.hi = std::numeric_limits<double>::quiet_NaN();
+    out.push_back(std::move(info));
+  }
+  return out;
 }
 
 }  // namespace dem

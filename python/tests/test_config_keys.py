@@ -1,0 +1,51 @@
+"""`silodem config keys [--json]`: every key the parser accepts, with its default, unit, range and meaning,
+from the parser's own table: the same keys as a resolved config.toml, the same defaults, and the ranges are
+the ones the parser enforces."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import tomllib
+
+from conftest import REPO, binary, run_silodem
+
+
+def keys_json() -> list[dict]:
+    return json.loads(run_silodem("config", "keys", "--json").stdout)
+
+
+def test_keys_match_a_resolved_config(tiny_run):
+    keys = keys_json()
+    resolved = tomllib.loads((tiny_run / "config.toml").read_text())
+    flat = {f"{s}.{k}": v for s, t in resolved.items() for k, v in t.items()}
+    assert sorted(k["name"] for k in keys) == sorted(flat)
+    given = tomllib.loads((REPO / "configs" / "silo_tiny.toml").read_text())
+    given = {f"{s}.{k}" for s, t in given.items() for k in t}
+    for k in keys:
+        assert k["section"] + "." + k["key"] == k["name"]
+        assert k["meaning"] and k["unit"], k["name"]
+        assert k["type"] in ("float", "integer", "bool", "string")
+        if k["name"] not in given:  # not set by silo_tiny.toml: the run used the default
+            assert flat[k["name"]] == k["default"], k["name"]
+        if k["type"] in ("float", "integer"):
+            assert k["min"] <= k["max"], k["name"]
+
+
+def test_ranges_are_the_parsers():
+    for k in keys_json():
+        if k["name"] not in ("contact.e_p", "analysis.bin_width", "run.threads"):
+            continue
+        too_big = k["max"] * 2 if k["type"] == "float" else int(k["max"]) + 1
+        p = subprocess.run([str(binary()), "run", str(REPO / "configs" / "silo_tiny.toml"), "--out", "/nonexistent/x",
+                            "--set", f"{k['name']}={too_big}"], capture_output=True, text=True)
+        assert p.returncode == 2, (k["name"], p.stderr)
+        assert k["name"] in p.stderr
+
+
+def test_text_listing():
+    out = run_silodem("config", "keys").stdout.splitlines()
+    assert out[0].split()[:6] == ["key", "type", "default", "unit", "range", "meaning"]
+    assert len(out) == 1 + len(keys_json())
+    row = next(line for line in out if line.startswith("silo.orifice_width "))
+    assert "14" in row and "[0, 100000]" in row and "orifice" in row

@@ -1,0 +1,60 @@
+// Owns: `silodem config keys [--json]`: every config key with its type, default, unit, allowed range and
+// meaning, from the parser's own table (core/config_keys.hpp). Not here: the table.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/cli.hpp"
+#include "core/config_keys.hpp"
+
+namespace dem::cli {
+namespace {
+
+std::string range_text(const ConfigKeyInfo& k) {
+  if (std::isnan(k.lo)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "[%g, %g]", k.lo, k.hi);
+  return buf;
+}
+
+}  // namespace
+
+void register_config(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("config", "Inspect the config format");
+  cmd->require_subcommand(1);
+  auto* keys = cmd->add_subcommand("keys", "List every config key: type, default, unit, allowed range, meaning");
+  auto json = std::make_shared<bool>(false);
+  keys->add_flag("--json", *json, "one JSON array of {name, section, key, type, default, unit, min, max, meaning}");
+  keys->callback([=, &action] {
+    action = [=] {
+      const auto all = config_key_table();
+      if (*json) {
+        nlohmann::json out = nlohmann::json::array();
+        for (const auto& k : all) {
+          const auto dot = k.name.find('.');
+          nlohmann::json e = {{"name", k.name},       {"section", k.name.substr(0, dot)},
+                              {"key", k.name.substr(dot + 1)}, {"type", k.type},
+                              {"unit", k.unit},       {"meaning", k.meaning}};
+          if (k.type == "float") e["default"] = std::stod(k.default_value);
+          else if (k.type == "integer") e["default"] = std::stoll(k.default_value);
+          else if (k.type == "bool") e["default"] = k.default_value == "true";
+          else e["default"] = k.default_value;
+          e["min"] = std::isnan(k.lo) ? nlohmann::json(nullptr) : nlohmann::json(k.lo);
+          e["max"] = std::isnan(k.hi) ? nlohmann::json(nullptr) : nlohmann::json(k.hi);
+          out.push_back(e);
+        }
+        std::printf("%s\n", out.dump(2).c_str());
+      } else {
+        std::printf("%-30s %-8s %-12s %-10s %-18s %s\n", "key", "type", "default", "unit", "range", "meaning");
+        for (const auto& k : all)
+          std::printf("%-30s %-8s %-12s %-10s %-18s %s\n", k.name.c_str(), k.type.c_str(), k.default_value.c_str(),
+                      k.unit.c_str(), range_text(k).c_str(), k.meaning.c_str());
+      }
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace dem::cli
