@@ -12,8 +12,9 @@ namespace {
 
 // [1] packing fraction of a settled pile (measured: 10920 grains, W = 40, pile top at ~257 d: 0.837)
 constexpr double kSettledPackingFraction = 0.83;
-// [steps] after the gravity ramp, a dense fill's energy reaches the default threshold within this (measured, D = 14)
-constexpr int64_t kDenseSettleSteps = 5000;
+// [1] after the gravity ramp, a dense fill's energy reaches the default threshold within about this fraction of
+// the schedule's length (measured: H = 250, settled_from ~46000 steps, fills of 62000-65000; silo_tiny ~0.03)
+constexpr double kDenseSettleFraction = 0.35;
 constexpr int64_t kDropFillStepsH250 = 299000;  // [steps] the drop protocol at D = 14, H = 250 (N = 10920)
 
 // Height [d] the top of the dense fill's lattice falls: lattice top minus the settled pile's height.
@@ -74,7 +75,7 @@ int64_t expected_fill_steps(const SimConfig& cfg) {
   const FillSchedule s = FillSchedule::of(cfg);
   int64_t steps;
   if (s.dense)
-    steps = std::max(cfg.fill_min_steps, s.settled_from()) + kDenseSettleSteps;
+    steps = std::max(cfg.fill_min_steps, static_cast<int64_t>((1.0 + kDenseSettleFraction) * s.settled_from()));
   else
     steps = static_cast<int64_t>(kDropFillStepsH250 * std::sqrt(static_cast<double>(cfg.particles_count) / 10920.0));
   const int64_t c = cfg.fill_check_every;

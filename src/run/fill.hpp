@@ -38,8 +38,8 @@ void damp_velocities(ParticleArrays& p, double factor);
 // Contact parameters during the fill: the run's, with e_p = e_w = fill.restitution under the dense protocol.
 ContactParams fill_contact_params(const SimConfig& cfg);
 
-// Fill steps a member is expected to take (the projection of `silodem study --plan`): dense: the schedule's steps
-// (at least fill.min_steps) plus kDenseSettleSteps; drop: the measured D = 14, H = 250 fill scaled by sqrt(N/10920).
+// Fill steps a member is expected to take (the projection of `silodem study --plan`): dense: 1.35 x the schedule's
+// steps (at least fill.min_steps); drop: the measured D = 14, H = 250 fill scaled by sqrt(N/10920).
 int64_t expected_fill_steps(const SimConfig& cfg);
 
 // The fill's progress, defined from the kinetic energy. Steps to go = the larger of (a) the steps before the
