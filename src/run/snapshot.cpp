@@ -1,6 +1,6 @@
 // Owns: writing a .vtp frame at the sample steps as they come, the frame list's checkpoint blob, and
 // snapshots.pvd and snapshot.csv at the end. Not here: the sampling cadence (Simulation::set_sampler),
-// Fig. 1's picture (study_figures.cpp).
+// Fig. 1's picture (python/silodem/figures.py).
 #include "run/snapshot.hpp"
 
 #include <cstdio>

@@ -16,10 +16,8 @@ namespace fs = std::filesystem;
 // The layers, lowest first; a file may include only its own layer and those before it (docs/HACKING.md).
 constexpr std::array<const char*, 8> kLayers = {"core", "engine", "kernels", "sim", "run", "analysis", "ensemble", "cli"};
 
-// Layer index of a path relative to the include roots ("engine/particles.hpp"), or -1. The study's figure
-// generator still sits at src/ (the Python figures replace it) and belongs to the ensemble layer.
+// Layer index of a path relative to the include roots ("engine/particles.hpp"), or -1.
 int layer_of(const std::string& rel) {
-  if (rel.rfind("study_figures.", 0) == 0) return 6;
   const auto slash = rel.find('/');
   if (slash == std::string::npos) return -1;
   const std::string head = rel.substr(0, slash);
