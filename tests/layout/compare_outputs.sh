@@ -84,10 +84,39 @@ run() {
   echo "$rc" > "$dir.rc"
 }
 
-# summary.json without the wall-time keys (summary.dump(2): one key a line, wall_seconds a nested block).
+# summary.json without the wall-time keys (summary.dump(2): one key a line, wall_seconds a nested block) and
+# without the provenance keys, which name the build, host and moment of a run rather than its result.
+PROVENANCE_KEYS='version|git_commit|compiler|compiler_flags|build_type|cpu_model|os_kernel|host|started_utc|command_line'
 summary_without_times() {
-  sed -e '/"wall_seconds": {/,/}/d' \
-      -e '/"particle_steps_per_second":/d' -e '/"sampling_overhead":/d' -e '/"sample_seconds":/d' "$1"
+  sed -e '/"wall_seconds": {/,/}/d' -e '/"command_line": \[/,/\]/d' \
+      -e '/"particle_steps_per_second":/d' -e '/"sampling_overhead":/d' -e '/"sample_seconds":/d' \
+      -E -e "/^  \"($PROVENANCE_KEYS)\":/d" "$1"
+}
+# fields.h5 of two builds: every dataset and attribute equal but the build-stable provenance attributes of the
+# root (silodem_version, git_commit, compiler), which name the build. Same bytes need no look inside.
+same_fields_h5() {
+  cmp -s "$1" "$2" && return 0
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import sys, h5py, numpy as np
+skip = {"silodem_version", "git_commit", "compiler"}
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+def attrs(o, root):
+    return {k: np.asarray(v).tobytes() for k, v in o.attrs.items() if not (root and k in skip)}
+ok = attrs(a, True) == attrs(b, True)
+names = []
+a.visit(names.append)
+other = []
+b.visit(other.append)
+ok = ok and names == other
+for n in names:
+    oa, ob = a[n], b[n]
+    if isinstance(oa, h5py.Dataset):
+        ok = ok and isinstance(ob, h5py.Dataset) and oa.dtype == ob.dtype and oa.shape == ob.shape and \
+            np.asarray(oa[()]).tobytes() == np.asarray(ob[()]).tobytes()
+    ok = ok and {k: v for k, v in attrs(oa, False).items() if k != "DIMENSION_LIST" and k != "REFERENCE_LIST"} == \
+        {k: v for k, v in attrs(ob, False).items() if k != "DIMENSION_LIST" and k != "REFERENCE_LIST"}
+sys.exit(0 if ok else 1)
+PY
 }
 state_hash() { sed -n 's/.*"state_hash": *"\([0-9a-fA-F]*\)".*/\1/p' "$1"; }
 
@@ -102,6 +131,7 @@ compare() {
   while IFS= read -r f; do
     if [[ ! -f "$a/$f" ]]; then diffs+=("$f(only in new)")
     elif [[ ! -f "$b/$f" ]]; then diffs+=("$f(only in base)")
+    elif [[ $f == fields.h5 ]]; then same_fields_h5 "$a/$f" "$b/$f" || diffs+=("$f")
     elif ! cmp -s "$a/$f" "$b/$f"; then diffs+=("$f")
     fi
   done < <( (cd "$a" && find . -type f ! -name summary.json; cd "$b" && find . -type f ! -name summary.json) |
