@@ -22,6 +22,9 @@ namespace {
 TEST(AnalysisColumn, SettledColumnCarriesTheWeightAbove) {
   SimConfig cfg = load_config(test::source_path("configs/silo_tiny.toml"));
   cfg.run_kernel = "scalar";
+  // The plain fill: the dense fill's low restitution and velocity damping last until the orifice opens, and
+  // this pile is sampled with the orifice closed, where the balance needs the run's own contact law.
+  cfg.fill_protocol = "drop";
   Simulation sim(cfg);
   settle_fill(sim, /*quiet=*/true);  // orifice closed: a column resting on the base
   const double w = cfg.analysis_bin_width;
