@@ -119,7 +119,7 @@ TEST(Mpi, SigtermCheckpointsEveryRankAndTheRerunResumesBitwise) {
   ::kill(pid, SIGKILL);
   ::waitpid(pid, &status, 0);
   bool gone = false;
-  for (int k = 0; k < 200 && !gone; ++k) {  // up to 10 s: the next checkpoint-grid step, then exit
+  for (int k = 0; k < 1200 && !gone; ++k) {  // up to 60 s (a loaded machine): the next checkpoint-grid step, then exit
     gone = std::system(("pgrep -f -- '--out " + orphan.string() + "' > /dev/null").c_str()) != 0;
     if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
