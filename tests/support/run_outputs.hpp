@@ -13,12 +13,13 @@ namespace dem::test {
 
 // summary.json without the keys that measure wall time (any depth: "wall_seconds", "analysis.sample_seconds",
 // "particle_steps_per_second", "sampling_overhead") and without "resumes" (which says the runs differ in
-// being interrupted, and is checked on its own).
+// being interrupted, and is checked on its own) and "started_utc" (provenance: when the session started).
 inline nlohmann::json deterministic_part(nlohmann::json s) {
   if (!s.is_object()) return s;
   nlohmann::json out = nlohmann::json::object();
   for (auto& [k, v] : s.items())
-    if (k.find("second") == std::string::npos && k.find("overhead") == std::string::npos && k != "resumes")
+    if (k.find("second") == std::string::npos && k.find("overhead") == std::string::npos && k != "resumes" &&
+        k != "started_utc")
       out[k] = deterministic_part(v);
   return out;
 }
