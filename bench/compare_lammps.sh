@@ -18,6 +18,7 @@ silodem=${1:-$here/../build/silodem}
 nsteps=${NSTEPS:-20000}
 reps=${REPS:-1}
 natoms=10920
+silodem=$(realpath -e "$silodem" 2>/dev/null || echo "$silodem")  # the script changes directory
 [ -x "$silodem" ] || { echo "compare_lammps.sh: no silodem binary at $silodem (pass its path)" >&2; exit 2; }
 command -v lmp >/dev/null || { echo "compare_lammps.sh: lmp not found (apt-get install -y lammps)" >&2; exit 2; }
 work=$(mktemp -d /tmp/silodem_vs_lammps.XXXXXX)
