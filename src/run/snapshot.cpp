@@ -1,6 +1,6 @@
-// Owns: writing a .vtp frame at the sample steps as they come, the frame list's checkpoint blob, and
-// snapshots.pvd and snapshot.csv at the end. Not here: the sampling cadence (Simulation::set_sampler),
-// Fig. 1's picture (python/silodem/figures.py).
+// Owns: writing a .vtp frame at the sample steps as they come, walls.vtp when the recording starts, the frame
+// list's checkpoint blob, and snapshots.pvd and snapshot.csv at the end. Not here: the .vtp layout (vtp.cpp),
+// the sampling cadence (Simulation::set_sampler), Fig. 1's picture (python/silodem/figures.py).
 #include "run/snapshot.hpp"
 
 #include <cstdio>
@@ -10,6 +10,7 @@
 #include "core/csv.hpp"
 #include "core/io.hpp"
 #include "run/checkpoint.hpp"
+#include "run/vtp.hpp"
 
 namespace dem {
 namespace fs = std::filesystem;
@@ -31,23 +32,23 @@ void SnapshotObserver::on_recording_start(const Simulation& sim) {
   open_step_ = sim.open_step();
   next_at_ = every_;  // snapshots after every_, 2 every_, ... recorded steps (the last at the end)
   frames_.clear();
+  if (every_ > 0) write_walls(sim, out_dir_);
+}
+
+// The walls as they are from the opening on (orifice open), up to the top of the insertion band (where
+// exited grains come back in).
+void SnapshotObserver::write_walls(const Simulation& sim, const fs::path& dir) {
+  const SiloGeometry& g = sim.geometry();
+  const double top = sim.band_lo() + sim.config().insertion_band_height;
+  ensure_directory(dir);
+  write_file_atomic(dir / kWallsFileName, walls_vtp(g.width, g.orifice_width, top));
 }
 
 void SnapshotObserver::write_frame(const ParticleArrays& p, int64_t step) {
-  const std::size_t n = p.size();
-  std::vector<float> x(n), y(n), r(n), vx(n), vy(n);
-  const std::vector<int32_t> id(p.id.begin(), p.id.end());
-  const std::vector<uint8_t> reinserted(p.reinserted.begin(), p.reinserted.end());
-  for (std::size_t i = 0; i < n; ++i) {
-    x[i] = static_cast<float>(p.x[i]);
-    y[i] = static_cast<float>(p.y[i]);
-    r[i] = static_cast<float>(p.radius[i]);
-    vx[i] = static_cast<float>(p.vx[i]);
-    vy[i] = static_cast<float>(p.vy[i]);
-  }
+  const double time = static_cast<double>(step - open_step_) * dt_;
   ensure_directory(out_dir_ / "snapshots");
-  write_file_atomic(out_dir_ / "snapshots" / snapshot_frame_name(step), vtp_text(x, y, r, vx, vy, id, reinserted));
-  frames_.push_back({step, static_cast<double>(step - open_step_) * dt_});
+  write_file_atomic(out_dir_ / "snapshots" / snapshot_frame_name(step), particles_vtp(p, time, step));
+  frames_.push_back({step, time});
 }
 
 // Snapshots fall on sample steps (analysis.sample_every): the first sample at or after each multiple of
@@ -97,34 +98,6 @@ void SnapshotObserver::load_state(std::string_view blob) {
   if (pos != blob.size()) bad("trailing bytes");
 }
 
-std::string vtp_text(const std::vector<float>& x, const std::vector<float>& y, const std::vector<float>& r,
-                     const std::vector<float>& vx, const std::vector<float>& vy, const std::vector<int32_t>& id,
-                     const std::vector<uint8_t>& reinserted) {
-  const std::size_t n = x.size();
-  std::ostringstream s;
-  s.precision(7);
-  s << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-    << "<PolyData>\n<Piece NumberOfPoints=\"" << n << "\" NumberOfVerts=\"" << n
-    << "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n"
-    << "<Points>\n<DataArray type=\"Float32\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) s << x[i] << ' ' << y[i] << " 0\n";
-  s << "</DataArray>\n</Points>\n<PointData Scalars=\"radius\" Vectors=\"velocity\">\n"
-    << "<DataArray type=\"Float32\" Name=\"radius\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) s << r[i] << '\n';
-  s << "</DataArray>\n<DataArray type=\"Float32\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) s << vx[i] << ' ' << vy[i] << " 0\n";
-  s << "</DataArray>\n<DataArray type=\"Int32\" Name=\"id\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) s << id[i] << '\n';
-  s << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"reinserted\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) s << static_cast<int>(reinserted[i]) << '\n';
-  s << "</DataArray>\n</PointData>\n<Verts>\n<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) s << i << '\n';
-  s << "</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < n; ++i) s << i + 1 << '\n';
-  s << "</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n";
-  return s.str();
-}
-
 void SnapshotObserver::on_finish(const Simulation& sim, const fs::path& out_dir, nlohmann::json& summary) {
   if (every_ <= 0) return;
   ensure_directory(out_dir / "snapshots");
@@ -135,6 +108,9 @@ void SnapshotObserver::on_finish(const Simulation& sim, const fs::path& out_dir,
         << "\"/>\n";
   pvd << "</Collection>\n</VTKFile>\n";
   write_file_atomic(out_dir / "snapshots.pvd", pvd.str());
+  // walls.vtp is written when the recording starts; a run resumed in its recorded phase from a checkpoint of
+  // a binary that did not write it gets it here (the same bytes: geometry and band are in the checkpoint).
+  if (!fs::exists(out_dir / kWallsFileName)) write_walls(sim, out_dir);
   // The final state at full precision for Fig. 1 (disks to scale, reinserted grains marked).
   const ParticleArrays& p = sim.particles();
   CsvWriter csv({"x", "y", "r", "reinserted"}, kSnapshotCsvDigits);

@@ -1,6 +1,6 @@
 // Owns: SnapshotObserver: VTK snapshots of the recorded steps (snapshots/snap-SSSSSSSSS.vtp, S the step the
-// frame was taken after, written when taken, plus the snapshots.pvd time series, ParaView-readable) and
-// snapshot.csv, the final state for the Fig. 1 picture; its checkpointed state (cadence and the frames on disk).
+// frame was taken after, written when taken, plus the snapshots.pvd time series and walls.vtp, ParaView-readable)
+// and snapshot.csv, the final state for the Fig. 1 picture; its checkpointed state (cadence and the frames on disk).
 // Not here: rendering the picture (python/silodem/figures.py), the run (run_driver.cpp).
 #pragma once
 #include <cstdint>
@@ -29,6 +29,7 @@ class SnapshotObserver : public RunObserver {
     double time;   // since the orifice opened [sqrt(d/g)]
   };
   void write_frame(const ParticleArrays& p, int64_t step);
+  static void write_walls(const Simulation& sim, const std::filesystem::path& dir);
   int64_t every_;  // output.snapshot_every [steps]
   double dt_;
   std::filesystem::path out_dir_;
@@ -42,9 +43,7 @@ std::string snapshot_frame_name(int64_t step);
 // The observer for cfg when output.snapshot_every > 0, else nullptr.
 std::unique_ptr<RunObserver> make_snapshot_observer(const SimConfig& cfg);
 
-// One frame as VTK XML PolyData (ASCII): points (x, y, 0), vertices, radius, velocity, id, reinserted.
-std::string vtp_text(const std::vector<float>& x, const std::vector<float>& y, const std::vector<float>& r,
-                     const std::vector<float>& vx, const std::vector<float>& vy, const std::vector<int32_t>& id,
-                     const std::vector<uint8_t>& reinserted);
+// "walls.vtp", beside snapshots.pvd: the silo's walls up to the top of the insertion band (walls_vtp, vtp.hpp).
+inline constexpr const char* kWallsFileName = "walls.vtp";
 
 }  // namespace dem

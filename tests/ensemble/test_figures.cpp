@@ -16,6 +16,7 @@
 
 #include "core/io.hpp"
 #include "support/test_support.hpp"
+#include "support/vtp_reader.hpp"
 
 namespace dem {
 namespace {
@@ -168,10 +169,11 @@ void check_snapshots(const TinyStudyRun& run) {
   int frames = 0;
   for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), ds); it != std::sregex_iterator(); ++it) {
     ++frames;
-    const std::string vtp = read_file(m / (*it)[1].str());
-    EXPECT_NE(vtp.find("NumberOfPoints=\"400\""), std::string::npos);
-    EXPECT_NE(vtp.find("Name=\"reinserted\""), std::string::npos);
+    const test::VtpFile vtp = test::parse_vtp(read_file(m / (*it)[1].str()));  // binary, appended
+    EXPECT_EQ(vtp.piece("NumberOfPoints"), 400);
+    EXPECT_EQ(vtp.values<uint8_t>("reinserted", "UInt8").size(), 400u);
   }
+  EXPECT_EQ(test::parse_vtp(read_file(m / "walls.vtp")).piece("NumberOfLines"), 4);
   EXPECT_EQ(frames, 2);  // snapshots_per_member = 2
   std::ifstream csv(m / "snapshot.csv");
   std::string line;

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <fstream>
@@ -25,6 +26,7 @@
 #include "sim/state_hash.hpp"
 #include "support/run_outputs.hpp"
 #include "support/test_support.hpp"
+#include "support/vtp_reader.hpp"
 
 namespace dem {
 namespace {
@@ -342,7 +344,8 @@ TEST_F(CliCrashSafety, RandomSigkillsThenResumeGiveTheUninterruptedHash) {
 }
 
 // The reproduction: silo_tiny with a frame every 2000 steps, stopped half way through the recording
-// and resumed: the same snapshots.pvd and frames, byte for byte, named after the step each was taken at.
+// and resumed: the same snapshots.pvd, binary .vtp frames and walls.vtp, byte for byte, named after the step
+// each was taken at; the first frame's appended data is the state of that step.
 TEST(SnapshotResume, StoppedAndResumedRunWritesTheSameFramesAsAnUninterruptedOne) {
   const fs::path base = test::fresh_dir("snapshot_resume");
   const std::string run = "run " + test::source_path("configs/silo_tiny.toml") + " --set output.snapshot_every=2000";
@@ -368,6 +371,28 @@ TEST(SnapshotResume, StoppedAndResumedRunWritesTheSameFramesAsAnUninterruptedOne
   }
   EXPECT_EQ(frames, 5u);
   EXPECT_EQ(full["snapshots"], 5);
+  // The first frame's binary content is the run's state: 400 grains in id order, the step it is named after,
+  // its time since the opening as in the .pvd, radii in [d_min/2, d_max/2] = [0.45, 0.55].
+  const test::VtpFile frame = test::parse_vtp(read_file(base / "full" / "snapshots" / snapshot_frame_name(first)));
+  EXPECT_EQ(frame.piece("NumberOfPoints"), 400);
+  EXPECT_EQ(frame.values<int64_t>("step", "Int64"), std::vector<int64_t>{first});
+  const double t = frame.values<double>("TimeValue", "Float64").at(0);
+  EXPECT_DOUBLE_EQ(t, static_cast<double>(first - full["fill_steps"].get<int64_t>()) * SimConfig{}.time_dt);
+  const auto id = frame.values<int32_t>("id", "Int32");
+  ASSERT_EQ(id.size(), 400u);
+  for (int32_t k = 0; k < 400; ++k) EXPECT_EQ(id[k], k);
+  double y_max = -1e300;
+  const auto radii = frame.values<double>("radius [d]", "Float64");
+  const auto xyz = frame.values<double>("Points", "Float64");
+  for (const double ri : radii) EXPECT_TRUE(ri >= 0.45 && ri <= 0.55) << ri;
+  for (std::size_t k = 0; k < 400; ++k) y_max = std::max(y_max, xyz.at(3 * k + 1));
+  // walls.vtp: written once, the same bytes after the resume; W = 20, D = 8 (silo_tiny), above every grain.
+  const std::string walls = read_file(base / "full" / kWallsFileName);
+  EXPECT_EQ(read_file(base / "resumed" / kWallsFileName), walls);
+  const test::VtpFile w = test::parse_vtp(walls);
+  EXPECT_EQ(w.values<double>("width [d]", "Float64"), std::vector<double>{20.0});
+  EXPECT_EQ(w.values<double>("orifice_width [d]", "Float64"), std::vector<double>{8.0});
+  EXPECT_GT(w.values<double>("Points", "Float64").at(1), y_max);
   EXPECT_EQ(read_json(base / "resumed" / "summary.json")["resumes"], nlohmann::json::array({half}));
   fs::remove_all(base);
 }
