@@ -33,10 +33,10 @@ class VtpDocument {
          << "  <PolyData>\n";
   }
   void line(const std::string& text) { xml_ << text << "\n"; }  // an element tag, indented
-  // attrs: extra attributes (e.g. NumberOfTuples for field data).
+  // attrs: extra attributes (NumberOfTuples for field data, which sits one level higher).
   template <class T>
   void array(const std::string& name, int components, const std::vector<T>& v, const std::string& attrs = "") {
-    xml_ << "        <DataArray type=\"" << vtk_type<T>() << "\"";
+    xml_ << (attrs.empty() ? "        " : "      ") << "<DataArray type=\"" << vtk_type<T>() << "\"";
     if (!name.empty()) xml_ << " Name=\"" << name << "\"";
     xml_ << " NumberOfComponents=\"" << components << "\"" << attrs << " format=\"appended\" offset=\""
          << block_.size() << "\"/>\n";
