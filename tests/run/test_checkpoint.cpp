@@ -194,7 +194,7 @@ class BitwiseResume : public ::testing::TestWithParam<KernelThreads> {};
 
 TEST_P(BitwiseResume, ChainOfResumesEqualsUninterruptedRun) {
   const auto [kernel, threads] = GetParam();
-  const KernelInfo& k = select_kernel(kernel);
+  const KernelInfo& k = test::kernel_named(kernel);
   if (!kernel_supported(k)) GTEST_SKIP() << kernel << " needs an ISA this CPU lacks";
   SimConfig cfg = small_silo(kernel, threads);
   cfg.output_snapshot_every = 4000;  // 5 frames, written as taken: the resumed ones must be byte-identical

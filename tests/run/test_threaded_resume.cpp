@@ -84,7 +84,7 @@ class ThreadedResume : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ThreadedResume, StopsInTransientAndRecordingResumeBitwiseWithEveryThreadedBranch) {
   const auto [kernel, threads] = GetParam();
-  if (!kernel_supported(select_kernel(kernel))) GTEST_SKIP() << kernel << " needs an ISA this CPU lacks";
+  if (!kernel_supported(test::kernel_named(kernel))) GTEST_SKIP() << kernel << " needs an ISA this CPU lacks";
   const SimConfig cfg = threaded_silo(kernel, threads);
   const CheckpointData start = packed_start(cfg);
   const fs::path base = test::fresh_dir("threaded_" + kernel + std::to_string(threads));

@@ -4,10 +4,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "core/config.hpp"
 #include "engine/particles.hpp"
+#include "kernels/contact_kernel.hpp"
 #include "sim/simulation.hpp"
 
 namespace dem::test {
@@ -41,6 +44,14 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("silodem_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir;
+}
+
+// The registered kernel of that name, supported here or not (select_kernel refuses an unsupported one, so a
+// test that skips on a CPU without the kernel's ISA looks it up with this). Throws for an unknown name.
+inline const KernelInfo& kernel_named(std::string_view name) {
+  for (const auto& k : available_kernels())
+    if (k.name == name) return k;
+  throw std::logic_error("no kernel named " + std::string(name));
 }
 
 inline std::string source_path(const std::string& rel) { return std::string(SILODEM_SOURCE_DIR) + "/" + rel; }
