@@ -8,6 +8,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <limits>
 
 #include "core/branch_stats.hpp"
@@ -18,7 +19,15 @@ namespace {
 // Each loop is compiled for AVX-512, AVX2 and baseline x86-64, picked at load time by the CPU (GCC function
 // multi-versioning): one binary for any x86-64, and no ISA flags on this file. The arithmetic has no
 // reductions across grains, so every version gives bitwise the same state.
+// Clang (the sanitizer and fuzz builds) gets the baseline loop only: clang 14 given target_clones on a
+// function declared before without it (the header) silently emits the first clone alone (AVX-512: SIGILL on
+// an AVX2 CPU), and with -fsanitize=thread it instruments the ifunc resolver, which then crashes at load,
+// before the TSan runtime is up. The loops' threading, what the sanitizers check, is the same in every clone.
+#if defined(__clang__)
+#define DEM_INTEGRATOR_CLONES
+#else
 #define DEM_INTEGRATOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#endif
 // [grains] below this per thread, a fork/join (~1-2 us) costs more than the loop it splits
 constexpr std::size_t kMinGrainsPerThread = 4096;
 int loop_threads(std::size_t n, int max) {
@@ -53,10 +62,13 @@ DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, d
     fx[i] = 0.0;
     fy[i] = -m[i] * gravity;
     t[i] = 0.0;
-    y_min = y[i] < y_min ? y[i] : y_min;
+    // std::min/max, not the same test written as ?: (std::min(a, b) is b < a ? b : a: identical results, NaN
+    // included): clang 14 at -O1 and up miscompiles the ?: form of a min reduction in `parallel for simd`
+    // (the minimum is lost, even at 1 thread: exits went unhandled and the guard fired in the TSan build).
+    y_min = std::min(y_min, y[i]);
     if (xb) {
       const double d2 = NeighborList::moved_sq(x[i], y[i], xb[i], yb[i]);
-      disp_sq = d2 > disp_sq ? d2 : disp_sq;
+      disp_sq = std::max(disp_sq, d2);
     }
   }
   return {y_min, disp_sq};
