@@ -1,7 +1,10 @@
 // Owns: the velocity-Verlet loops: elementwise SoA loops, vectorised, OpenMP over grains (so bitwise alike at any
 // thread count). Not here: the step order (simulation.cpp).
 // No FMA contraction: every clone below (and every CPU) then rounds exactly as the baseline build does.
-#pragma GCC optimize("fp-contract=off")
+// finite-math-only, no-signed-zeros: they let kick_drift_reset's min/max scan (and so its whole loop) vectorise.
+// Neither changes a finite result of this file: no reassociation is allowed, no arithmetic here has a zero
+// constant operand, and a NaN (a broken state, the guards' business) never won the ?: scan either.
+#pragma GCC optimize("fp-contract=off", "finite-math-only", "no-signed-zeros")
 #include "engine/integrator.hpp"
 
 #include "engine/cell_list.hpp"
@@ -36,6 +39,10 @@ int loop_threads(std::size_t n, int max) {
 }
 }  // namespace
 
+// The drift scan's min/max reductions vectorise only when GCC may assume finite values and ignore the sign of
+// zero (without, every clone of this loop ran scalar: 16 arrays a grain, one at a time). Neither changes a
+// finite result here: no reassociation is allowed, the loop has no zero constant in its arithmetic, and a
+// NaN (a broken state, the guards' business) was never a minimum or a maximum of the ?: scan either.
 DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, double gravity, const double* xb,
                                                   const double* yb, int max_threads) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
@@ -45,7 +52,11 @@ DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, d
   double *fxo = p.fx_old.data(), *fyo = p.fy_old.data(), *to = p.torque_old.data();
   const double *im = p.inv_mass.data(), *ij = p.inv_inertia.data(), *m = p.mass.data();
   double y_min = std::numeric_limits<double>::infinity();
-  double disp_sq = xb ? 0.0 : std::numeric_limits<double>::infinity();
+  double disp_sq = 0.0;
+  // No branch in the loop (a conditional reduction keeps GCC from vectorising it): without a build the scan
+  // measures against the new positions themselves, and the result is set below.
+  const double* xr = xb ? xb : x;
+  const double* yr = xb ? yb : y;
   const int threads = loop_threads(p.size(), max_threads);
   if (threads > 1) branch_stats::record(branch_stats::Branch::kDriftThreaded, threads);
 #pragma omp parallel for simd schedule(static) num_threads(threads) reduction(min : y_min) reduction(max : disp_sq) if (parallel : threads > 1)
@@ -62,15 +73,20 @@ DEM_INTEGRATOR_CLONES DriftScan kick_drift_reset(ParticleArrays& p, double dt, d
     fx[i] = 0.0;
     fy[i] = -m[i] * gravity;
     t[i] = 0.0;
-    // std::min/max, not the same test written as ?: (std::min(a, b) is b < a ? b : a: identical results, NaN
-    // included): clang 14 at -O1 and up miscompiles the ?: form of a min reduction in `parallel for simd`
-    // (the minimum is lost, even at 1 thread: exits went unhandled and the guard fired in the TSan build).
+    // The scan, one test written two ways (identical results for finite values): clang 14 at -O1 and up
+    // miscompiles the ?: form of a min reduction in `parallel for simd` (the minimum is lost, even at one
+    // thread: exits went unhandled in the TSan build), so clang gets std::min/max; GCC vectorises only the
+    // ?: form (with std::min every clone ran scalar), under this file's finite-math-only/no-signed-zeros.
+    const double d2 = NeighborList::moved_sq(x[i], y[i], xr[i], yr[i]);
+#if defined(__clang__)
     y_min = std::min(y_min, y[i]);
-    if (xb) {
-      const double d2 = NeighborList::moved_sq(x[i], y[i], xb[i], yb[i]);
-      disp_sq = std::max(disp_sq, d2);
-    }
+    disp_sq = std::max(disp_sq, d2);
+#else
+    y_min = y[i] < y_min ? y[i] : y_min;
+    disp_sq = d2 > disp_sq ? d2 : disp_sq;
+#endif
   }
+  if (!xb) disp_sq = std::numeric_limits<double>::infinity();
   return {y_min, disp_sq};
 }
 
