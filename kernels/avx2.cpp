@@ -7,6 +7,8 @@
 //    table (AVX2 has no compress instruction), stored with full-width stores
 //  - the force law of contact_model.hpp restated in intrinsics, in the same operation order, with FMA
 //    contraction off: each contact's force is bitwise the reference's (the equivalence test holds it to that)
+//  - eta_n = normal_damping(m_eff) read per list entry (the pipeline keeps it from one list build to the
+//    next) instead of two mass gathers, a division and a square root per contact
 // Names: rsq = |x_i - x_j|^2, rsum = r_i + r_j, m_eff = m_i m_j / (m_i + m_j), w_sum = w_i r_i + w_j r_j.
 #pragma GCC optimize("fp-contract=off")
 // GCC 12 flags the gathers' unused source operand (an intrinsics-header false positive)
@@ -61,6 +63,9 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
                      _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(vi), perm_ix)));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(b.cj + nc),
                      _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(vj), perm_ix)));
+    const __m128i vk = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), lane);  // list entries k..k+3
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(b.ck + nc),
+                     _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(vk), perm_ix)));
     _mm256_storeu_pd(b.dx + nc, compress_pd(dx, perm_pd));
     _mm256_storeu_pd(b.dy + nc, compress_pd(dy, perm_pd));
     _mm256_storeu_pd(b.rsq + nc, compress_pd(rsq, perm_pd));
@@ -71,7 +76,6 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
 
 void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
   const __m256d k_n = _mm256_set1_pd(cp.k_n);
-  const __m256d two_beta = _mm256_set1_pd(2.0 * cp.beta_p);  // eta_n = 2 beta sqrt(m_eff k_n), as 2.0 * beta first
   const __m256d mu = _mm256_set1_pd(cp.mu_p);
   const __m256d eta_t_ratio = _mm256_set1_pd(cp.eta_t_ratio);
   const __m256d zero = _mm256_setzero_pd();
@@ -80,7 +84,6 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     const __m128i vi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b.ci + c));
     const __m128i vj = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b.cj + c));
     const __m256d ri = _mm256_i32gather_pd(in.radius, vi, 8), rj = _mm256_i32gather_pd(in.radius, vj, 8);
-    const __m256d mi = _mm256_i32gather_pd(in.mass, vi, 8), mj = _mm256_i32gather_pd(in.mass, vj, 8);
     const __m256d wi = _mm256_i32gather_pd(in.omega, vi, 8), wj = _mm256_i32gather_pd(in.omega, vj, 8);
     const __m256d vrx = _mm256_sub_pd(_mm256_i32gather_pd(in.vx, vi, 8), _mm256_i32gather_pd(in.vx, vj, 8));
     const __m256d vry = _mm256_sub_pd(_mm256_i32gather_pd(in.vy, vi, 8), _mm256_i32gather_pd(in.vy, vj, 8));
@@ -88,13 +91,14 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     const __m256d nx = _mm256_div_pd(_mm256_loadu_pd(b.dx + c), dist);
     const __m256d ny = _mm256_div_pd(_mm256_loadu_pd(b.dy + c), dist);
     const __m256d delta = _mm256_sub_pd(_mm256_add_pd(ri, rj), dist);
-    const __m256d m_eff = _mm256_div_pd(_mm256_mul_pd(mi, mj), _mm256_add_pd(mi, mj));
     const __m256d w_sum = _mm256_add_pd(_mm256_mul_pd(wi, ri), _mm256_mul_pd(wj, rj));
     // contact_force(): contact-point relative velocity, normal and tangential parts
     const __m256d ux = _mm256_add_pd(vrx, _mm256_mul_pd(w_sum, ny));
     const __m256d uy = _mm256_sub_pd(vry, _mm256_mul_pd(w_sum, nx));
     const __m256d vn = _mm256_add_pd(_mm256_mul_pd(ux, nx), _mm256_mul_pd(uy, ny));
-    const __m256d eta_n = _mm256_mul_pd(two_beta, _mm256_sqrt_pd(_mm256_mul_pd(m_eff, k_n)));
+    // normal_damping() of the pair, kept per list entry by the pipeline (bitwise the reference's value)
+    const __m256d eta_n =
+        _mm256_i32gather_pd(in.eta_n, _mm_loadu_si128(reinterpret_cast<const __m128i*>(b.ck + c)), 8);
     __m256d f_n = _mm256_sub_pd(_mm256_mul_pd(k_n, delta), _mm256_mul_pd(eta_n, vn));
     if (cp.clip_normal) f_n = _mm256_blendv_pd(f_n, zero, _mm256_cmp_pd(f_n, zero, _CMP_LT_OQ));
     const __m256d vtx = _mm256_sub_pd(ux, _mm256_mul_pd(vn, nx));
@@ -120,7 +124,7 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
 
 void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
              int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces});
+  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces, /*pair_damping=*/true});
 }
 
 }  // namespace dem::kernels::avx2

@@ -34,7 +34,7 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     const uint32_t i = b.ci[c], j = b.cj[c];
     const double dist = std::sqrt(b.rsq[c]);
     const double nx = b.dx[c] / dist, ny = b.dy[c] / dist;
-    const double m_eff = in.mass[i] * in.mass[j] / (in.mass[i] + in.mass[j]);
+    const double m_eff = reduced_mass(in.mass[i], in.mass[j]);
     const double w_sum = in.omega[i] * in.radius[i] + in.omega[j] * in.radius[j];
     const ContactForce f = contact_force(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j],
                                          in.vy[i] - in.vy[j], w_sum, m_eff, cp.beta_p, cp.mu_p, cp);

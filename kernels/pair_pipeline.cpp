@@ -22,17 +22,17 @@ struct Spill {  // the j-side of a contact whose j belongs to a later thread's r
 // One thread's scratch, in KernelScratch::Impl. Only capacity survives between calls: every entry is written
 // before it is read, so results never depend on it (it is not state, just memory kept to avoid page faults).
 struct Scratch {
-  AlignedVector<uint32_t> ci, cj;
+  AlignedVector<uint32_t> ci, cj, ck;
   AlignedVector<double> dx, dy, rsq, fx, fy, ti, tj;
   std::vector<Spill> spill;
   std::vector<PairContact> log;
   ContactBlock block() {
     if (ci.size() < kBlockPairs + kLanePad) {
       const std::size_t cap = kBlockPairs + kLanePad;
-      ci.resize(cap); cj.resize(cap);
+      ci.resize(cap); cj.resize(cap); ck.resize(cap);
       dx.resize(cap); dy.resize(cap); rsq.resize(cap); fx.resize(cap); fy.resize(cap); ti.resize(cap); tj.resize(cap);
     }
-    return {ci.data(), cj.data(), dx.data(), dy.data(), rsq.data(), fx.data(), fy.data(), ti.data(), tj.data()};
+    return {ci.data(), cj.data(), ck.data(), dx.data(), dy.data(), rsq.data(), fx.data(), fy.data(), ti.data(), tj.data()};
   }
 };
 
@@ -52,7 +52,7 @@ void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams
     const uint32_t nc = stages.find_contacts(in, kb, ke, b);
     if (nc == 0) continue;
     for (uint32_t c = nc; c < (nc + kLanePad - 1) / kLanePad * kLanePad; ++c) {
-      b.ci[c] = b.cj[c] = 0;
+      b.ci[c] = b.cj[c] = b.ck[c] = 0;
       b.dx[c] = 1.0; b.dy[c] = 0.0; b.rsq[c] = 1.0;
     }
     stages.contact_forces(fin, cp, b, nc);
@@ -102,6 +102,13 @@ namespace dem {
 struct KernelScratch::Impl {
   std::vector<kernels::Scratch> threads;
   AlignedVector<uint32_t> pair_i;  // CSR row of each candidate, when the list carries none
+  // normal_damping() of each list entry, and what it was computed for: the list (its entries' address and
+  // count, its build number) and the contact law (k_n, beta_p). Masses change only with a rebuild.
+  AlignedVector<double> pair_eta;
+  const uint32_t* eta_list = nullptr;
+  std::size_t eta_pairs = 0;
+  int64_t eta_build = -1;
+  double eta_k_n = 0.0, eta_beta = 0.0;
   kernels::Scratch& at(int t) {
     if (threads.size() <= static_cast<std::size_t>(t)) threads.resize(t + 1);
     return threads[t];
@@ -132,7 +139,22 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
     pair_i = mem.pair_i.data();
   }
   const PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data(), n};
-  const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data()};
+  const double* eta_n = nullptr;
+  if (stages.pair_damping) {
+    if (mem.eta_list != nl.neighbors.data() || mem.eta_pairs != npairs || mem.eta_build != nl.builds ||
+        mem.eta_k_n != cp.k_n || mem.eta_beta != cp.beta_p) {
+      mem.pair_eta.resize(npairs);
+      for (uint32_t k = 0; k < npairs; ++k)
+        mem.pair_eta[k] = normal_damping(reduced_mass(p.mass[pair_i[k]], p.mass[nl.neighbors[k]]), cp.beta_p, cp);
+      mem.eta_list = nl.neighbors.data();
+      mem.eta_pairs = npairs;
+      mem.eta_build = nl.builds;
+      mem.eta_k_n = cp.k_n;
+      mem.eta_beta = cp.beta_p;
+    }
+    eta_n = mem.pair_eta.data();
+  }
+  const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data(), eta_n};
   const bool want_log = log != nullptr;
 
   const int threads = std::clamp(static_cast<int>(npairs / kMinPairsPerThread), 1, std::max(1, max_threads));

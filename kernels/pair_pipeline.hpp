@@ -29,16 +29,20 @@ struct PairInputs {
   uint32_t n;
 };
 
-// What the force pass reads, by grain index.
+// What the force pass reads, by grain index; eta_n by list entry: normal_damping() of each listed pair with
+// the grain-grain beta, kept by the pipeline from one list build (and contact law) to the next, for a
+// kernel whose stages ask for it (PairStages::pair_damping); null otherwise.
 struct ForceInputs {
   const double *vx, *vy, *omega, *radius, *mass;
+  const double* eta_n;
 };
 
-// One block's dense contacts. The distance pass fills ci, cj, dx, dy, rsq (dx = x_i - x_j, rsq = dx^2 + dy^2,
+// One block's dense contacts. The distance pass fills ci, cj (ck, the contact's list entry, when the stages
+// use pair_damping), dx, dy, rsq (dx = x_i - x_j, rsq = dx^2 + dy^2,
 // bitwise as the reference computes them, so contact onset is decided identically); the force pass fills
 // fx, fy (force on i from j), ti = -r_i (n x F_t)_z and tj = -r_j (n x F_t)_z.
 struct ContactBlock {
-  uint32_t *ci, *cj;
+  uint32_t *ci, *cj, *ck;
   double *dx, *dy, *rsq;
   double *fx, *fy, *ti, *tj;
 };
@@ -49,6 +53,8 @@ struct PairStages {
   // Computes the forces of contacts [0, nc) of b. Entries [nc, nc rounded up to kLanePad) hold a harmless
   // padding contact (grain 0 with itself at distance 1), so a stage may run full vectors over them.
   void (*contact_forces)(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc);
+  // The force pass reads ForceInputs::eta_n at each contact's list entry ck (which the distance pass writes).
+  bool pair_damping = false;
 };
 
 // The ContactKernelFn contract (see contact_kernel.hpp): up to `threads` OpenMP threads, scratch.impl() for memory.

@@ -20,7 +20,7 @@ void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
       if (rsq >= rsum * rsum) continue;
       const double dist = std::sqrt(rsq);
       const double nx = dx / dist, ny = dy / dist;
-      const double m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+      const double m_eff = reduced_mass(p.mass[i], p.mass[j]);
       const double w_sum = p.omega[i] * p.radius[i] + p.omega[j] * p.radius[j];
       const ContactForce f = contact_force(rsum - dist, nx, ny, p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], w_sum,
                                            m_eff, cp.beta_p, cp.mu_p, cp);

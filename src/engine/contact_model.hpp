@@ -33,6 +33,13 @@ struct ContactForce {
   double f_n;       // signed normal force magnitude (for the collisional stress and guards)
 };
 
+// Reduced mass m_i m_j / (m_i + m_j) of a grain pair, and the normal damping coefficient 2 beta sqrt(m_eff k_n)
+// for it: written once, here, for the force law below and for kernels that keep it per pair of their list.
+inline double reduced_mass(double m_i, double m_j) { return m_i * m_j / (m_i + m_j); }
+inline double normal_damping(double m_eff, double beta, const ContactParams& p) {
+  return 2.0 * beta * std::sqrt(m_eff * p.k_n);
+}
+
 // The whole force law for one contact. nx, ny: unit normal from j to i. vrx, vry: v_i - v_j.
 // w_sum = omega_i r_i + omega_j r_j. m_eff: reduced mass. beta, mu: per contact kind.
 inline ContactForce contact_force(double delta, double nx, double ny, double vrx, double vry, double w_sum,
@@ -41,7 +48,7 @@ inline ContactForce contact_force(double delta, double nx, double ny, double vrx
   const double ux = vrx + w_sum * ny;
   const double uy = vry - w_sum * nx;
   const double vn = ux * nx + uy * ny;
-  const double eta_n = 2.0 * beta * std::sqrt(m_eff * p.k_n);
+  const double eta_n = normal_damping(m_eff, beta, p);
   double f_n = p.k_n * delta - eta_n * vn;
   if (p.clip_normal && f_n < 0.0) f_n = 0.0;
   const double vtx = ux - vn * nx;

@@ -147,6 +147,46 @@ TEST_P(KernelEquivalence, ForcesTorquesAndLogMatchScalar) {
   }
 }
 
+// A kernel's scratch outlives its calls (the Simulation keeps one): whatever it keeps per list entry must
+// follow a changed contact law on the same list (the fill schedule changes it between steps) and a rebuilt
+// list. One scratch for three calls, each against a fresh scalar reference: the default law; beta_p and k_n
+// changed; then the packing moved and its list rebuilt (the next build number), with the law changed back.
+TEST_P(KernelEquivalence, KeptScratchFollowsTheContactLawAndTheList) {
+  const KernelInfo& k = kernel();
+  if (!kernel_supported(k)) GTEST_SKIP() << k.name << " is not supported on this CPU";
+  const std::size_t n = std::get<1>(GetParam());
+  if (n > 12500) GTEST_SKIP() << "the smaller packings cover it";
+  const int threads = std::get<2>(GetParam());
+  Built b = build(n, 5 + n);
+  KernelScratch kept;
+  ContactParams changed = default_params();
+  changed.beta_p *= 0.5;
+  changed.k_n *= 2.0;
+  auto check = [&](const ContactParams& cp, const char* what) {
+    ParticleArrays got = b.dp.p, want = b.dp.p;
+    reset_forces(got, 1.0);
+    reset_forces(want, 1.0);
+    KernelScratch fresh;
+    select_kernel("scalar").fn(want, b.nl, cp, nullptr, 1, fresh);
+    k.fn(got, b.nl, cp, nullptr, threads, kept);
+    double f_max = 0.0;
+    for (std::size_t i = 0; i < n; ++i) f_max = std::max({f_max, std::fabs(want.fx[i]), std::fabs(want.fy[i])});
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_NEAR(got.fx[i], want.fx[i], kForceRelTol * f_max) << what << ": grain " << i;
+      ASSERT_NEAR(got.fy[i], want.fy[i], kForceRelTol * f_max) << what << ": grain " << i;
+      ASSERT_NEAR(got.torque[i], want.torque[i], kForceRelTol * f_max * kRMax) << what << ": grain " << i;
+    }
+  };
+  check(default_params(), "default law");
+  check(changed, "beta_p and k_n changed, same list");
+  for (std::size_t i = 0; i < n; ++i) b.dp.p.y[i] -= 0.01 * static_cast<double>(i % 3);  // squeeze some pairs
+  CellGrid grid;
+  const int64_t builds = b.nl.builds;
+  build_neighbor_list(b.dp.p, b.dp.g, 1.1, 0.2, b.nl, grid);
+  ASSERT_EQ(b.nl.builds, builds + 1);
+  check(default_params(), "list rebuilt after a move");
+}
+
 // 200 steps (0.02 time units, ~10 collision times) of a dense pile under gravity from the same state. One
 // thread: every sum in the reference's order, so the run must be bitwise the reference's. More threads: the
 // reordered sums differ by ~1e-16 relative and contact chaos amplifies that; measured (avx512, T = 3, 1e5
