@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # interleave.sh: before/after throughput of two silodem_bench binaries in one sitting: ROUNDS rounds, each
 # running BASE then NEW on the benchmarks matching FILTER; prints each benchmark's median items/s and the ratio.
-# Usage: bench/interleave.sh BASE_BENCH NEW_BENCH [FILTER=step/.*/avx512/threads:1] [ROUNDS=5]
+# Usage: bench/interleave.sh BASE_BENCH NEW_BENCH [FILTER='step/run_pile_N10920/(avx512|avx2)/threads:1'] [ROUNDS=5]
 set -euo pipefail
 [[ $# -ge 2 ]] || { sed -n 2,4p "$0" >&2; exit 2; }
-base=$1 new=$2 filter=${3:-step/.*/avx512/threads:1} rounds=${4:-5}
+base=$1 new=$2 filter=${3:-'step/run_pile_N10920/(avx512|avx2)/threads:1'} rounds=${4:-5}
 for b in "$base" "$new"; do [[ -x "$b" ]] || { echo "interleave.sh: not an executable: $b" >&2; exit 2; }; done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
