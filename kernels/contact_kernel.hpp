@@ -21,8 +21,9 @@ struct PairContact {
 };
 
 // Memory a kernel keeps between calls (per-thread contact blocks, spill lists, log pieces), owned by the
-// caller: the Simulation holds one, a test or benchmark makes its own. Only capacity survives a call (every
-// entry is written before it is read), so results never depend on it; a copy starts empty.
+// caller: the Simulation holds one, a test or benchmark makes its own. Besides capacity (every entry is
+// written before it is read), it keeps values derived from the list and the contact law per list entry,
+// recomputed whenever either changes: results never depend on it; a copy starts empty.
 class KernelScratch {
  public:
   struct Impl;  // defined by the kernels that use it (pair_pipeline.cpp)

@@ -98,7 +98,8 @@ void apply_spills(ParticleArrays& p, const Scratch& s) {
 
 namespace dem {
 
-// One Scratch per thread of the widest call so far, plus the rows of a list built without them.
+// One Scratch per thread of the widest call so far, the rows of a list built without them, and the per-pair
+// damping of the current list and law.
 struct KernelScratch::Impl {
   std::vector<kernels::Scratch> threads;
   AlignedVector<uint32_t> pair_i;  // CSR row of each candidate, when the list carries none
