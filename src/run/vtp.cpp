@@ -44,6 +44,19 @@ class VtpDocument {
     block_.append(reinterpret_cast<const char*>(&bytes), sizeof bytes);
     block_.append(reinterpret_cast<const char*>(v.data()), bytes);
   }
+  // The piece's points (x, y, 0 per point) and its cells of one kind ("Verts", "Lines"), as connectivity
+  // and offsets; then the piece ends.
+  void geometry(const std::vector<double>& xyz, const char* cells, const std::vector<int32_t>& connectivity,
+                const std::vector<int32_t>& offsets) {
+    line("      <Points>");
+    array("", 3, xyz);
+    line("      </Points>");
+    line(std::string("      <") + cells + ">");
+    array("connectivity", 1, connectivity);
+    array("offsets", 1, offsets);
+    line(std::string("      </") + cells + ">");
+    line("    </Piece>");
+  }
   std::string finish() {
     xml_ << "  </PolyData>\n  <AppendedData encoding=\"raw\">\n_";
     std::string out = xml_.str();
@@ -96,14 +109,7 @@ std::string particles_vtp(const ParticleArrays& p, double time, int64_t step) {
   doc.array("id", 1, id);
   doc.array("reinserted", 1, reinserted);
   doc.line("      </PointData>");
-  doc.line("      <Points>");
-  doc.array("", 3, xyz);
-  doc.line("      </Points>");
-  doc.line("      <Verts>");
-  doc.array("connectivity", 1, connectivity);
-  doc.array("offsets", 1, offsets);
-  doc.line("      </Verts>");
-  doc.line("    </Piece>");
+  doc.geometry(xyz, "Verts", connectivity, offsets);
   return doc.finish();
 }
 
@@ -123,14 +129,7 @@ std::string walls_vtp(double width, double orifice_width, double top) {
   doc.line("      <CellData Scalars=\"part\">");
   doc.array("part", 1, part);
   doc.line("      </CellData>");
-  doc.line("      <Points>");
-  doc.array("", 3, xyz);
-  doc.line("      </Points>");
-  doc.line("      <Lines>");
-  doc.array("connectivity", 1, connectivity);
-  doc.array("offsets", 1, offsets);
-  doc.line("      </Lines>");
-  doc.line("    </Piece>");
+  doc.geometry(xyz, "Lines", connectivity, offsets);
   return doc.finish();
 }
 
