@@ -170,12 +170,7 @@ TEST(ContactAnalytic, SideWallSlidingGrainSpinsUpAtTheCoulombCap) {
 class PairContactAnalytic : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    if (!kernel_supported(select_kernel_info())) GTEST_SKIP() << GetParam() << " is not supported on this CPU";
-  }
-  const KernelInfo& select_kernel_info() {
-    for (const auto& k : available_kernels())
-      if (k.name == GetParam()) return k;
-    throw std::logic_error("no such kernel");
+    if (!kernel_supported(test::kernel_named(GetParam()))) GTEST_SKIP() << GetParam() << " is not supported on this CPU";
   }
 };
 

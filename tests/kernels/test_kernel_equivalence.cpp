@@ -74,11 +74,7 @@ Built build(std::size_t n, uint64_t seed) {
 
 class KernelEquivalence : public ::testing::TestWithParam<std::tuple<std::string, std::size_t, int>> {
  protected:
-  const KernelInfo& kernel() {
-    for (const auto& k : available_kernels())
-      if (k.name == std::get<0>(GetParam())) return k;
-    throw std::logic_error("no such kernel");
-  }
+  const KernelInfo& kernel() { return test::kernel_named(std::get<0>(GetParam())); }
 };
 
 TEST_P(KernelEquivalence, ForcesTorquesAndLogMatchScalar) {

@@ -24,11 +24,7 @@ struct EnvKernel {  // sets DEM_KERNEL for one scope
 
 class KernelSelection : public ::testing::TestWithParam<std::string> {
  protected:
-  const KernelInfo& kernel() {
-    for (const auto& k : available_kernels())
-      if (k.name == GetParam()) return k;
-    throw std::logic_error("no such kernel");
-  }
+  const KernelInfo& kernel() { return test::kernel_named(GetParam()); }
 };
 
 TEST_P(KernelSelection, EnvConfigAndCliSelectIt) {
