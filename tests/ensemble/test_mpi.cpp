@@ -141,8 +141,9 @@ TEST(Mpi, SigtermCheckpointsEveryRankAndTheRerunResumesBitwise) {
   const auto a = outputs(mpi, 2), b = outputs(local, 2);
   for (const auto& [k, v] : a) EXPECT_EQ(v, b.at(k)) << k << " differs from the uninterrupted local ensemble";
   const auto resumes = nlohmann::json::parse(read_file(mpi / "merged" / "summary.json")).at("resumes");
-  for (const char* m : {"member-000", "member-001"}) EXPECT_EQ(resumes.at(m).size(), 1u) << m << " did not resume; the interrupted run's log:\n"
-                                                                     << log << "\nthe rerun's:\n" << read_file(rerun_log);
+  for (const char* m : {"member-000", "member-001"})
+    EXPECT_EQ(resumes.at(m).size(), 1u) << m << " did not resume; the interrupted run's log:\n"
+                                        << log << "\nthe rerun's:\n" << read_file(rerun_log);
 
   pid = start(orphan);
   ASSERT_TRUE(both_checkpointed(orphan));

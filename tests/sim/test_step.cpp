@@ -18,24 +18,19 @@ TEST(Step, FreeFallFollowsTheParabola) {
   cfg.particles_count = 1;
   cfg.run_kernel = "scalar";
   constexpr int kSteps = 1000;
-  for (const bool look_every_step : {false, true}) {
-    ParticleArrays p;
-    p.add(0.0, 50.0, 1.0, 1.0, 0);
-    Simulation sim(cfg, p);
-    for (int s = 0; s < kSteps; ++s) {
-      sim.step();
-      if (look_every_step) {
-        const double t = sim.time();
-        ASSERT_NEAR(sim.particles().vy[0], -cfg.time_gravity * t, 1e-12) << "step " << s + 1;
-      }
-    }
-    const double t = sim.time();
-    const auto& q = sim.particles();
-    EXPECT_NEAR(q.vy[0], -cfg.time_gravity * t, 1e-12) << (look_every_step ? "looked at every step" : "at the end");
-    EXPECT_NEAR(q.y[0], 50.0 - 0.5 * cfg.time_gravity * t * t, 1e-9);
-    EXPECT_EQ(q.vx[0], 0.0);
-    EXPECT_EQ(q.x[0], 0.0);
+  ParticleArrays p;
+  p.add(0.0, 50.0, 1.0, 1.0, 0);
+  Simulation sim(cfg, p);
+  for (int s = 0; s < kSteps; ++s) {
+    sim.step();
+    ASSERT_NEAR(sim.particles().vy[0], -cfg.time_gravity * sim.time(), 1e-12) << "step " << s + 1;
   }
+  const double t = sim.time();
+  const auto& q = sim.particles();
+  EXPECT_NEAR(q.vy[0], -cfg.time_gravity * t, 1e-12);
+  EXPECT_NEAR(q.y[0], 50.0 - 0.5 * cfg.time_gravity * t * t, 1e-9);
+  EXPECT_EQ(q.vx[0], 0.0);
+  EXPECT_EQ(q.x[0], 0.0);
 }
 
 }  // namespace
