@@ -105,11 +105,15 @@ struct KernelScratch::Impl {
   AlignedVector<uint32_t> pair_i;  // CSR row of each candidate, when the list carries none
   // normal_damping() of each list entry, and what it was computed for: the list (its entries' address and
   // count, its build number) and the contact law (k_n, beta_p). Masses change only with a rebuild.
+  struct DampingKey {
+    const uint32_t* list = nullptr;
+    std::size_t pairs = 0;
+    int64_t build = -1;
+    double k_n = 0.0, beta = 0.0;
+    bool operator==(const DampingKey&) const = default;
+  };
   AlignedVector<double> pair_eta;
-  const uint32_t* eta_list = nullptr;
-  std::size_t eta_pairs = 0;
-  int64_t eta_build = -1;
-  double eta_k_n = 0.0, eta_beta = 0.0;
+  DampingKey eta_key;
   kernels::Scratch& at(int t) {
     if (threads.size() <= static_cast<std::size_t>(t)) threads.resize(t + 1);
     return threads[t];
@@ -142,16 +146,12 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
   const PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data(), n};
   const double* eta_n = nullptr;
   if (stages.pair_damping) {
-    if (mem.eta_list != nl.neighbors.data() || mem.eta_pairs != npairs || mem.eta_build != nl.builds ||
-        mem.eta_k_n != cp.k_n || mem.eta_beta != cp.beta_p) {
+    const KernelScratch::Impl::DampingKey key{nl.neighbors.data(), npairs, nl.builds, cp.k_n, cp.beta_p};
+    if (!(mem.eta_key == key)) {
       mem.pair_eta.resize(npairs);
       for (uint32_t k = 0; k < npairs; ++k)
         mem.pair_eta[k] = normal_damping(reduced_mass(p.mass[pair_i[k]], p.mass[nl.neighbors[k]]), cp.beta_p, cp);
-      mem.eta_list = nl.neighbors.data();
-      mem.eta_pairs = npairs;
-      mem.eta_build = nl.builds;
-      mem.eta_k_n = cp.k_n;
-      mem.eta_beta = cp.beta_p;
+      mem.eta_key = key;
     }
     eta_n = mem.pair_eta.data();
   }
