@@ -1,9 +1,10 @@
-// Owns: the AVX2 stages of the two-pass pipeline (4 doubles per register): gather distance pass compacted
+// Owns: the AVX2 stages of the two-pass pipeline (4 doubles per register): distance pass compacted
 // through a permutation table, full-lane force pass. Not here: blocks, threads, accumulation, the log
 // (pair_pipeline.cpp): no STL in this file.
 //
 // Changes relative to the reference (scalar.cpp), same arithmetic otherwise:
-//  - candidates streamed 4 at a time across grains; touching ones compacted by a 16-entry permutation
+//  - candidates streamed 4 at a time across grains, their grains read by four scalar loads per vector (load4:
+//    cheaper than vgatherdpd on AMD Zen); touching ones compacted by a 16-entry permutation
 //    table (AVX2 has no compress instruction), stored with full-width stores
 //  - the force law of contact_model.hpp restated in intrinsics, in the same operation order, with FMA
 //    contraction off: each contact's force is bitwise the reference's (the equivalence test holds it to that)
@@ -40,17 +41,40 @@ inline __m256d compress_pd(__m256d v, __m256i perm) {
   return _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(v), perm));
 }
 
+// base[idx[0..3]] by four scalar loads. Zen 2/3 run a vgatherdpd at ~one lane per 2-3 cycles; these loads and
+// two shuffles issue in about 3 (the same values, so the same bits).
+inline __m256d load4(const double* base, const uint32_t* idx) {
+  const __m128d lo = _mm_loadh_pd(_mm_load_sd(base + idx[0]), base + idx[1]);
+  const __m128d hi = _mm_loadh_pd(_mm_load_sd(base + idx[2]), base + idx[3]);
+  return _mm256_insertf128_pd(_mm256_castpd128_pd256(lo), hi, 1);
+}
+
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
+  // locals, so the stores below cannot be taken to alias the inputs
+  const double *x = in.x, *y = in.y, *r = in.radius;
+  const uint32_t *pi = in.pair_i, *pj = in.pair_j;
+  uint32_t *ci = b.ci, *cj = b.cj, *ck = b.ck;
+  double *bdx = b.dx, *bdy = b.dy, *brsq = b.rsq;
   uint32_t nc = 0;
   const __m128i lane = _mm_load_si128(reinterpret_cast<const __m128i*>(kLaneLimit));
   for (uint32_t k = k0; k < k1; k += 4) {
-    const __m128i valid = _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(k1 - k)), lane);
-    // masked-off lanes load index 0: the gathers read grain 0, harmlessly, and the lanes are masked below
-    const __m128i vi = _mm_maskload_epi32(reinterpret_cast<const int*>(in.pair_i + k), valid);
-    const __m128i vj = _mm_maskload_epi32(reinterpret_cast<const int*>(in.pair_j + k), valid);
-    const __m256d xi = _mm256_i32gather_pd(in.x, vi, 8), xj = _mm256_i32gather_pd(in.x, vj, 8);
-    const __m256d yi = _mm256_i32gather_pd(in.y, vi, 8), yj = _mm256_i32gather_pd(in.y, vj, 8);
-    const __m256d ri = _mm256_i32gather_pd(in.radius, vi, 8), rj = _mm256_i32gather_pd(in.radius, vj, 8);
+    __m128i valid, vi, vj;
+    __m256d xi, xj, yi, yj, ri, rj;
+    if (k + 4 <= k1) {
+      valid = _mm_set1_epi32(-1);
+      vi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pi + k));
+      vj = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pj + k));
+      xi = load4(x, pi + k), xj = load4(x, pj + k);
+      yi = load4(y, pi + k), yj = load4(y, pj + k);
+      ri = load4(r, pi + k), rj = load4(r, pj + k);
+    } else {  // the block's last 1-3 candidates: masked-off lanes gather grain 0, harmlessly, masked below
+      valid = _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(k1 - k)), lane);
+      vi = _mm_maskload_epi32(reinterpret_cast<const int*>(pi + k), valid);
+      vj = _mm_maskload_epi32(reinterpret_cast<const int*>(pj + k), valid);
+      xi = _mm256_i32gather_pd(x, vi, 8), xj = _mm256_i32gather_pd(x, vj, 8);
+      yi = _mm256_i32gather_pd(y, vi, 8), yj = _mm256_i32gather_pd(y, vj, 8);
+      ri = _mm256_i32gather_pd(r, vi, 8), rj = _mm256_i32gather_pd(r, vj, 8);
+    }
     const __m256d dx = _mm256_sub_pd(xi, xj), dy = _mm256_sub_pd(yi, yj);
     const __m256d rsum = _mm256_add_pd(ri, rj);
     const __m256d rsq = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
@@ -59,16 +83,16 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
     const int touch = _mm256_movemask_pd(touch_v);
     const __m256i perm_pd = _mm256_load_si256(reinterpret_cast<const __m256i*>(kCompressPd[touch]));
     const __m256i perm_ix = _mm256_load_si256(reinterpret_cast<const __m256i*>(kCompressEpi32[touch]));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(b.ci + nc),
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(ci + nc),
                      _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(vi), perm_ix)));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(b.cj + nc),
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(cj + nc),
                      _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(vj), perm_ix)));
     const __m128i vk = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), lane);  // list entries k..k+3
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(b.ck + nc),
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(ck + nc),
                      _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(vk), perm_ix)));
-    _mm256_storeu_pd(b.dx + nc, compress_pd(dx, perm_pd));
-    _mm256_storeu_pd(b.dy + nc, compress_pd(dy, perm_pd));
-    _mm256_storeu_pd(b.rsq + nc, compress_pd(rsq, perm_pd));
+    _mm256_storeu_pd(bdx + nc, compress_pd(dx, perm_pd));
+    _mm256_storeu_pd(bdy + nc, compress_pd(dy, perm_pd));
+    _mm256_storeu_pd(brsq + nc, compress_pd(rsq, perm_pd));
     nc += static_cast<uint32_t>(__builtin_popcount(static_cast<unsigned>(touch)));
   }
   return nc;
@@ -81,12 +105,12 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
   const __m256d zero = _mm256_setzero_pd();
   const __m256d sign = _mm256_set1_pd(-0.0);
   for (uint32_t c = 0; c < nc; c += 4) {
-    const __m128i vi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b.ci + c));
-    const __m128i vj = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b.cj + c));
-    const __m256d ri = _mm256_i32gather_pd(in.radius, vi, 8), rj = _mm256_i32gather_pd(in.radius, vj, 8);
-    const __m256d wi = _mm256_i32gather_pd(in.omega, vi, 8), wj = _mm256_i32gather_pd(in.omega, vj, 8);
-    const __m256d vrx = _mm256_sub_pd(_mm256_i32gather_pd(in.vx, vi, 8), _mm256_i32gather_pd(in.vx, vj, 8));
-    const __m256d vry = _mm256_sub_pd(_mm256_i32gather_pd(in.vy, vi, 8), _mm256_i32gather_pd(in.vy, vj, 8));
+    // entries up to nc rounded to kLanePad hold padding contacts: always four lanes
+    const uint32_t *vi = b.ci + c, *vj = b.cj + c;
+    const __m256d ri = load4(in.radius, vi), rj = load4(in.radius, vj);
+    const __m256d wi = load4(in.omega, vi), wj = load4(in.omega, vj);
+    const __m256d vrx = _mm256_sub_pd(load4(in.vx, vi), load4(in.vx, vj));
+    const __m256d vry = _mm256_sub_pd(load4(in.vy, vi), load4(in.vy, vj));
     const __m256d dist = _mm256_sqrt_pd(_mm256_loadu_pd(b.rsq + c));
     const __m256d nx = _mm256_div_pd(_mm256_loadu_pd(b.dx + c), dist);
     const __m256d ny = _mm256_div_pd(_mm256_loadu_pd(b.dy + c), dist);
@@ -97,8 +121,7 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     const __m256d uy = _mm256_sub_pd(vry, _mm256_mul_pd(w_sum, nx));
     const __m256d vn = _mm256_add_pd(_mm256_mul_pd(ux, nx), _mm256_mul_pd(uy, ny));
     // normal_damping() of the pair, kept per list entry by the pipeline (bitwise the reference's value)
-    const __m256d eta_n =
-        _mm256_i32gather_pd(in.eta_n, _mm_loadu_si128(reinterpret_cast<const __m128i*>(b.ck + c)), 8);
+    const __m256d eta_n = load4(in.eta_n, b.ck + c);
     __m256d f_n = _mm256_sub_pd(_mm256_mul_pd(k_n, delta), _mm256_mul_pd(eta_n, vn));
     if (cp.clip_normal) f_n = _mm256_blendv_pd(f_n, zero, _mm256_cmp_pd(f_n, zero, _CMP_LT_OQ));
     const __m256d vtx = _mm256_sub_pd(ux, _mm256_mul_pd(vn, nx));
