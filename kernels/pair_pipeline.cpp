@@ -57,20 +57,14 @@ void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams
     }
     stages.contact_forces(fin, cp, b, nc);
     // The reference's order of additions, grain by grain: grain i receives the j-sides of rows before i (all
-    // earlier in the list), then its own row's i-sides in list order. Those are summed in registers from
-    // fx[i] and stored when the row ends (no contact of row i touches fx[i] from its j-side: j > i).
-    uint32_t row = b.ci[0];
-    double sx = fx[row], sy = fy[row], st = tq[row];
+    // earlier in the list), then its own row's i-sides in list order; adding each contact's two sides in list
+    // order keeps that order (no contact of row i touches grain i from its j-side: j > i). In memory, not in
+    // registers per row: a row has ~1.5 contacts, and a branch at each row's end mispredicts about as often.
     for (uint32_t c = 0; c < nc; ++c) {
       const uint32_t i = b.ci[c], j = b.cj[c];
-      if (i != row) {
-        fx[row] = sx; fy[row] = sy; tq[row] = st;
-        row = i;
-        sx = fx[i]; sy = fy[i]; st = tq[i];
-      }
-      sx += b.fx[c];
-      sy += b.fy[c];
-      st += b.ti[c];
+      fx[i] += b.fx[c];
+      fy[i] += b.fy[c];
+      tq[i] += b.ti[c];
       if (j < i1) {
         fx[j] -= b.fx[c];
         fy[j] -= b.fy[c];
@@ -79,7 +73,6 @@ void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams
         s.spill.push_back({j, b.fx[c], b.fy[c], b.tj[c]});
       }
     }
-    fx[row] = sx; fy[row] = sy; tq[row] = st;
     if (want_log)
       for (uint32_t c = 0; c < nc; ++c) s.log.push_back({b.ci[c], b.cj[c], b.fx[c], b.fy[c]});
   }

@@ -19,7 +19,7 @@ One line per (config, kernel, threads): IDENTICAL, or DIFFERENT with the files t
 Exit 0 if all are identical, 1 if any differ or a run fails, 2 on bad usage.
 Run folders and logs go to WORKDIR (default: a new temporary folder); identical pairs' run folders are removed
 unless COMPARE_KEEP=1. 1-thread runs of the two binaries run side by side, 2-thread runs one at a time.
-Takes ~3 min on 2 idle cores (4 kernels).
+Takes ~3 min on 2 idle cores (4 kernels). COMPARE_KERNELS="avx2 compact" compares those kernels only.
 EOF
   exit 2
 }
@@ -63,6 +63,13 @@ supported_kernels() {  # the names with supported = yes in `BIN kernels`
 mapfile -t KERNELS < <(supported_kernels "$BASE_BIN")
 mapfile -t NEW_KERNELS < <(supported_kernels "$NEW_BIN")
 [[ ${#KERNELS[@]} -gt 0 ]] || { echo "compare_outputs.sh: $BASE_BIN kernels lists no supported kernel" >&2; exit 2; }
+if [[ -n "${COMPARE_KERNELS:-}" ]]; then  # a quicker check of some kernels only
+  for k in $COMPARE_KERNELS; do
+    [[ " ${KERNELS[*]} " == *" $k "* ]] || { echo "compare_outputs.sh: COMPARE_KERNELS: $k is not supported by $BASE_BIN" >&2; exit 2; }
+  done
+  read -r -a KERNELS <<<"$COMPARE_KERNELS"
+  NEW_KERNELS=("${KERNELS[@]}")
+fi
 
 echo "base:    $BASE_BIN"
 echo "new:     $NEW_BIN"
