@@ -36,6 +36,34 @@ struct Scratch {
   }
 };
 
+// Adds the contacts [0, nc) of a block to the grains, in the reference's order of additions for each grain: grain g
+// receives the j-sides of rows before g (all earlier in the list), then its own row's i-sides, each in list order.
+// So the j-sides of the block go first, then its i-sides (a row split across two blocks is still in order: its
+// j-sides all lie in rows before it). A j past i1 (a later thread's grain) goes to the spill list instead.
+// Two passes in memory rather than one with each row summed in registers: no branch at row ends (a row has ~1.5
+// contacts, so it mispredicted often), and the j-pass's stores do not wait on the i-pass's.
+void accumulate(const ContactBlock& b, uint32_t nc, uint32_t i1, double* __restrict fx, double* __restrict fy,
+                double* __restrict tq, std::vector<Spill>& spill) {
+  const uint32_t *__restrict ci = b.ci, *__restrict cj = b.cj;
+  const double *__restrict bfx = b.fx, *__restrict bfy = b.fy, *__restrict ti = b.ti, *__restrict tj = b.tj;
+  for (uint32_t c = 0; c < nc; ++c) {
+    const uint32_t j = cj[c];
+    if (j < i1) {
+      fx[j] -= bfx[c];
+      fy[j] -= bfy[c];
+      tq[j] += tj[c];
+    } else {
+      spill.push_back({j, bfx[c], bfy[c], tj[c]});
+    }
+  }
+  for (uint32_t c = 0; c < nc; ++c) {
+    const uint32_t i = ci[c];
+    fx[i] += bfx[c];
+    fy[i] += bfy[c];
+    tq[i] += ti[c];
+  }
+}
+
 // Pairs of grains [i0, i1): distance pass, force pass, accumulation of everything that lands in [i0, i1).
 void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, const PairInputs& in,
                   const ForceInputs& fin, const PairStages& stages, uint32_t i0, uint32_t i1, bool want_log,
@@ -56,23 +84,7 @@ void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams
       b.dx[c] = 1.0; b.dy[c] = 0.0; b.rsq[c] = 1.0;
     }
     stages.contact_forces(fin, cp, b, nc);
-    // The reference's order of additions, grain by grain: grain i receives the j-sides of rows before i (all
-    // earlier in the list), then its own row's i-sides in list order; adding each contact's two sides in list
-    // order keeps that order (no contact of row i touches grain i from its j-side: j > i). In memory, not in
-    // registers per row: a row has ~1.5 contacts, and a branch at each row's end mispredicts about as often.
-    for (uint32_t c = 0; c < nc; ++c) {
-      const uint32_t i = b.ci[c], j = b.cj[c];
-      fx[i] += b.fx[c];
-      fy[i] += b.fy[c];
-      tq[i] += b.ti[c];
-      if (j < i1) {
-        fx[j] -= b.fx[c];
-        fy[j] -= b.fy[c];
-        tq[j] += b.tj[c];
-      } else {
-        s.spill.push_back({j, b.fx[c], b.fy[c], b.tj[c]});
-      }
-    }
+    accumulate(b, nc, i1, fx, fy, tq, s.spill);
     if (want_log)
       for (uint32_t c = 0; c < nc; ++c) s.log.push_back({b.ci[c], b.cj[c], b.fx[c], b.fy[c]});
   }
