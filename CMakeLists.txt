@@ -120,7 +120,7 @@ enable_testing()
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB_RECURSE SILODEM_TESTS CONFIGURE_DEPENDS tests/*/test_*.cpp)
-add_executable(silodem_tests ${SILODEM_TESTS})
+add_executable(silodem_tests ${SILODEM_TESTS} tests/support/emulated_kernels.cpp)
 target_link_libraries(silodem_tests PRIVATE silodem_cli GTest::gtest_main)
 target_include_directories(silodem_tests PRIVATE tests)
 target_compile_definitions(silodem_tests PRIVATE

@@ -5,7 +5,7 @@
 # (.ci/tsan.supp). A test added to TSAN_FILTER must have its file listed here.
 if(BUILD_TESTING)
   add_executable(silodem_tsan_tests EXCLUDE_FROM_ALL tests/kernels/test_kernel_equivalence.cpp
-    tests/run/test_threaded_resume.cpp)
+    tests/run/test_threaded_resume.cpp tests/support/emulated_kernels.cpp)
   target_link_libraries(silodem_tsan_tests PRIVATE silodem_cli GTest::gtest_main)
   target_include_directories(silodem_tsan_tests PRIVATE tests)
   # SILODEM_BINARY only because tests/support/test_support.hpp names it; these tests never run the binary, so

@@ -9,11 +9,16 @@
 #pragma GCC optimize("fp-contract=off")
 // GCC 12 flags the gathers' unused source operand (an intrinsics-header false positive)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#if defined(SILODEM_AVX512_EMULATED)  // tests/support/emulated_kernels.cpp: this source over SIMDe, on any CPU
+#define SILODEM_AVX512_NS avx512_emulated
+#else
 #include <immintrin.h>
+#define SILODEM_AVX512_NS avx512
+#endif
 
 #include "kernels/pair_pipeline.hpp"
 
-namespace dem::kernels::avx512 {
+namespace dem::kernels::SILODEM_AVX512_NS {
 namespace {
 
 // x_i, y_i, r_i of 8 candidates. Their rows i are sorted and ~3 candidates share a row, so the 8 rows usually
@@ -121,4 +126,4 @@ void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
   run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces});
 }
 
-}  // namespace dem::kernels::avx512
+}  // namespace dem::kernels::SILODEM_AVX512_NS

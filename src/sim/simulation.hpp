@@ -50,6 +50,9 @@ class Simulation {
   ParticleArrays& particles_mut() { return p_; }
   const SiloGeometry& geometry() const { return geom_; }
   const KernelInfo& kernel() const { return *kernel_; }
+  // Another kernel from the next step on (tests: one that is not registered, e.g. an emulated one). The caller
+  // keeps k alive (results never depend on the kernel scratch it inherits).
+  void set_kernel(const KernelInfo& k) { kernel_ = &k; }
   const NeighborList& neighbor_list() const { return nl_; }
   const std::vector<ExitEvent>& exits() const { return exits_; }
   int64_t step_count() const { return step_; }

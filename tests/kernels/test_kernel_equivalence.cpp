@@ -141,6 +141,16 @@ TEST_P(KernelEquivalence, ForcesTorquesAndLogMatchScalar) {
     ASSERT_NEAR(a[q].fx, c[q].fx, tol_f);
     ASSERT_NEAR(a[q].fy, c[q].fy, tol_f);
   }
+
+  // Unforked, every kernel adds the reference's terms in the reference's order: the same bits, grain by grain.
+  if (expect_threads == 1) {
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      differ += got.p.fx[i] != ref.p.fx[i] || got.p.fy[i] != ref.p.fy[i] || got.p.torque[i] != ref.p.torque[i];
+    EXPECT_EQ(differ, 0u) << k.name << ": grains whose force or torque is not bitwise the reference's";
+    for (std::size_t q = 0; q < a.size(); ++q)
+      ASSERT_TRUE(a[q].fx == c[q].fx && a[q].fy == c[q].fy) << k.name << ": logged contact " << q << " differs";
+  }
 }
 
 // A kernel's scratch outlives its calls (the Simulation keeps one): whatever it keeps per list entry must
@@ -198,9 +208,9 @@ TEST_P(KernelEquivalence, TwoHundredStepsStayWithScalar) {
     SimConfig cfg;
     cfg.silo_width = dp.g.width;
     cfg.silo_orifice_width = dp.g.orifice_width;
-    cfg.run_kernel = std::string(name);
     cfg.run_threads = t;
     Simulation sim(cfg, dp.p);
+    sim.set_kernel(test::kernel_named(name));
     sim.open_orifice();
     for (int s = 0; s < 200; ++s) sim.step();
     return sim.particles();
@@ -283,11 +293,14 @@ TEST(WallForces, DensePackingMatchesABruteForceOracle) {
 
 std::vector<std::tuple<std::string, std::size_t, int>> cases() {
   std::vector<std::tuple<std::string, std::size_t, int>> out;
-  for (const auto& k : available_kernels())
+  std::vector<std::string> names;
+  for (const auto& k : available_kernels()) names.emplace_back(k.name);
+  for (const auto& k : test::emulated_kernels()) names.emplace_back(k.name);  // the avx512 source on any CPU
+  for (const auto& name : names)
     // 1000: below every fork threshold; 12500: every threaded branch at 3 threads (the sanitizer builds run
     // it); 100000: the pipeline's many blocks per thread.
     for (std::size_t n : {std::size_t{1000}, std::size_t{12500}, std::size_t{100000}})
-      for (int t : {1, 2, 3}) out.emplace_back(std::string(k.name), n, t);
+      for (int t : {1, 2, 3}) out.emplace_back(name, n, t);
   return out;
 }
 

@@ -12,6 +12,7 @@
 #include "engine/particles.hpp"
 #include "kernels/contact_kernel.hpp"
 #include "sim/simulation.hpp"
+#include "support/emulated_kernels.hpp"
 
 namespace dem::test {
 
@@ -50,6 +51,8 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
 // test that skips on a CPU without the kernel's ISA looks it up with this). Throws for an unknown name.
 inline const KernelInfo& kernel_named(std::string_view name) {
   for (const auto& k : available_kernels())
+    if (k.name == name) return k;
+  for (const auto& k : emulated_kernels())
     if (k.name == name) return k;
   throw std::logic_error("no kernel named " + std::string(name));
 }

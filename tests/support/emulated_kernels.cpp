@@ -1,0 +1,61 @@
+// Owns: kernels/avx512.cpp compiled a second time, over SIMDe's portable AVX-512 (no ISA flags), as the test kernel
+// "avx512_emulated"; the four AVX-512 intrinsics it uses that SIMDe 0.7.4 lacks, written lane by lane.
+#include "support/emulated_kernels.hpp"
+
+#if __has_include(<simde/x86/avx512.h>)
+#define SIMDE_ENABLE_NATIVE_ALIASES
+#include <simde/x86/avx512.h>
+
+#include <cstdint>
+#include <cstring>
+
+typedef simde__mmask8 __mmask8;  // SIMDe aliases the vector types but not the mask types
+
+namespace dem::test::emulation {
+
+inline simde__m256i maskz_loadu_epi32(simde__mmask8 k, const void* p) {  // masked-off lanes are not read
+  int32_t v[8] = {};
+  for (int l = 0; l < 8; ++l)
+    if (k >> l & 1) std::memcpy(&v[l], static_cast<const char*>(p) + 4 * l, 4);
+  return simde_mm256_loadu_si256(v);
+}
+inline simde__m512i cvtepu32_epi64(simde__m256i a) {
+  uint32_t in[8];
+  uint64_t out[8];
+  simde_mm256_storeu_si256(in, a);
+  for (int l = 0; l < 8; ++l) out[l] = in[l];
+  return simde_mm512_loadu_si512(out);
+}
+inline simde__m512d i32gather_pd(simde__m256i idx, const void* base, int scale) {
+  int32_t ix[8];
+  double v[8];
+  simde_mm256_storeu_si256(ix, idx);
+  for (int l = 0; l < 8; ++l) std::memcpy(&v[l], static_cast<const char*>(base) + static_cast<std::ptrdiff_t>(ix[l]) * scale, 8);
+  return simde_mm512_loadu_pd(v);
+}
+
+}  // namespace dem::test::emulation
+
+#define _mm256_maskz_loadu_epi32(k, p) dem::test::emulation::maskz_loadu_epi32(k, p)
+#define _mm512_cvtepu32_epi64(a) dem::test::emulation::cvtepu32_epi64(a)
+#define _mm512_i32gather_pd(idx, base, scale) dem::test::emulation::i32gather_pd(idx, base, scale)
+#define _mm512_mask_cmp_pd_mask(k, a, b, p) static_cast<__mmask8>((k) & simde_mm512_cmp_pd_mask(a, b, p))
+
+#define SILODEM_AVX512_EMULATED
+#include "kernels/avx512.cpp"
+
+namespace dem::test {
+namespace {
+constexpr KernelInfo kEmulated[] = {
+    {"avx512_emulated", "kernels/avx512.cpp over SIMDe's portable AVX-512 (tests only)", 0,
+     &kernels::avx512_emulated::compute},
+};
+}  // namespace
+std::span<const KernelInfo> emulated_kernels() { return kEmulated; }
+}  // namespace dem::test
+
+#else
+namespace dem::test {
+std::span<const KernelInfo> emulated_kernels() { return {}; }
+}  // namespace dem::test
+#endif
