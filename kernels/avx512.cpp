@@ -5,6 +5,8 @@
 //  - candidates streamed 8 at a time across grains; touching ones compacted with vcompress (no branches)
 //  - the force law of contact_model.hpp restated in intrinsics, in the same operation order, with FMA
 //    contraction off: each contact's force is bitwise the reference's (the equivalence test holds it to that)
+//  - eta_n = normal_damping(m_eff) read per list entry (the pipeline keeps it from one list build to the
+//    next) instead of two mass gathers, a division and a square root per contact
 // Names: rsq = |x_i - x_j|^2, rsum = r_i + r_j, m_eff = m_i m_j / (m_i + m_j), w_sum = w_i r_i + w_j r_j.
 #pragma GCC optimize("fp-contract=off")
 // GCC 12 flags the gathers' unused source operand (an intrinsics-header false positive)
@@ -44,8 +46,9 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
   const double *x = in.x, *y = in.y, *r = in.radius;
   const uint32_t *pi = in.pair_i, *pj = in.pair_j;
   const uint32_t n = in.n;
-  uint32_t *ci = b.ci, *cj = b.cj;
+  uint32_t *ci = b.ci, *cj = b.cj, *ck = b.ck;
   double *bdx = b.dx, *bdy = b.dy, *brsq = b.rsq;
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   uint32_t nc = 0;
   for (uint32_t k = k0; k < k1; k += 8) {
     const uint32_t left = k1 - k;
@@ -64,6 +67,8 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
     const __mmask8 touch = _mm512_mask_cmp_pd_mask(valid, rsq, _mm512_mul_pd(rsum, rsum), _CMP_LT_OQ);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(ci + nc), _mm256_maskz_compress_epi32(touch, vi));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(cj + nc), _mm256_maskz_compress_epi32(touch, vj));
+    const __m256i vk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);  // list entries k..k+7
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(ck + nc), _mm256_maskz_compress_epi32(touch, vk));
     _mm512_storeu_pd(bdx + nc, _mm512_maskz_compress_pd(touch, dx));
     _mm512_storeu_pd(bdy + nc, _mm512_maskz_compress_pd(touch, dy));
     _mm512_storeu_pd(brsq + nc, _mm512_maskz_compress_pd(touch, rsq));
@@ -74,7 +79,6 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
 
 void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
   const __m512d k_n = _mm512_set1_pd(cp.k_n);
-  const __m512d two_beta = _mm512_set1_pd(2.0 * cp.beta_p);  // eta_n = 2 beta sqrt(m_eff k_n), as 2.0 * beta first
   const __m512d mu = _mm512_set1_pd(cp.mu_p);
   const __m512d eta_t_ratio = _mm512_set1_pd(cp.eta_t_ratio);
   const __m512d zero = _mm512_setzero_pd();
@@ -83,7 +87,6 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.ci + c));
     const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.cj + c));
     const __m512d ri = _mm512_i32gather_pd(vi, in.radius, 8), rj = _mm512_i32gather_pd(vj, in.radius, 8);
-    const __m512d mi = _mm512_i32gather_pd(vi, in.mass, 8), mj = _mm512_i32gather_pd(vj, in.mass, 8);
     const __m512d wi = _mm512_i32gather_pd(vi, in.omega, 8), wj = _mm512_i32gather_pd(vj, in.omega, 8);
     const __m512d vrx = _mm512_sub_pd(_mm512_i32gather_pd(vi, in.vx, 8), _mm512_i32gather_pd(vj, in.vx, 8));
     const __m512d vry = _mm512_sub_pd(_mm512_i32gather_pd(vi, in.vy, 8), _mm512_i32gather_pd(vj, in.vy, 8));
@@ -91,13 +94,14 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     const __m512d nx = _mm512_div_pd(_mm512_loadu_pd(b.dx + c), dist);
     const __m512d ny = _mm512_div_pd(_mm512_loadu_pd(b.dy + c), dist);
     const __m512d delta = _mm512_sub_pd(_mm512_add_pd(ri, rj), dist);
-    const __m512d m_eff = _mm512_div_pd(_mm512_mul_pd(mi, mj), _mm512_add_pd(mi, mj));
     const __m512d w_sum = _mm512_add_pd(_mm512_mul_pd(wi, ri), _mm512_mul_pd(wj, rj));
     // contact_force(): contact-point relative velocity, normal and tangential parts
     const __m512d ux = _mm512_add_pd(vrx, _mm512_mul_pd(w_sum, ny));
     const __m512d uy = _mm512_sub_pd(vry, _mm512_mul_pd(w_sum, nx));
     const __m512d vn = _mm512_add_pd(_mm512_mul_pd(ux, nx), _mm512_mul_pd(uy, ny));
-    const __m512d eta_n = _mm512_mul_pd(two_beta, _mm512_sqrt_pd(_mm512_mul_pd(m_eff, k_n)));
+    // normal_damping() of the pair, kept per list entry by the pipeline (bitwise the reference's value)
+    const __m512d eta_n =
+        _mm512_i32gather_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.ck + c)), in.eta_n, 8);
     __m512d f_n = _mm512_sub_pd(_mm512_mul_pd(k_n, delta), _mm512_mul_pd(eta_n, vn));
     if (cp.clip_normal) f_n = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(f_n, zero, _CMP_LT_OQ), f_n, zero);
     const __m512d vtx = _mm512_sub_pd(ux, _mm512_mul_pd(vn, nx));
@@ -123,7 +127,7 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
 
 void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
              int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces});
+  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces, /*pair_damping=*/true});
 }
 
 }  // namespace dem::kernels::SILODEM_AVX512_NS
