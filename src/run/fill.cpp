@@ -15,6 +15,9 @@ constexpr double kSettledPackingFraction = 0.83;
 // [1] after the gravity ramp, a dense fill's energy reaches the default threshold within about this fraction of
 // the schedule's length (measured: H = 250, settled_from ~46000 steps, fills of 62000-65000; silo_tiny ~0.03)
 constexpr double kDenseSettleFraction = 0.35;
+// [1] the pile counts as landed once its mean kinetic energy is this far below its peak (the fall's end: the drop
+// fill at H = 250 peaks at ~18 near step 1e5 and is below 0.07 by step 1.4e5)
+constexpr double kLandedDrop = 100.0;
 constexpr int64_t kDropFillStepsH250 = 299000;  // [steps] the drop protocol at D = 14, H = 250 (N = 10920)
 
 // Height [d] the top of the dense fill's lattice falls: lattice top minus the settled pile's height.
@@ -84,27 +87,41 @@ int64_t expected_fill_steps(const SimConfig& cfg) {
 
 FillEstimate::FillEstimate(const SimConfig& cfg)
     : must_reach_(std::max(cfg.fill_min_steps, FillSchedule::of(cfg).settled_from())),
+      expected_(expected_fill_steps(cfg)),
       threshold_(cfg.fill_ke_threshold) {}
 
 void FillEstimate::observe(int64_t k, double mean_ke) {
-  k_prev_ = k_last_;
-  e_prev_ = e_last_;
   k_last_ = k;
   e_last_ = mean_ke;
+  if (k_land_ >= 0) {
+    if (mean_ke < e_min_) {  // the settling's lower envelope: an avalanche's bump does not move it
+      e_min_ = mean_ke;
+      k_min_ = k;
+    }
+    return;
+  }
+  e_peak_ = std::max(e_peak_, mean_ke);
+  if (mean_ke * kLandedDrop < e_peak_) {
+    k_land_ = k_min_ = k;
+    e_land_ = e_min_ = mean_ke;
+  }
 }
 
 int64_t FillEstimate::to_go(int64_t k) const {
   const int64_t by_schedule = std::max<int64_t>(0, must_reach_ - k);
-  int64_t by_energy = k;  // not decaying (or not measured twice yet): as many steps again
-  if (k_prev_ >= 0 && e_last_ > 0.0 && e_prev_ > e_last_ && threshold_ > 0.0) {
-    if (e_last_ <= threshold_) {
-      by_energy = 0;
-    } else {
-      const double rate = std::log(e_prev_ / e_last_) / static_cast<double>(k_last_ - k_prev_);  // [1/step]
-      by_energy = static_cast<int64_t>(std::log(e_last_ / threshold_) / rate) - (k - k_last_);
+  const int64_t by_expectation = std::max<int64_t>(0, expected_ - k);
+  int64_t by_energy = 0;
+  if (k_last_ >= 0 && threshold_ > 0.0 && e_last_ > threshold_) {
+    if (k_land_ >= 0 && k_min_ > k_land_) {  // landed: the decay of the lowest energy since, extrapolated
+      const double rate = std::log(e_land_ / e_min_) / static_cast<double>(k_min_ - k_land_);  // [1/step]
+      by_energy = std::max<int64_t>(0, static_cast<int64_t>(std::log(e_min_ / threshold_) / rate) - (k - k_min_));
+    } else if (k_land_ >= 0) {  // landed, no lower energy since: as many steps again as since the landing
+      by_energy = k - k_land_;
+    } else if (by_expectation == 0) {  // past the expected length and still falling: as many steps again
+      by_energy = k;
     }
   }
-  return std::max<int64_t>({by_schedule, by_energy, 0});
+  return std::max<int64_t>({by_schedule, by_expectation, by_energy, 0});
 }
 
 }  // namespace dem

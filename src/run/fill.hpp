@@ -42,11 +42,13 @@ ContactParams fill_contact_params(const SimConfig& cfg);
 // steps (at least fill.min_steps); drop: the measured D = 14, H = 250 fill scaled by sqrt(N/10920).
 int64_t expected_fill_steps(const SimConfig& cfg);
 
-// The fill's progress, defined from the kinetic energy. Steps to go = the larger of (a) the steps before the
-// schedule lets the pile count as settled (fill.min_steps, the gravity ramp) and (b) the steps the mean kinetic
-// energy E needs to reach fill.ke_threshold at its decay rate r between the last two checks,
-// ln(E / ke_threshold) / r; while E is not decaying (grains still falling), (b) is as many steps again as done.
-// The progress line shows done / (done + to go), so it reaches 100 % when the pile settles.
+// The fill's progress. Steps to go = the largest of (a) the steps before the schedule lets the pile count as
+// settled (fill.min_steps, the gravity ramp), (b) the steps left of the protocol's expected length
+// (expected_fill_steps: the calibrated drop or dense fill, scaled to N), and (c), once the pile has landed (its
+// mean kinetic energy E 100x below its peak E_p at check k_p), the steps E needs to reach fill.ke_threshold at
+// the mean decay rate since the peak, ln(E_p / E) / (k - k_p); a fill past its expected length that has not
+// landed gets as many steps again as done. The progress line shows done / (done + to go), so it moves steadily
+// through the expected length, and only a fill longer than expected is paced by its energy.
 class FillEstimate {
  public:
   explicit FillEstimate(const SimConfig& cfg);
@@ -54,10 +56,10 @@ class FillEstimate {
   int64_t to_go(int64_t k) const;
 
  private:
-  int64_t must_reach_;
+  int64_t must_reach_, expected_;
   double threshold_;
-  int64_t k_prev_ = -1, k_last_ = -1;
-  double e_prev_ = 0, e_last_ = 0;
+  int64_t k_land_ = -1, k_min_ = -1, k_last_ = -1;
+  double e_peak_ = 0, e_land_ = 0, e_min_ = 0, e_last_ = 0;
 };
 
 }  // namespace dem
