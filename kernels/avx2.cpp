@@ -104,6 +104,15 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
   const __m256d eta_t_ratio = _mm256_set1_pd(cp.eta_t_ratio);
   const __m256d zero = _mm256_setzero_pd();
   const __m256d sign = _mm256_set1_pd(-0.0);
+  // First the normals, in place (rsq -> dist, dx -> n_x, dy -> n_y): a square root and two divisions per vector
+  // with nothing else in their way, so the divider overlaps them across iterations; the force law below then
+  // has one square root and two divisions on its critical path instead of two and four.
+  for (uint32_t c = 0; c < nc; c += 4) {
+    const __m256d dist = _mm256_sqrt_pd(_mm256_loadu_pd(b.rsq + c));
+    _mm256_storeu_pd(b.dx + c, _mm256_div_pd(_mm256_loadu_pd(b.dx + c), dist));
+    _mm256_storeu_pd(b.dy + c, _mm256_div_pd(_mm256_loadu_pd(b.dy + c), dist));
+    _mm256_storeu_pd(b.rsq + c, dist);
+  }
   for (uint32_t c = 0; c < nc; c += 4) {
     // entries up to nc rounded to kLanePad hold padding contacts: always four lanes
     const uint32_t *vi = b.ci + c, *vj = b.cj + c;
@@ -111,9 +120,8 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     const __m256d wi = load4(in.omega, vi), wj = load4(in.omega, vj);
     const __m256d vrx = _mm256_sub_pd(load4(in.vx, vi), load4(in.vx, vj));
     const __m256d vry = _mm256_sub_pd(load4(in.vy, vi), load4(in.vy, vj));
-    const __m256d dist = _mm256_sqrt_pd(_mm256_loadu_pd(b.rsq + c));
-    const __m256d nx = _mm256_div_pd(_mm256_loadu_pd(b.dx + c), dist);
-    const __m256d ny = _mm256_div_pd(_mm256_loadu_pd(b.dy + c), dist);
+    const __m256d dist = _mm256_loadu_pd(b.rsq + c);
+    const __m256d nx = _mm256_loadu_pd(b.dx + c), ny = _mm256_loadu_pd(b.dy + c);
     const __m256d delta = _mm256_sub_pd(_mm256_add_pd(ri, rj), dist);
     const __m256d w_sum = _mm256_add_pd(_mm256_mul_pd(wi, ri), _mm256_mul_pd(wj, rj));
     // contact_force(): contact-point relative velocity, normal and tangential parts
