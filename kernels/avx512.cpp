@@ -83,6 +83,14 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
   const __m512d eta_t_ratio = _mm512_set1_pd(cp.eta_t_ratio);
   const __m512d zero = _mm512_setzero_pd();
   const __m512d sign = _mm512_set1_pd(-0.0);
+  // First the normals, in place (rsq -> dist, dx -> n_x, dy -> n_y), as avx2.cpp does: the force law below then
+  // has one square root and two divisions on its critical path instead of two and four.
+  for (uint32_t c = 0; c < nc; c += 8) {
+    const __m512d dist = _mm512_sqrt_pd(_mm512_loadu_pd(b.rsq + c));
+    _mm512_storeu_pd(b.dx + c, _mm512_div_pd(_mm512_loadu_pd(b.dx + c), dist));
+    _mm512_storeu_pd(b.dy + c, _mm512_div_pd(_mm512_loadu_pd(b.dy + c), dist));
+    _mm512_storeu_pd(b.rsq + c, dist);
+  }
   for (uint32_t c = 0; c < nc; c += 8) {
     const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.ci + c));
     const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.cj + c));
@@ -90,9 +98,8 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     const __m512d wi = _mm512_i32gather_pd(vi, in.omega, 8), wj = _mm512_i32gather_pd(vj, in.omega, 8);
     const __m512d vrx = _mm512_sub_pd(_mm512_i32gather_pd(vi, in.vx, 8), _mm512_i32gather_pd(vj, in.vx, 8));
     const __m512d vry = _mm512_sub_pd(_mm512_i32gather_pd(vi, in.vy, 8), _mm512_i32gather_pd(vj, in.vy, 8));
-    const __m512d dist = _mm512_sqrt_pd(_mm512_loadu_pd(b.rsq + c));
-    const __m512d nx = _mm512_div_pd(_mm512_loadu_pd(b.dx + c), dist);
-    const __m512d ny = _mm512_div_pd(_mm512_loadu_pd(b.dy + c), dist);
+    const __m512d dist = _mm512_loadu_pd(b.rsq + c);
+    const __m512d nx = _mm512_loadu_pd(b.dx + c), ny = _mm512_loadu_pd(b.dy + c);
     const __m512d delta = _mm512_sub_pd(_mm512_add_pd(ri, rj), dist);
     const __m512d w_sum = _mm512_add_pd(_mm512_mul_pd(wi, ri), _mm512_mul_pd(wj, rj));
     // contact_force(): contact-point relative velocity, normal and tangential parts

@@ -39,8 +39,8 @@ struct ForceInputs {
 
 // One block's dense contacts. The distance pass fills ci, cj (ck, the contact's list entry, when the stages
 // use pair_damping), dx, dy, rsq (dx = x_i - x_j, rsq = dx^2 + dy^2, bitwise as the reference computes
-// them, so contact onset is decided identically); the force pass fills
-// fx, fy (force on i from j), ti = -r_i (n x F_t)_z and tj = -r_j (n x F_t)_z.
+// them, so contact onset is decided identically); the force pass fills fx, fy (force on i from j),
+// ti = -r_i (n x F_t)_z and tj = -r_j (n x F_t)_z, and may overwrite dx, dy, rsq (with n_x, n_y, |x_i - x_j|).
 struct ContactBlock {
   uint32_t *ci, *cj, *ck;
   double *dx, *dy, *rsq;
