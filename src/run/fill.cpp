@@ -112,7 +112,7 @@ int64_t FillEstimate::to_go(int64_t k) const {
   const int64_t by_expectation = std::max<int64_t>(0, expected_ - k);
   int64_t by_energy = 0;
   if (k_last_ >= 0 && threshold_ > 0.0 && e_last_ > threshold_) {
-    if (k_land_ >= 0 && k_min_ > k_land_) {  // landed: the decay of the lowest energy since, extrapolated
+    if (k_land_ >= 0 && k_min_ > k_land_ && e_min_ > 0.0) {  // landed: the lowest energy's decay, extrapolated
       const double rate = std::log(e_land_ / e_min_) / static_cast<double>(k_min_ - k_land_);  // [1/step]
       by_energy = std::max<int64_t>(0, static_cast<int64_t>(std::log(e_min_ / threshold_) / rate) - (k - k_min_));
     } else if (k_land_ >= 0) {  // landed, no lower energy since: as many steps again as since the landing

@@ -80,5 +80,16 @@ TEST(FillEstimate, NeverBelowTheSchedulesMinimum) {
   EXPECT_EQ(est.to_go(1000), 499000);
 }
 
+TEST(FillEstimate, AnEnergyOfZeroBeforeTheMinimumGivesAFiniteEstimate) {
+  SimConfig cfg = drop_fill();
+  cfg.fill_min_steps = 400000;
+  FillEstimate est(cfg);
+  est.observe(1000, 10.0);
+  est.observe(2000, 0.01);  // landed
+  est.observe(3000, 0.0);   // at rest before the schedule allows settling
+  est.observe(4000, 1.0);   // disturbed again
+  EXPECT_EQ(est.to_go(4000), 396000);  // the schedule's minimum; the zero energy gives no rate
+}
+
 }  // namespace
 }  // namespace dem
