@@ -6,8 +6,9 @@
 //  - candidates streamed 4 at a time across grains, their grains read by four scalar loads per vector (load4:
 //    cheaper than vgatherdpd on AMD Zen); touching ones compacted by a 16-entry permutation
 //    table (AVX2 has no compress instruction), stored with full-width stores
-//  - the force law of contact_model.hpp restated in intrinsics, in the same operation order, with FMA
-//    contraction off: each contact's force is bitwise the reference's (the equivalence test holds it to that)
+//  - the force pass is simd_force_pass.hpp's (the force law of contact_model.hpp over the wide operations of
+//    Wide below, in the same operation order, FMA contraction off): each contact's force is bitwise the
+//    reference's (the equivalence test holds it to that)
 //  - eta_n = normal_damping(m_eff) read per list entry (the pipeline keeps it from one list build to the
 //    next) instead of two mass gathers, a division and a square root per contact
 // Names: rsq = |x_i - x_j|^2, rsum = r_i + r_j, m_eff = m_i m_j / (m_i + m_j), w_sum = w_i r_i + w_j r_j.
@@ -17,6 +18,7 @@
 #include <immintrin.h>
 
 #include "kernels/pair_pipeline.hpp"
+#include "kernels/simd_force_pass.hpp"
 
 namespace dem::kernels::avx2 {
 namespace {
@@ -98,64 +100,33 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
   return nc;
 }
 
-void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
-  const __m256d k_n = _mm256_set1_pd(cp.k_n);
-  const __m256d mu = _mm256_set1_pd(cp.mu_p);
-  const __m256d eta_t_ratio = _mm256_set1_pd(cp.eta_t_ratio);
-  const __m256d zero = _mm256_setzero_pd();
-  const __m256d sign = _mm256_set1_pd(-0.0);
-  // First the normals, in place (rsq -> dist, dx -> n_x, dy -> n_y): a square root and two divisions per vector
-  // with nothing else in their way, so the divider overlaps them across iterations; the force law below then
-  // has one square root and two divisions on its critical path instead of two and four.
-  for (uint32_t c = 0; c < nc; c += 4) {
-    const __m256d dist = _mm256_sqrt_pd(_mm256_loadu_pd(b.rsq + c));
-    _mm256_storeu_pd(b.dx + c, _mm256_div_pd(_mm256_loadu_pd(b.dx + c), dist));
-    _mm256_storeu_pd(b.dy + c, _mm256_div_pd(_mm256_loadu_pd(b.dy + c), dist));
-    _mm256_storeu_pd(b.rsq + c, dist);
-  }
-  for (uint32_t c = 0; c < nc; c += 4) {
-    // entries up to nc rounded to kLanePad hold padding contacts: always four lanes
-    const uint32_t *vi = b.ci + c, *vj = b.cj + c;
-    const __m256d ri = load4(in.radius, vi), rj = load4(in.radius, vj);
-    const __m256d wi = load4(in.omega, vi), wj = load4(in.omega, vj);
-    const __m256d vrx = _mm256_sub_pd(load4(in.vx, vi), load4(in.vx, vj));
-    const __m256d vry = _mm256_sub_pd(load4(in.vy, vi), load4(in.vy, vj));
-    const __m256d dist = _mm256_loadu_pd(b.rsq + c);
-    const __m256d nx = _mm256_loadu_pd(b.dx + c), ny = _mm256_loadu_pd(b.dy + c);
-    const __m256d delta = _mm256_sub_pd(_mm256_add_pd(ri, rj), dist);
-    const __m256d w_sum = _mm256_add_pd(_mm256_mul_pd(wi, ri), _mm256_mul_pd(wj, rj));
-    // contact_force(): contact-point relative velocity, normal and tangential parts
-    const __m256d ux = _mm256_add_pd(vrx, _mm256_mul_pd(w_sum, ny));
-    const __m256d uy = _mm256_sub_pd(vry, _mm256_mul_pd(w_sum, nx));
-    const __m256d vn = _mm256_add_pd(_mm256_mul_pd(ux, nx), _mm256_mul_pd(uy, ny));
-    // normal_damping() of the pair, kept per list entry by the pipeline (bitwise the reference's value)
-    const __m256d eta_n = load4(in.eta_n, b.ck + c);
-    __m256d f_n = _mm256_sub_pd(_mm256_mul_pd(k_n, delta), _mm256_mul_pd(eta_n, vn));
-    if (cp.clip_normal) f_n = _mm256_blendv_pd(f_n, zero, _mm256_cmp_pd(f_n, zero, _CMP_LT_OQ));
-    const __m256d vtx = _mm256_sub_pd(ux, _mm256_mul_pd(vn, nx));
-    const __m256d vty = _mm256_sub_pd(uy, _mm256_mul_pd(vn, ny));
-    const __m256d vt = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(vtx, vtx), _mm256_mul_pd(vty, vty)));
-    const __m256d cap = _mm256_mul_pd(mu, _mm256_andnot_pd(sign, f_n));
-    const __m256d visc = _mm256_mul_pd(_mm256_mul_pd(eta_t_ratio, eta_n), vt);
-    // std::min(visc, cap) = cap < visc ? cap : visc
-    const __m256d ft = _mm256_blendv_pd(visc, cap, _mm256_cmp_pd(cap, visc, _CMP_LT_OQ));
-    const __m256d slip = _mm256_cmp_pd(vt, zero, _CMP_GT_OQ);  // F_t = 0 when v_t = 0
-    const __m256d neg_ft = _mm256_xor_pd(ft, sign);
-    const __m256d ftx = _mm256_and_pd(slip, _mm256_div_pd(_mm256_mul_pd(neg_ft, vtx), vt));
-    const __m256d fty = _mm256_and_pd(slip, _mm256_div_pd(_mm256_mul_pd(neg_ft, vty), vt));
-    const __m256d t_cross = _mm256_sub_pd(_mm256_mul_pd(nx, fty), _mm256_mul_pd(ny, ftx));
-    _mm256_storeu_pd(b.fx + c, _mm256_add_pd(_mm256_mul_pd(f_n, nx), ftx));
-    _mm256_storeu_pd(b.fy + c, _mm256_add_pd(_mm256_mul_pd(f_n, ny), fty));
-    _mm256_storeu_pd(b.ti + c, _mm256_mul_pd(_mm256_xor_pd(ri, sign), t_cross));
-    _mm256_storeu_pd(b.tj + c, _mm256_mul_pd(_mm256_xor_pd(rj, sign), t_cross));
-  }
-}
+// The wide operations simd_force_pass.hpp is written over: 4 doubles, masks as all-ones lanes.
+struct Wide {
+  using V = __m256d;
+  using M = __m256d;
+  static constexpr uint32_t kLanes = 4;
+  static V load(const double* p) { return _mm256_loadu_pd(p); }
+  static void store(double* p, V v) { _mm256_storeu_pd(p, v); }
+  static V set1(double a) { return _mm256_set1_pd(a); }
+  static V gather(const double* base, const uint32_t* idx) { return load4(base, idx); }
+  static V add(V a, V b) { return _mm256_add_pd(a, b); }
+  static V sub(V a, V b) { return _mm256_sub_pd(a, b); }
+  static V mul(V a, V b) { return _mm256_mul_pd(a, b); }
+  static V div(V a, V b) { return _mm256_div_pd(a, b); }
+  static V sqrt(V a) { return _mm256_sqrt_pd(a); }
+  static V neg(V a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
+  static V abs(V a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
+  static M lt(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+  static M gt(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+  static V select(M m, V a, V b) { return _mm256_blendv_pd(b, a, m); }
+  static V div_or_zero(M m, V a, V b) { return _mm256_and_pd(m, _mm256_div_pd(a, b)); }
+};
 
 }  // namespace
 
 void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
              int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces, /*pair_damping=*/true});
+  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &simd_contact_forces<Wide>, /*pair_damping=*/true});
 }
 
 }  // namespace dem::kernels::avx2

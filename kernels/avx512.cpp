@@ -3,8 +3,9 @@
 //
 // Changes relative to the reference (scalar.cpp), same arithmetic otherwise:
 //  - candidates streamed 8 at a time across grains; touching ones compacted with vcompress (no branches)
-//  - the force law of contact_model.hpp restated in intrinsics, in the same operation order, with FMA
-//    contraction off: each contact's force is bitwise the reference's (the equivalence test holds it to that)
+//  - the force pass is simd_force_pass.hpp's (the force law of contact_model.hpp over the wide operations of
+//    Wide below, in the same operation order, FMA contraction off): each contact's force is bitwise the
+//    reference's (the equivalence test holds it to that)
 //  - eta_n = normal_damping(m_eff) read per list entry (the pipeline keeps it from one list build to the
 //    next) instead of two mass gathers, a division and a square root per contact
 // Names: rsq = |x_i - x_j|^2, rsum = r_i + r_j, m_eff = m_i m_j / (m_i + m_j), w_sum = w_i r_i + w_j r_j.
@@ -19,6 +20,7 @@
 #endif
 
 #include "kernels/pair_pipeline.hpp"
+#include "kernels/simd_force_pass.hpp"
 
 namespace dem::kernels::SILODEM_AVX512_NS {
 namespace {
@@ -77,64 +79,35 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
   return nc;
 }
 
-void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
-  const __m512d k_n = _mm512_set1_pd(cp.k_n);
-  const __m512d mu = _mm512_set1_pd(cp.mu_p);
-  const __m512d eta_t_ratio = _mm512_set1_pd(cp.eta_t_ratio);
-  const __m512d zero = _mm512_setzero_pd();
-  const __m512d sign = _mm512_set1_pd(-0.0);
-  // First the normals, in place (rsq -> dist, dx -> n_x, dy -> n_y), as avx2.cpp does: the force law below then
-  // has one square root and two divisions on its critical path instead of two and four.
-  for (uint32_t c = 0; c < nc; c += 8) {
-    const __m512d dist = _mm512_sqrt_pd(_mm512_loadu_pd(b.rsq + c));
-    _mm512_storeu_pd(b.dx + c, _mm512_div_pd(_mm512_loadu_pd(b.dx + c), dist));
-    _mm512_storeu_pd(b.dy + c, _mm512_div_pd(_mm512_loadu_pd(b.dy + c), dist));
-    _mm512_storeu_pd(b.rsq + c, dist);
+// The wide operations simd_force_pass.hpp is written over: 8 doubles, AVX-512 lane masks.
+struct Wide {
+  using V = __m512d;
+  using M = __mmask8;
+  static constexpr uint32_t kLanes = 8;
+  static V load(const double* p) { return _mm512_loadu_pd(p); }
+  static void store(double* p, V v) { _mm512_storeu_pd(p, v); }
+  static V set1(double a) { return _mm512_set1_pd(a); }
+  static V gather(const double* base, const uint32_t* idx) {
+    return _mm512_i32gather_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx)), base, 8);
   }
-  for (uint32_t c = 0; c < nc; c += 8) {
-    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.ci + c));
-    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.cj + c));
-    const __m512d ri = _mm512_i32gather_pd(vi, in.radius, 8), rj = _mm512_i32gather_pd(vj, in.radius, 8);
-    const __m512d wi = _mm512_i32gather_pd(vi, in.omega, 8), wj = _mm512_i32gather_pd(vj, in.omega, 8);
-    const __m512d vrx = _mm512_sub_pd(_mm512_i32gather_pd(vi, in.vx, 8), _mm512_i32gather_pd(vj, in.vx, 8));
-    const __m512d vry = _mm512_sub_pd(_mm512_i32gather_pd(vi, in.vy, 8), _mm512_i32gather_pd(vj, in.vy, 8));
-    const __m512d dist = _mm512_loadu_pd(b.rsq + c);
-    const __m512d nx = _mm512_loadu_pd(b.dx + c), ny = _mm512_loadu_pd(b.dy + c);
-    const __m512d delta = _mm512_sub_pd(_mm512_add_pd(ri, rj), dist);
-    const __m512d w_sum = _mm512_add_pd(_mm512_mul_pd(wi, ri), _mm512_mul_pd(wj, rj));
-    // contact_force(): contact-point relative velocity, normal and tangential parts
-    const __m512d ux = _mm512_add_pd(vrx, _mm512_mul_pd(w_sum, ny));
-    const __m512d uy = _mm512_sub_pd(vry, _mm512_mul_pd(w_sum, nx));
-    const __m512d vn = _mm512_add_pd(_mm512_mul_pd(ux, nx), _mm512_mul_pd(uy, ny));
-    // normal_damping() of the pair, kept per list entry by the pipeline (bitwise the reference's value)
-    const __m512d eta_n =
-        _mm512_i32gather_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(b.ck + c)), in.eta_n, 8);
-    __m512d f_n = _mm512_sub_pd(_mm512_mul_pd(k_n, delta), _mm512_mul_pd(eta_n, vn));
-    if (cp.clip_normal) f_n = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(f_n, zero, _CMP_LT_OQ), f_n, zero);
-    const __m512d vtx = _mm512_sub_pd(ux, _mm512_mul_pd(vn, nx));
-    const __m512d vty = _mm512_sub_pd(uy, _mm512_mul_pd(vn, ny));
-    const __m512d vt = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(vtx, vtx), _mm512_mul_pd(vty, vty)));
-    const __m512d cap = _mm512_mul_pd(mu, _mm512_andnot_pd(sign, f_n));
-    const __m512d visc = _mm512_mul_pd(_mm512_mul_pd(eta_t_ratio, eta_n), vt);
-    // std::min(visc, cap) = cap < visc ? cap : visc
-    const __m512d ft = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(cap, visc, _CMP_LT_OQ), visc, cap);
-    const __mmask8 slip = _mm512_cmp_pd_mask(vt, zero, _CMP_GT_OQ);  // F_t = 0 when v_t = 0
-    const __m512d neg_ft = _mm512_xor_pd(ft, sign);
-    const __m512d ftx = _mm512_maskz_div_pd(slip, _mm512_mul_pd(neg_ft, vtx), vt);
-    const __m512d fty = _mm512_maskz_div_pd(slip, _mm512_mul_pd(neg_ft, vty), vt);
-    const __m512d t_cross = _mm512_sub_pd(_mm512_mul_pd(nx, fty), _mm512_mul_pd(ny, ftx));
-    _mm512_storeu_pd(b.fx + c, _mm512_add_pd(_mm512_mul_pd(f_n, nx), ftx));
-    _mm512_storeu_pd(b.fy + c, _mm512_add_pd(_mm512_mul_pd(f_n, ny), fty));
-    _mm512_storeu_pd(b.ti + c, _mm512_mul_pd(_mm512_xor_pd(ri, sign), t_cross));
-    _mm512_storeu_pd(b.tj + c, _mm512_mul_pd(_mm512_xor_pd(rj, sign), t_cross));
-  }
-}
+  static V add(V a, V b) { return _mm512_add_pd(a, b); }
+  static V sub(V a, V b) { return _mm512_sub_pd(a, b); }
+  static V mul(V a, V b) { return _mm512_mul_pd(a, b); }
+  static V div(V a, V b) { return _mm512_div_pd(a, b); }
+  static V sqrt(V a) { return _mm512_sqrt_pd(a); }
+  static V neg(V a) { return _mm512_xor_pd(a, _mm512_set1_pd(-0.0)); }
+  static V abs(V a) { return _mm512_andnot_pd(_mm512_set1_pd(-0.0), a); }
+  static M lt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+  static M gt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
+  static V select(M m, V a, V b) { return _mm512_mask_blend_pd(m, b, a); }
+  static V div_or_zero(M m, V a, V b) { return _mm512_maskz_div_pd(m, a, b); }
+};
 
 }  // namespace
 
 void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
              int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces, /*pair_damping=*/true});
+  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &simd_contact_forces<Wide>, /*pair_damping=*/true});
 }
 
 }  // namespace dem::kernels::SILODEM_AVX512_NS
