@@ -18,7 +18,9 @@ constexpr double kDenseSettleFraction = 0.35;
 // [1] the pile counts as landed once its mean kinetic energy is this far below its peak (the fall's end: the drop
 // fill at H = 250 peaks at ~18 near step 1e5 and is below 0.07 by step 1.4e5)
 constexpr double kLandedDrop = 100.0;
-constexpr int64_t kDropFillStepsH250 = 299000;  // [steps] the drop protocol at D = 14, H = 250 (N = 10920)
+// [steps] the drop protocol at D = 14, H = 250 (N = 10920): the mean of five measured fills, 238000-299000
+// (seed 1 and bench/compare_fill.sh's four members, 2026-12-17)
+constexpr int64_t kDropFillStepsH250 = 258000;
 
 // Height [d] the top of the dense fill's lattice falls: lattice top minus the settled pile's height.
 double fall_height(const SimConfig& cfg) {
