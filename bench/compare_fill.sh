@@ -6,12 +6,12 @@
 #   bench/compare_fill.sh /tmp/fillcmp "fill.protocol=drop" "fill.protocol=dense fill.friction=0.1"
 # env: SILODEM (build/silodem), RUNS (4 members a side), JOBS (2), TRANSIENT (100000, the paper's), STEPS (200000
 # recorded), CONFIG (configs/paper-D14-H250.toml). Each member draws its own fill (member seeds differ); A and B use
-# the same member seeds, so any difference is the protocol's. Cost at N = 10920 on 2 cores: ~15-30 min.
+# the same member seeds, so any difference is the protocol's. Cost at N = 10920: ~30 min on 2 cores (drop fills).
 # The members' fill_steps and fill wall times are printed too (summary.json), and the settled pile tops.
 set -euo pipefail
 [[ $# -eq 3 ]] || { sed -n 2,9p "$0" >&2; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)
-out=$1 a=$2 b=$3
+out=$(realpath -m "$1") a=$2 b=$3  # absolute: the comparison runs from python/
 silodem=${SILODEM:-$here/../build/silodem}
 config=${CONFIG:-$here/../configs/paper-D14-H250.toml}
 runs=${RUNS:-4} jobs=${JOBS:-2} transient=${TRANSIENT:-100000} steps=${STEPS:-200000}

@@ -3,7 +3,10 @@
 `python3 -m silodem.compare A B` (A, B: ensemble folders or their merged/) prints, for the discharge rate and each
 centreline quantity, how many bins differ by more than Z combined standard errors, how many that would be by
 chance (Student t with Welch's degrees of freedom: with 4 members a side, about 5 % of bins at Z = 2.5), and the
-mean relative difference with its standard error. bench/compare_fill.sh uses it to compare fill protocols.
+mean relative difference (B - A) / A over the bins, weighted by the inverse of each bin's sampling variance, with
+its standard error from those variances (bins taken as independent: neighbouring bins are correlated, so read
+it as a lower bound). phi has no standard error: its mean difference is unweighted and its error is the bins'
+scatter. bench/compare_fill.sh uses it to compare fill protocols.
 """
 
 from __future__ import annotations
@@ -29,8 +32,8 @@ class Comparison:
     bins: int             # bins where both sides have a value and a standard error
     beyond: int           # of those, |a - b| > z * sqrt(se_a^2 + se_b^2)
     expected: float       # bins beyond by chance alone if both sides sample one flow
-    rel_diff: float       # mean over bins of (b - a) / a
-    rel_diff_se: float    # its standard error (bins taken as independent)
+    rel_diff: float       # mean over bins of (b - a) / a, weighted by 1 / its sampling variance (phi: unweighted)
+    rel_diff_se: float    # its standard error (bins taken as independent; phi: the bins' scatter)
 
 
 def merged_dir(path: str | Path) -> Path:
@@ -42,8 +45,28 @@ def merged_dir(path: str | Path) -> Path:
     return p
 
 
-def _members(p: Path) -> int:
-    return int(json.loads((p / "summary.json").read_text()).get("members", 1))
+def read_summary(p: Path) -> dict:
+    """A merged (or run) folder's summary.json: discharge_rate, its s.e. (null -> NaN) and members (1 if absent)."""
+    f = p / "summary.json"
+    try:
+        s = json.loads(f.read_text())
+        rate = s["discharge_rate"]
+        se = s.get("discharge_rate_se")
+        return {"discharge_rate": float(rate), "discharge_rate_se": float("nan") if se is None else float(se),
+                "members": int(s.get("members", 1))}
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise CorruptFileError(f, f"not JSON ({e})") from None
+    except KeyError as e:
+        raise CorruptFileError(f, f"no key {e}") from None
+    except (TypeError, ValueError) as e:
+        raise CorruptFileError(f, f"a value is not a number ({e})") from None
+
+
+def _welch_dof(sa, sb, members_a: int, members_b: int):
+    """Welch-Satterthwaite degrees of freedom of a - b from the standard errors and the members behind them."""
+    sa, sb = np.asarray(sa, float), np.asarray(sb, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (sa**2 + sb**2) ** 2 / (sa**4 / max(members_a - 1, 1) + sb**4 / max(members_b - 1, 1))
 
 
 def compare_columns(a: pd.DataFrame, b: pd.DataFrame, members_a: int, members_b: int,
@@ -68,38 +91,54 @@ def compare_columns(a: pd.DataFrame, b: pd.DataFrame, members_a: int, members_b:
         va, vb, sa, sb = va[ok], vb[ok], sa[ok], sb[ok]
         comb = np.sqrt(sa**2 + sb**2)
         beyond = int((np.abs(va - vb) > z * comb).sum())
-        # Welch-Satterthwaite degrees of freedom per bin, from the members behind each standard error
-        dof = comb**4 / (sa**4 / max(members_a - 1, 1) + sb**4 / max(members_b - 1, 1))
-        expected = float((2.0 * stats.t.sf(z, dof)).sum())
+        expected = float((2.0 * stats.t.sf(z, _welch_dof(sa, sb, members_a, members_b))).sum())
+        # (b - a) / a per bin and its sampling variance (first order in the two standard errors)
         rel = (vb - va) / va
-        out.append(Comparison(q, int(ok.sum()), beyond, expected, float(rel.mean()) if len(rel) else float("nan"),
-                              float(rel.std(ddof=1) / np.sqrt(len(rel))) if len(rel) > 1 else float("nan")))
+        var = (sb**2 + (vb / va) ** 2 * sa**2) / va**2
+        w = 1.0 / var
+        mean = float((w * rel).sum() / w.sum()) if len(rel) else float("nan")
+        se = float(1.0 / np.sqrt(w.sum())) if len(rel) else float("nan")
+        out.append(Comparison(q, int(ok.sum()), beyond, expected, mean, se))
     return out
 
 
 def compare_rates(sa: dict, sb: dict, z: float = 2.5) -> Comparison:
-    a, b = float(sa["discharge_rate"]), float(sb["discharge_rate"])
-    ea, eb = float(sa.get("discharge_rate_se", float("nan"))), float(sb.get("discharge_rate_se", float("nan")))
+    """sa, sb: read_summary() of each side."""
+    a, b = sa["discharge_rate"], sb["discharge_rate"]
+    ea, eb = sa["discharge_rate_se"], sb["discharge_rate_se"]
     comb = float(np.hypot(ea, eb))
-    dof = comb**4 / (ea**4 / max(sa.get("members", 2) - 1, 1) + eb**4 / max(sb.get("members", 2) - 1, 1))
+    if not np.isfinite(comb) or comb == 0.0 or a == 0.0:  # no error to test against (one member, or no exits)
+        rel = (b - a) / a if a != 0.0 else float("nan")
+        return Comparison("discharge_rate", 0, 0, float("nan"), rel, float("nan"))
+    dof = float(_welch_dof(ea, eb, sa["members"], sb["members"]))
     return Comparison("discharge_rate", 1, int(abs(a - b) > z * comb), float(2.0 * stats.t.sf(z, dof)),
                       (b - a) / a, comb / a)
 
 
+def read_centreline(p: Path) -> pd.DataFrame:
+    f = p / "tables" / "centreline.csv"
+    try:
+        t = pd.read_csv(f)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
+        raise CorruptFileError(f, f"not a CSV table ({e})") from None
+    if "y" not in t.columns:
+        raise CorruptFileError(f, "no column 'y'")
+    return t
+
+
 def compare(path_a, path_b, columns=DEFAULT_COLUMNS, z: float = 2.5) -> list[Comparison]:
     pa, pb = merged_dir(path_a), merged_dir(path_b)
-    ta = pd.read_csv(pa / "tables" / "centreline.csv")
-    tb = pd.read_csv(pb / "tables" / "centreline.csv")
-    sa, sb = json.loads((pa / "summary.json").read_text()), json.loads((pb / "summary.json").read_text())
+    ta, tb = read_centreline(pa), read_centreline(pb)
+    sa, sb = read_summary(pa), read_summary(pb)
     where = f"{pa / 'tables' / 'centreline.csv'} or {pb / 'tables' / 'centreline.csv'}"
-    return [compare_rates(sa, sb, z)] + compare_columns(ta, tb, _members(pa), _members(pb), columns, z, where)
+    return [compare_rates(sa, sb, z)] + compare_columns(ta, tb, sa["members"], sb["members"], columns, z, where)
 
 
 def to_markdown(rows: list[Comparison], z: float) -> str:
-    lines = [f"| quantity | bins | beyond {z:g} s.e. | expected by chance | mean (B - A) / A |",
+    lines = [f"| quantity | bins | beyond {z:g} s.e. | expected by chance | weighted mean (B - A) / A |",
              "|---|---|---|---|---|"]
     for r in rows:
-        exp = "" if np.isnan(r.expected) else f"{r.expected:.1f}"
+        exp = "" if np.isnan(r.expected) else f"{r.expected:.2f}"
         beyond = "" if np.isnan(r.expected) else str(r.beyond)
         lines.append(f"| {r.quantity} | {r.bins} | {beyond} | {exp} | {100 * r.rel_diff:+.2f} % "
                      f"+- {100 * r.rel_diff_se:.2f} % |")
