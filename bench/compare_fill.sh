@@ -3,11 +3,11 @@
 # in their fill settings, then python3 -m silodem.compare on their merged tables (discharge rate; centreline v, I, phi).
 #
 # Usage: bench/compare_fill.sh OUT "A settings" "B settings"     e.g.
-#   bench/compare_fill.sh /tmp/fillcmp "fill.protocol=drop" "fill.protocol=dense fill.friction=0.1"
+#   bench/compare_fill.sh /tmp/fillcmp "fill.protocol=drop" "fill.protocol=dense fill.damping=0"
 # env: SILODEM (build/silodem), RUNS (4 members a side), JOBS (2), TRANSIENT (100000, the paper's), STEPS (200000
 # recorded), CONFIG (configs/paper-D14-H250.toml). Each member draws its own fill (member seeds differ); A and B use
 # the same member seeds, so any difference is the protocol's. Cost at N = 10920: ~30 min on 2 cores (drop fills).
-# The members' fill_steps and fill wall times are printed too (summary.json), and the settled pile tops.
+# Each side's fill steps and settled pile tops (summary.json) are printed too, and the fill's share of a paper member.
 set -euo pipefail
 [[ $# -eq 3 ]] || { sed -n 2,9p "$0" >&2; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)

@@ -12,7 +12,6 @@ scatter. bench/compare_fill.sh uses it to compare fill protocols.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +20,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from .data import read_csv, read_json
 from .errors import CorruptFileError, MissingFileError, SilodemDataError
 
 DEFAULT_COLUMNS = ("v", "I", "phi")
@@ -48,14 +48,11 @@ def merged_dir(path: str | Path) -> Path:
 def read_summary(p: Path) -> dict:
     """A merged (or run) folder's summary.json: discharge_rate, its s.e. (null -> NaN) and members (1 if absent)."""
     f = p / "summary.json"
+    s = read_json(f)
     try:
-        s = json.loads(f.read_text())
-        rate = s["discharge_rate"]
         se = s.get("discharge_rate_se")
-        return {"discharge_rate": float(rate), "discharge_rate_se": float("nan") if se is None else float(se),
-                "members": int(s.get("members", 1))}
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise CorruptFileError(f, f"not JSON ({e})") from None
+        return {"discharge_rate": float(s["discharge_rate"]),
+                "discharge_rate_se": float("nan") if se is None else float(se), "members": int(s.get("members", 1))}
     except KeyError as e:
         raise CorruptFileError(f, f"no key {e}") from None
     except (TypeError, ValueError) as e:
@@ -117,10 +114,7 @@ def compare_rates(sa: dict, sb: dict, z: float = 2.5) -> Comparison:
 
 def read_centreline(p: Path) -> pd.DataFrame:
     f = p / "tables" / "centreline.csv"
-    try:
-        t = pd.read_csv(f)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
-        raise CorruptFileError(f, f"not a CSV table ({e})") from None
+    t = read_csv(f)
     if "y" not in t.columns:
         raise CorruptFileError(f, "no column 'y'")
     return t

@@ -102,13 +102,13 @@ def test_bad_summaries_and_tables_name_their_file(tmp_path):
     (d / "tables" / "centreline.csv").write_text("y,v,v_se\n0,1,0.1\n")
     (d / "summary.json").write_text('{"discharge_rate": 1.0, "discharge_rate_se": null}')
     assert np.isnan(compare.read_summary(d)["discharge_rate_se"]) and compare.read_summary(d)["members"] == 1
-    for text, reason in (("{", "not JSON"), ('{"members": 4}', "no key"), ('{"discharge_rate": "x"}', "not a number")):
+    for text, reason in (("{", "not valid JSON"), ('{"members": 4}', "no key"), ('{"discharge_rate": "x"}', "not a number")):
         (d / "summary.json").write_text(text)
         with pytest.raises(compare.CorruptFileError, match=reason) as e:
             compare.read_summary(d)
         assert str(d / "summary.json") in str(e.value)
     (d / "tables" / "centreline.csv").write_text("")
-    with pytest.raises(compare.CorruptFileError, match="not a CSV") as e:
+    with pytest.raises(compare.CorruptFileError, match="empty") as e:
         compare.read_centreline(d)
     assert "centreline.csv" in str(e.value)
 
