@@ -2,7 +2,8 @@
 # compare_lammps.sh -- throughput of LAMMPS and silodem on the same flowing D = 14, N = 10920 silo, one after the other.
 # Owns the comparison protocol; not the decks (bench/lammps/, copied from the LAMMPS anchor) or the silodem config.
 #
-# Usage: bench/compare_lammps.sh [path/to/silodem]      (env: NSTEPS=20000 LAMMPS steps per run, REPS=1)
+# Usage: bench/compare_lammps.sh [path/to/silodem]      (env: NSTEPS=20000 LAMMPS steps per run, REPS=1; with
+#   REPS > 1 a last table gives the medians)
 # Needs: lmp (Debian lammps, GRANULAR + PYTHON), mpirun, python3-lammps, python3-numpy:
 #   apt-get install -y lammps openmpi-bin python3-lammps python3-numpy
 #
@@ -40,6 +41,30 @@ silodem_run() {  # silodem_run <dir> <threads> <seed>; spinning OpenMP threads: 
   OMP_WAIT_POLICY=active "$silodem" run "$here/silo_flow_D14.toml" --out "$1" --threads "$2" --seed "$3" >"$1.log" 2>&1
 }
 
+# print_table <rates file> <title>: the table of the file's last line (one rep), or, for a title starting with
+# "median", of every line: median rates, and each ratio the median of its per-rep ratios.
+print_table() {
+  python3 - "$1" "$2" <<'EOF'
+import statistics, sys
+rows = [list(map(float, line.split())) for line in open(sys.argv[1])]
+title = sys.argv[2]
+if not title.startswith("median"):
+    rows = rows[-1:]
+l1, l2, s1, s2, m1, m2, e = ([r[k] for r in rows] for k in range(7))
+m12 = [a + b for a, b in zip(m1, m2)]
+med = statistics.median
+ratio = lambda a, b: med([x / y for x, y in zip(a, b)])
+print("%-44s %14s %8s   (%s)" % ("run (particle-steps/s)", "rate", "ratio", title))
+print("%-44s %14.3e %8s" % ("LAMMPS 1 core", med(l1), ""))
+print("%-44s %14.3e %8s" % ("LAMMPS 2 MPI ranks", med(l2), ""))
+print("%-44s %14.3e %7.2fx" % ("silodem 1 thread          / LAMMPS 1 core", med(s1), ratio(s1, l1)))
+print("%-44s %14.3e %7.2fx" % ("silodem 2 threads         / LAMMPS 2 ranks", med(s2), ratio(s2, l2)))
+print("%-44s %14.3e %7.2fx" % ("silodem 2 members x 1 th. / LAMMPS 2 ranks", med(m12), ratio(m12, l2)))
+print("%-44s %14.3e %7.2fx" % ("ensemble --jobs 2, all phases / LAMMPS 1 core", med(e), ratio(e, l1)))
+print("%-44s %14s %7.2fx" % ("silodem 2 threads         / its 1 thread", "", ratio(s2, s1)))
+EOF
+}
+
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc --all) cores; silodem: $silodem ($("$silodem" kernels | awk '$3 == "*" {print $1}') selected by auto)"
 for rep in $(seq 1 "$reps"); do
   l1=$(lammps_rate 1 np1_r$rep)
@@ -63,16 +88,8 @@ for k in range(2):
     s = json.load(open('e_r$rep/member-%03d/summary.json' % k))
     ps += s['particles'] * (s['fill_steps'] + s['transient_steps'] + s['steps'])
 print('%.4g' % (ps / t))" "$t1" "$t0")
-  python3 - "$l1" "$l2" "$s1" "$s2" "$m1" "$m2" "$e" <<'EOF'
-import sys
-l1, l2, s1, s2, m1, m2, e = map(float, sys.argv[1:])
-print("%-44s %14s %8s" % ("run (particle-steps/s)", "rate", "ratio"))
-print("%-44s %14.3e %8s" % ("LAMMPS 1 core", l1, ""))
-print("%-44s %14.3e %8s" % ("LAMMPS 2 MPI ranks", l2, ""))
-print("%-44s %14.3e %7.2fx" % ("silodem 1 thread          / LAMMPS 1 core", s1, s1 / l1))
-print("%-44s %14.3e %7.2fx" % ("silodem 2 threads         / LAMMPS 2 ranks", s2, s2 / l2))
-print("%-44s %14.3e %7.2fx" % ("silodem 2 members x 1 th. / LAMMPS 2 ranks", m1 + m2, (m1 + m2) / l2))
-print("%-44s %14.3e %7.2fx" % ("ensemble --jobs 2, all phases / LAMMPS 1 core", e, e / l1))
-EOF
+  echo "$l1 $l2 $s1 $s2 $m1 $m2 $e" >>rates.txt
+  print_table rates.txt "rep $rep"
 done
+if [ "$reps" -gt 1 ]; then print_table rates.txt "median of $reps reps; each ratio the median of the reps' ratios"; fi
 echo "logs and summaries: $work"
