@@ -41,15 +41,15 @@ silodem_run() {  # silodem_run <dir> <threads> <seed>; spinning OpenMP threads: 
   OMP_WAIT_POLICY=active "$silodem" run "$here/silo_flow_D14.toml" --out "$1" --threads "$2" --seed "$3" >"$1.log" 2>&1
 }
 
-# print_table <rates file> <title>: the table of the file's last line (one rep), or, for a title starting with
-# "median", of every line: median rates, and each ratio the median of its per-rep ratios.
+# print_table <rates file> last|all <title>: the table of the file's last line (one rep), or of all its lines:
+# median rates, and each ratio the median of its per-rep ratios.
 print_table() {
-  python3 - "$1" "$2" <<'EOF'
+  python3 - "$1" "$2" "$3" <<'EOF'
 import statistics, sys
 rows = [list(map(float, line.split())) for line in open(sys.argv[1])]
-title = sys.argv[2]
-if not title.startswith("median"):
+if sys.argv[2] == "last":
     rows = rows[-1:]
+title = sys.argv[3]
 l1, l2, s1, s2, m1, m2, e = ([r[k] for r in rows] for k in range(7))
 m12 = [a + b for a, b in zip(m1, m2)]
 med = statistics.median
@@ -89,7 +89,7 @@ for k in range(2):
     ps += s['particles'] * (s['fill_steps'] + s['transient_steps'] + s['steps'])
 print('%.4g' % (ps / t))" "$t1" "$t0")
   echo "$l1 $l2 $s1 $s2 $m1 $m2 $e" >>rates.txt
-  print_table rates.txt "rep $rep"
+  print_table rates.txt last "rep $rep"
 done
-if [ "$reps" -gt 1 ]; then print_table rates.txt "median of $reps reps; each ratio the median of the reps' ratios"; fi
+if [ "$reps" -gt 1 ]; then print_table rates.txt all "median of $reps reps; each ratio the median of the reps' ratios"; fi
 echo "logs and summaries: $work"
