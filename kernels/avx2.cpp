@@ -17,6 +17,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
 
+#include "kernels/fast_force_pass.hpp"
 #include "kernels/pair_pipeline.hpp"
 #include "kernels/simd_force_pass.hpp"
 
@@ -51,6 +52,8 @@ inline __m256d load4(const double* base, const uint32_t* idx) {
   return _mm256_insertf128_pd(_mm256_castpd128_pd256(lo), hi, 1);
 }
 
+// kCarryRadii: also store r_i and r_j of each contact (the fast tier's force pass reads them there).
+template <bool kCarryRadii>
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
   // locals, so the stores below cannot be taken to alias the inputs
   const double *x = in.x, *y = in.y, *r = in.radius;
@@ -95,12 +98,16 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
     _mm256_storeu_pd(bdx + nc, compress_pd(dx, perm_pd));
     _mm256_storeu_pd(bdy + nc, compress_pd(dy, perm_pd));
     _mm256_storeu_pd(brsq + nc, compress_pd(rsq, perm_pd));
+    if constexpr (kCarryRadii) {
+      _mm256_storeu_pd(b.ri + nc, compress_pd(ri, perm_pd));
+      _mm256_storeu_pd(b.rj + nc, compress_pd(rj, perm_pd));
+    }
     nc += static_cast<uint32_t>(__builtin_popcount(static_cast<unsigned>(touch)));
   }
   return nc;
 }
 
-// The wide operations simd_force_pass.hpp is written over: 4 doubles, masks as all-ones lanes.
+// The wide operations simd_force_pass.hpp and fast_force_pass.hpp are written over: 4 doubles, masks as all-ones lanes.
 struct Wide {
   using V = __m256d;
   using M = __m256d;
@@ -120,13 +127,26 @@ struct Wide {
   static M gt(V a, V b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
   static V select(M m, V a, V b) { return _mm256_blendv_pd(b, a, m); }
   static V div_or_zero(M m, V a, V b) { return _mm256_and_pd(m, _mm256_div_pd(a, b)); }
+  // fast tier only
+  static V fmadd(V a, V b, V c) { return _mm256_fmadd_pd(a, b, c); }
+  static V fnmadd(V a, V b, V c) { return _mm256_fnmadd_pd(a, b, c); }
+  static V min(V a, V b) { return _mm256_min_pd(a, b); }
+  static V gather_rows(const double* base, const uint32_t* idx, uint32_t /*n*/) { return load4(base, idx); }
 };
 
 }  // namespace
 
 void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
              int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &simd_contact_forces<Wide>, /*pair_damping=*/true});
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<false>, &simd_contact_forces<Wide>, /*pair_damping=*/true});
+}
+
+void compute_fast(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
+                  int threads, KernelScratch& scratch) {
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
+                               /*carry_radii=*/true});
 }
 
 }  // namespace dem::kernels::avx2

@@ -19,6 +19,7 @@
 #define SILODEM_AVX512_NS avx512
 #endif
 
+#include "kernels/fast_force_pass.hpp"
 #include "kernels/pair_pipeline.hpp"
 #include "kernels/simd_force_pass.hpp"
 
@@ -43,6 +44,8 @@ inline void load_i_side(const double* x, const double* y, const double* r, uint3
   }
 }
 
+// kCarryRadii: also store r_i and r_j of each contact (the fast tier's force pass reads them there).
+template <bool kCarryRadii>
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
   // locals, so the stores below cannot be taken to alias the inputs
   const double *x = in.x, *y = in.y, *r = in.radius;
@@ -74,12 +77,16 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
     _mm512_storeu_pd(bdx + nc, _mm512_maskz_compress_pd(touch, dx));
     _mm512_storeu_pd(bdy + nc, _mm512_maskz_compress_pd(touch, dy));
     _mm512_storeu_pd(brsq + nc, _mm512_maskz_compress_pd(touch, rsq));
+    if constexpr (kCarryRadii) {
+      _mm512_storeu_pd(b.ri + nc, _mm512_maskz_compress_pd(touch, ri));
+      _mm512_storeu_pd(b.rj + nc, _mm512_maskz_compress_pd(touch, rj));
+    }
     nc += static_cast<uint32_t>(__builtin_popcount(touch));
   }
   return nc;
 }
 
-// The wide operations simd_force_pass.hpp is written over: 8 doubles, AVX-512 lane masks.
+// The wide operations simd_force_pass.hpp and fast_force_pass.hpp are written over: 8 doubles, AVX-512 lane masks.
 struct Wide {
   using V = __m512d;
   using M = __mmask8;
@@ -101,13 +108,36 @@ struct Wide {
   static M gt(V a, V b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
   static V select(M m, V a, V b) { return _mm512_mask_blend_pd(m, b, a); }
   static V div_or_zero(M m, V a, V b) { return _mm512_maskz_div_pd(m, a, b); }
+  // fast tier only
+  static V fmadd(V a, V b, V c) { return _mm512_fmadd_pd(a, b, c); }
+  static V fnmadd(V a, V b, V c) { return _mm512_fnmadd_pd(a, b, c); }
+  static V min(V a, V b) { return _mm512_min_pd(a, b); }
+  // base[idx[0..7]] for ascending idx: within a 16-grain window (the usual case: a row has ~1.5 contacts) two
+  // contiguous loads and a permute, as the distance pass reads its i-side; else a gather. The same values.
+  static V gather_rows(const double* base, const uint32_t* idx, uint32_t n) {
+    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx));
+    const uint32_t i0 = idx[0];
+    if (idx[7] - i0 < 16 && i0 + 16 <= n) {
+      const __m512i w = _mm512_cvtepu32_epi64(_mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
+      return _mm512_permutex2var_pd(_mm512_loadu_pd(base + i0), w, _mm512_loadu_pd(base + i0 + 8));
+    }
+    return _mm512_i32gather_pd(vi, base, 8);
+  }
 };
 
 }  // namespace
 
 void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
              int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &simd_contact_forces<Wide>, /*pair_damping=*/true});
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<false>, &simd_contact_forces<Wide>, /*pair_damping=*/true});
+}
+
+void compute_fast(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
+                  int threads, KernelScratch& scratch) {
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
+                               /*carry_radii=*/true});
 }
 
 }  // namespace dem::kernels::SILODEM_AVX512_NS

@@ -49,11 +49,18 @@ constexpr uint32_t kAvx2Fma = 1u << 0;
 constexpr uint32_t kAvx512 = 1u << 1;  // F + DQ + VL
 }  // namespace isa
 
+// reference: bitwise the scalar kernel at one thread (the oracle and the tier the byte-identity tests run on);
+// fast: the same model in another operation order, held to a stated tolerance of the scalar kernel
+// (tests/kernels/test_fast_tier.cpp) and to the same flow (bench/compare_tiers.sh); deterministic per thread count.
+enum class KernelTier { kReference, kFast };
+std::string_view tier_name(KernelTier t);  // "reference", "fast"
+
 struct KernelInfo {
   std::string_view name;         // "avx2"; also the value of --kernel and DEM_KERNEL
   std::string_view description;  // "AVX2+FMA, 4 doubles per register"
   uint32_t required_isa;         // isa:: bitmask; 0 = runs anywhere
   ContactKernelFn fn;
+  KernelTier tier = KernelTier::kReference;
 };
 
 uint32_t cpu_isa();                              // isa:: bits this CPU (and OS) supports

@@ -6,6 +6,12 @@
 namespace dem::kernels {
 namespace scalar { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
 namespace compact { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
-namespace avx2 { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
-namespace avx512 { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
+namespace avx2 {
+void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+}  // namespace avx2
+namespace avx512 {
+void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+}  // namespace avx512
 }  // namespace dem::kernels

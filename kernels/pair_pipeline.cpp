@@ -23,7 +23,7 @@ struct Spill {  // the j-side of a contact whose j belongs to a later thread's r
 // before it is read, so results never depend on it (it is not state, just memory kept to avoid page faults).
 struct Scratch {
   AlignedVector<uint32_t> ci, cj, ck;
-  AlignedVector<double> dx, dy, rsq, fx, fy, ti, tj;
+  AlignedVector<double> dx, dy, rsq, fx, fy, ti, tj, ri, rj;
   std::vector<Spill> spill;
   std::vector<PairContact> log;
   ContactBlock block() {
@@ -31,8 +31,10 @@ struct Scratch {
       const std::size_t cap = kBlockPairs + kLanePad;
       ci.resize(cap); cj.resize(cap); ck.resize(cap);
       dx.resize(cap); dy.resize(cap); rsq.resize(cap); fx.resize(cap); fy.resize(cap); ti.resize(cap); tj.resize(cap);
+      ri.resize(cap); rj.resize(cap);
     }
-    return {ci.data(), cj.data(), ck.data(), dx.data(), dy.data(), rsq.data(), fx.data(), fy.data(), ti.data(), tj.data()};
+    return {ci.data(), cj.data(), ck.data(), dx.data(), dy.data(), rsq.data(), fx.data(), fy.data(), ti.data(), tj.data(),
+            ri.data(), rj.data()};
   }
 };
 
@@ -82,6 +84,7 @@ void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams
     for (uint32_t c = nc; c < (nc + kLanePad - 1) / kLanePad * kLanePad; ++c) {
       b.ci[c] = b.cj[c] = b.ck[c] = 0;
       b.dx[c] = 1.0; b.dy[c] = 0.0; b.rsq[c] = 1.0;
+      b.ri[c] = b.rj[c] = 0.5;
     }
     stages.contact_forces(fin, cp, b, nc);
     accumulate(b, nc, i1, fx, fy, tq, s.spill);
@@ -160,7 +163,7 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
     }
     eta_n = mem.pair_eta.data();
   }
-  const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data(), eta_n};
+  const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data(), eta_n, n};
   const bool want_log = log != nullptr;
 
   const int threads = std::clamp(static_cast<int>(npairs / kMinPairsPerThread), 1, std::max(1, max_threads));

@@ -35,16 +35,19 @@ struct PairInputs {
 struct ForceInputs {
   const double *vx, *vy, *omega, *radius, *mass;
   const double* eta_n;
+  uint32_t n;  // grains (a stage reading a window of consecutive grains stays below it)
 };
 
 // One block's dense contacts. The distance pass fills ci, cj (ck, the contact's list entry, when the stages
 // use pair_damping), dx, dy, rsq (dx = x_i - x_j, rsq = dx^2 + dy^2, bitwise as the reference computes
 // them, so contact onset is decided identically); the force pass fills fx, fy (force on i from j),
 // ti = -r_i (n x F_t)_z and tj = -r_j (n x F_t)_z, and may overwrite dx, dy, rsq (with n_x, n_y, |x_i - x_j|).
+// ri, rj: the two radii, written by a distance pass whose stages say carry_radii (it has loaded them anyway).
 struct ContactBlock {
   uint32_t *ci, *cj, *ck;
   double *dx, *dy, *rsq;
   double *fx, *fy, *ti, *tj;
+  double *ri, *rj;
 };
 
 struct PairStages {
@@ -55,6 +58,8 @@ struct PairStages {
   void (*contact_forces)(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc);
   // The force pass reads ForceInputs::eta_n at each contact's list entry ck (which the distance pass writes).
   bool pair_damping = false;
+  // The distance pass writes ContactBlock::ri, rj and the force pass reads them there (padding: radius 0.5).
+  bool carry_radii = false;
 };
 
 // The ContactKernelFn contract (see contact_kernel.hpp): up to `threads` OpenMP threads, scratch.impl() for memory.

@@ -12,13 +12,18 @@ namespace {
 
 // Best first: the order is the benchmark's (README "Performance"), not the ISA width's.
 constexpr KernelInfo kKernels[] = {
-    {"avx512", "AVX-512: 8-wide distance pass + vcompress to dense contacts, 8-wide forces; OpenMP", isa::kAvx512,
+    {"avx512_fast", "fast tier, AVX-512: the avx512 pipeline with FMA, one division per normal and per F_t, radii "
+     "carried from the distance pass, row-window loads; OpenMP", isa::kAvx512, &kernels::avx512::compute_fast,
+     KernelTier::kFast},
+    {"avx2_fast", "fast tier, AVX2: the avx2 pipeline with FMA, one division per normal and per F_t, radii carried "
+     "from the distance pass; OpenMP", isa::kAvx2Fma, &kernels::avx2::compute_fast, KernelTier::kFast},
+    {"avx512", "reference tier, AVX-512: 8-wide distance pass + vcompress to dense contacts, 8-wide forces; OpenMP", isa::kAvx512,
      &kernels::avx512::compute},
-    {"avx2", "AVX2: 4-wide distance pass + table compress to dense contacts, 4-wide forces; OpenMP", isa::kAvx2Fma,
+    {"avx2", "reference tier, AVX2: 4-wide distance pass + table compress to dense contacts, 4-wide forces; OpenMP", isa::kAvx2Fma,
      &kernels::avx2::compute},
-    {"compact", "portable: branch-free compaction to dense contacts, scalar forces; OpenMP", 0,
+    {"compact", "reference tier, portable: branch-free compaction to dense contacts, scalar forces; OpenMP", 0,
      &kernels::compact::compute},
-    {"scalar", "reference: plain loop over the half list, no intrinsics", 0, &kernels::scalar::compute},
+    {"scalar", "reference tier, the oracle: plain loop over the half list, no intrinsics", 0, &kernels::scalar::compute},
 };
 
 }  // namespace
@@ -31,6 +36,8 @@ uint32_t cpu_isa() {
     bits |= isa::kAvx512;
   return bits;
 }
+
+std::string_view tier_name(KernelTier t) { return t == KernelTier::kFast ? "fast" : "reference"; }
 
 bool kernel_supported(const KernelInfo& k) { return (k.required_isa & ~cpu_isa()) == 0; }
 

@@ -24,8 +24,8 @@
 namespace dem {
 namespace {
 
-// The kernels restate the reference's arithmetic in the same order without FMA, so each contact's force is
-// bitwise the reference's. Threads change only the order of the sums for grains whose contacts straddle a
+// The reference-tier kernels restate the reference's arithmetic in the same order without FMA, so each
+// contact's force is bitwise the reference's; the fast tier's differs by a few ulp (test_fast_tier.cpp). Threads change only the order of the sums for grains whose contacts straddle a
 // thread boundary: a few ulp of the largest terms, so 1e-12 relative to max |F| (and max |F| r_max for
 // torques) leaves a margin of ~1e3, while a missed, doubled or wrong contact shifts a grain's force by at
 // least the dashpot and spring of one contact, many orders above the tolerance.
@@ -142,8 +142,9 @@ TEST_P(KernelEquivalence, ForcesTorquesAndLogMatchScalar) {
     ASSERT_NEAR(a[q].fy, c[q].fy, tol_f);
   }
 
-  // Unforked, every kernel adds the reference's terms in the reference's order: the same bits, grain by grain.
-  if (expect_threads == 1) {
+  // Unforked, every reference-tier kernel adds the reference's terms in the reference's order: the same bits,
+  // grain by grain (the fast tier rounds otherwise: test_fast_tier.cpp holds it to its per-grain bound).
+  if (expect_threads == 1 && k.tier == KernelTier::kReference) {
     std::size_t differ = 0;
     for (std::size_t i = 0; i < n; ++i)
       differ += got.p.fx[i] != ref.p.fx[i] || got.p.fy[i] != ref.p.fy[i] || got.p.torque[i] != ref.p.torque[i];
@@ -229,7 +230,8 @@ TEST_P(KernelEquivalence, TwoHundredStepsStayWithScalar) {
       EXPECT_EQ(c.runs, 0u) << branch_stats::name(b) << " must not fork for " << n << " grains";
     }
   }
-  if (threads == 1) EXPECT_EQ(state_hash(ref), state_hash(got)) << "one thread must be bitwise the reference";
+  if (threads == 1 && k.tier == KernelTier::kReference)
+    EXPECT_EQ(state_hash(ref), state_hash(got)) << "one thread of a reference-tier kernel must be bitwise the reference";
   std::vector<std::size_t> at(n);
   for (std::size_t q = 0; q < n; ++q) at[static_cast<std::size_t>(got.id[q])] = q;
   double dx_max = 0.0, dv_max = 0.0;
@@ -238,8 +240,12 @@ TEST_P(KernelEquivalence, TwoHundredStepsStayWithScalar) {
     dx_max = std::max({dx_max, std::fabs(ref.x[q] - got.x[g]), std::fabs(ref.y[q] - got.y[g])});
     dv_max = std::max({dv_max, std::fabs(ref.vx[q] - got.vx[g]), std::fabs(ref.vy[q] - got.vy[g])});
   }
-  EXPECT_LE(dx_max, 1e-12);
-  EXPECT_LE(dv_max, 1e-10);
+  // The fast tier rounds every contact otherwise, every step, and chaos amplifies that further; measured (1e5
+  // packing, every fast kernel and thread count): positions within 1.7e-12 d, velocities within 4.7e-10 sqrt(g d).
+  // Its bounds, 1e-10 d and 1e-8 sqrt(g d), keep a margin of ~20-60 and stay far below a missed contact's 1e-2.
+  const bool fast = k.tier == KernelTier::kFast;
+  EXPECT_LE(dx_max, fast ? 1e-10 : 1e-12);
+  EXPECT_LE(dv_max, fast ? 1e-8 : 1e-10);
 }
 
 // Walls are added by add_wall_forces for every kernel alike. Oracle: every grain against every wall element

@@ -49,6 +49,8 @@ namespace {
 constexpr KernelInfo kEmulated[] = {
     {"avx512_emulated", "kernels/avx512.cpp over SIMDe's portable AVX-512 (tests only)", 0,
      &kernels::avx512_emulated::compute},
+    {"avx512_fast_emulated", "kernels/avx512.cpp's fast tier over SIMDe's portable AVX-512 (tests only)", 0,
+     &kernels::avx512_emulated::compute_fast, KernelTier::kFast},
 };
 }  // namespace
 std::span<const KernelInfo> emulated_kernels() { return kEmulated; }

@@ -1,0 +1,159 @@
+// Owns: the fast tier's bound against the scalar reference: per grain, force and torque within kFastRelTol of that
+// grain's largest contact force (and per logged contact), at 1-3 threads, on dense packings at rest and moving.
+// Not here: the checks every kernel shares (test_kernel_equivalence.cpp: the log's pairs, kept scratch, 200 steps;
+// test_kernel_selection.cpp: run-to-run bits), the flow (bench/compare_tiers.sh), resume (tests/run/).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <tuple>
+
+#include "engine/cell_list.hpp"
+#include "engine/integrator.hpp"
+#include "kernels/contact_kernel.hpp"
+#include "support/dense_packing.hpp"
+#include "support/test_support.hpp"
+
+namespace dem {
+namespace {
+
+// The fast force pass rounds otherwise than the reference (FMA, one reciprocal per normal, one division per
+// F_t): a few ulp per contact, and its sums in the same order. Measured on these packings: the largest per-grain
+// difference is 9.2e-15 of the grain's largest contact force (worst_relative_difference in the XML output).
+// 1e-12 leaves a margin of ~100, while a contact on the wrong grain, lost, doubled or of the wrong sign moves a
+// grain's force by the whole contact (relative 1). Checked by mutation: a flipped sign of (n x F_t)_z fails every
+// moving case, avx512's row window read one grain off fails every avx512 moving case.
+constexpr double kFastRelTol = 1e-12;
+
+struct Case {
+  test::DensePacking dp;
+  NeighborList nl;
+};
+
+Case make_case(std::size_t n, uint64_t seed, double moving) {
+  Case c{test::dense_packing(n, n <= 2000 ? 40 : 200, 14.0, seed, moving), {}};
+  CellGrid grid;
+  build_neighbor_list(c.dp.p, c.dp.g, 1.1, 0.2, c.nl, grid);
+  return c;
+}
+
+struct Forces {
+  ParticleArrays p;
+  std::vector<PairContact> log;
+};
+
+Forces forces(const KernelInfo& k, const Case& c, int threads) {
+  Forces f{c.dp.p, {}};
+  KernelScratch scratch;
+  reset_forces(f.p, 1.0);
+  k.fn(f.p, c.nl, make_contact_params(SimConfig{}), &f.log, threads, scratch);
+  return f;
+}
+
+std::vector<std::string> fast_kernels() {
+  std::vector<std::string> out;
+  for (const auto& k : available_kernels())
+    if (k.tier == KernelTier::kFast) out.emplace_back(k.name);
+  for (const auto& k : test::emulated_kernels())
+    if (k.tier == KernelTier::kFast) out.emplace_back(k.name);
+  return out;
+}
+
+class FastTier : public ::testing::TestWithParam<std::tuple<std::string, std::size_t, int, double>> {};
+
+TEST_P(FastTier, EachGrainWithinItsBoundOfTheScalarKernel) {
+  const auto [name, n, threads, moving] = GetParam();
+  const KernelInfo& k = test::kernel_named(name);
+  if (!kernel_supported(k)) GTEST_SKIP() << name << " is not supported on this CPU";
+  ASSERT_EQ(k.tier, KernelTier::kFast);
+  const Case c = make_case(n, 17 + n, moving);
+  const Forces ref = forces(select_kernel("scalar"), c, 1);
+  const Forces got = forces(k, c, threads);
+
+  // each grain's largest contact force in the reference, the scale of its bound (the gravity term reset_forces
+  // adds is exact in both and cancels)
+  std::vector<double> scale(n, 0.0);
+  std::size_t at_rest = 0;
+  for (const PairContact& e : ref.log) {
+    const double f = std::hypot(e.fx, e.fy);
+    scale[e.i] = std::max(scale[e.i], f);
+    scale[e.j] = std::max(scale[e.j], f);
+    at_rest += c.dp.p.vx[e.i] == 0.0 && c.dp.p.vx[e.j] == 0.0 && c.dp.p.omega[e.i] == 0.0 && c.dp.p.omega[e.j] == 0.0;
+  }
+  EXPECT_GT(at_rest, 0u) << "contacts with v_t = 0 (F_t must be exactly 0 there, not NaN)";
+  ASSERT_GT(ref.log.size(), n / 2) << "a dense packing";
+
+  double worst = 0.0;
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = std::max({std::fabs(got.p.fx[i] - ref.p.fx[i]), std::fabs(got.p.fy[i] - ref.p.fy[i]),
+                               std::fabs(got.p.torque[i] - ref.p.torque[i]) / c.dp.p.radius[i]});
+    ASSERT_TRUE(std::isfinite(got.p.fx[i]) && std::isfinite(got.p.fy[i]) && std::isfinite(got.p.torque[i]))
+        << "grain " << i;
+    if (scale[i] == 0.0) {  // no contact: the kernel must not touch it
+      EXPECT_EQ(d, 0.0) << "grain " << i << " has no contact";
+      continue;
+    }
+    worst = std::max(worst, d / scale[i]);
+    if (d > kFastRelTol * scale[i] && ++bad <= 10)
+      ADD_FAILURE() << name << " grain " << i << ": F = (" << got.p.fx[i] << ", " << got.p.fy[i] << "), T = "
+                    << got.p.torque[i] << "; scalar (" << ref.p.fx[i] << ", " << ref.p.fy[i] << "), "
+                    << ref.p.torque[i] << "; largest contact " << scale[i];
+  }
+  char worst_text[32];
+  std::snprintf(worst_text, sizeof worst_text, "%.3g", worst);
+  RecordProperty("worst_relative_difference", worst_text);
+
+  // every logged contact within the bound of its own grains' scale
+  auto sorted = [](std::vector<PairContact> v) {
+    std::sort(v.begin(), v.end(), [](const PairContact& a, const PairContact& b) {
+      return std::tie(a.i, a.j) < std::tie(b.i, b.j);
+    });
+    return v;
+  };
+  const auto a = sorted(ref.log), b = sorted(got.log);
+  ASSERT_EQ(a.size(), b.size()) << "a lost or extra contact";
+  for (std::size_t q = 0; q < a.size(); ++q) {
+    ASSERT_EQ(a[q].i, b[q].i);
+    ASSERT_EQ(a[q].j, b[q].j);
+    const double tol = kFastRelTol * std::max(scale[a[q].i], scale[a[q].j]);
+    ASSERT_NEAR(a[q].fx, b[q].fx, tol) << "contact " << a[q].i << "-" << a[q].j;
+    ASSERT_NEAR(a[q].fy, b[q].fy, tol) << "contact " << a[q].i << "-" << a[q].j;
+  }
+}
+
+// The fast tier is not the reference: at least one grain's force differs in its last bits (else the test above
+// would prove nothing about the rounding it tolerates, and the kernel would belong in the reference tier).
+TEST_P(FastTier, RoundsOtherwiseThanTheReference) {
+  const auto [name, n, threads, moving] = GetParam();
+  const KernelInfo& k = test::kernel_named(name);
+  if (!kernel_supported(k)) GTEST_SKIP() << name << " is not supported on this CPU";
+  if (threads != 1 || n != 1000 || moving == 0.0) GTEST_SKIP() << "one case is enough";
+  const Case c = make_case(n, 17 + n, moving);
+  const Forces ref = forces(select_kernel("scalar"), c, 1);
+  const Forces got = forces(k, c, threads);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < n; ++i) differ += got.p.fx[i] != ref.p.fx[i] || got.p.fy[i] != ref.p.fy[i];
+  EXPECT_GT(differ, 0u);
+}
+
+std::vector<std::tuple<std::string, std::size_t, int, double>> cases() {
+  std::vector<std::tuple<std::string, std::size_t, int, double>> out;
+  for (const auto& name : fast_kernels())
+    // 1000: unforked; 12500: the threaded pipeline with spills at 2-3 threads. moving 0: every grain at rest
+    // (v_t = 0 in every contact), 0.9: most grains moving.
+    for (std::size_t n : {std::size_t{1000}, std::size_t{12500}})
+      for (int t : {1, 2, 3})
+        for (double moving : {0.0, 0.9}) out.emplace_back(name, n, t, moving);
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(FastKernels, FastTier, ::testing::ValuesIn(cases()), [](const auto& info) {
+  return std::get<0>(info.param) + "_N" + std::to_string(std::get<1>(info.param)) + "_T" +
+         std::to_string(std::get<2>(info.param)) + (std::get<3>(info.param) == 0.0 ? "_rest" : "_moving");
+});
+
+}  // namespace
+}  // namespace dem
