@@ -5,7 +5,7 @@
 # Usage: bench/compare_fill.sh OUT "A settings" "B settings"     e.g.
 #   bench/compare_fill.sh /tmp/fillcmp "fill.protocol=drop" "fill.protocol=dense fill.damping=0"
 # env: SILODEM (build/silodem), RUNS (4 members a side), JOBS (2), TRANSIENT (100000, the paper's), STEPS (200000
-# recorded), CONFIG (configs/paper-D14-H250.toml). Each member draws its own fill (member seeds differ); A and B use
+# recorded), CONFIG (configs/paper-D14-H250.toml), Z (2.5: combined standard errors a bin may differ by). Each member draws its own fill (member seeds differ); A and B use
 # the same member seeds, so any difference is the protocol's. Cost at N = 10920: ~30 min on 2 cores (drop fills).
 # Each side's fill steps and settled pile tops (summary.json) are printed too, and the fill's share of a paper member.
 set -euo pipefail
@@ -34,4 +34,4 @@ for side in "AB":
           "fill share of a paper member's steps %.1f %%" % (100 * sum(r["fill_steps"] for r in rows) /
           sum(r["fill_steps"] + 1.1e6 for r in rows)))
 PY
-cd "$here/../python" && /usr/bin/python3 -m silodem.compare "$out/A" "$out/B"
+cd "$here/../python" && /usr/bin/python3 -m silodem.compare --z "${Z:-2.5}" "$out/A" "$out/B"

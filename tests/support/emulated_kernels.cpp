@@ -1,11 +1,12 @@
-// Owns: kernels/avx512.cpp compiled a second time, over SIMDe's portable AVX-512 (no ISA flags), as the test kernel
-// "avx512_emulated"; the four AVX-512 intrinsics it uses that SIMDe 0.7.4 lacks, written lane by lane.
+// Owns: kernels/avx512.cpp compiled again over SIMDe's portable AVX-512 (no ISA flags): test kernels avx512_emulated and
+// avx512_fast_emulated; the intrinsics SIMDe 0.7.4 lacks or rounds otherwise (its FMA), written lane by lane.
 #include "support/emulated_kernels.hpp"
 
 #if __has_include(<simde/x86/avx512.h>)
 #define SIMDE_ENABLE_NATIVE_ALIASES
 #include <simde/x86/avx512.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -18,6 +19,15 @@ inline simde__m256i maskz_loadu_epi32(simde__mmask8 k, const void* p) {  // mask
   for (int l = 0; l < 8; ++l)
     if (k >> l & 1) std::memcpy(&v[l], static_cast<const char*>(p) + 4 * l, 4);
   return simde_mm256_loadu_si256(v);
+}
+// fused multiply-adds, one rounding each, as the hardware's (SIMDe's may round the product first)
+inline simde__m512d fmadd_pd(simde__m512d a, simde__m512d b, simde__m512d c, double sign) {
+  double va[8], vb[8], vc[8];
+  simde_mm512_storeu_pd(va, a);
+  simde_mm512_storeu_pd(vb, b);
+  simde_mm512_storeu_pd(vc, c);
+  for (int l = 0; l < 8; ++l) va[l] = std::fma(sign * va[l], vb[l], vc[l]);
+  return simde_mm512_loadu_pd(va);
 }
 inline simde__m512i cvtepu32_epi64(simde__m256i a) {
   uint32_t in[8];
@@ -37,6 +47,8 @@ inline simde__m512d i32gather_pd(simde__m256i idx, const void* base, int scale) 
 }  // namespace dem::test::emulation
 
 #define _mm256_maskz_loadu_epi32(k, p) dem::test::emulation::maskz_loadu_epi32(k, p)
+#define _mm512_fmadd_pd(a, b, c) dem::test::emulation::fmadd_pd(a, b, c, 1.0)
+#define _mm512_fnmadd_pd(a, b, c) dem::test::emulation::fmadd_pd(a, b, c, -1.0)
 #define _mm512_cvtepu32_epi64(a) dem::test::emulation::cvtepu32_epi64(a)
 #define _mm512_i32gather_pd(idx, base, scale) dem::test::emulation::i32gather_pd(idx, base, scale)
 #define _mm512_mask_cmp_pd_mask(k, a, b, p) static_cast<__mmask8>((k) & simde_mm512_cmp_pd_mask(a, b, p))
