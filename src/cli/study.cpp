@@ -34,20 +34,40 @@ void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
                             {"N", c.c.particles},
                             {"members", c.members},
                             {"fill_steps", c.fill_steps},
+                            {"fills", c.fills},
                             {"particle_steps", c.particle_steps},
                             {"projected_seconds", c.seconds}});
+    j["fills"] = nlohmann::json::array();
+    for (const auto& f : pr.fills)
+      j["fills"].push_back({{"id", f.id},
+                            {"case", f.first_case},
+                            {"N", f.particles},
+                            {"members", f.members},
+                            {"shared", f.shared},
+                            {"fill_steps", f.fill_steps},
+                            {"particle_steps", f.particle_steps}});
+    j["fill_particle_steps_saved"] = pr.fill_particle_steps_saved;
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
   std::printf("calibration: %.1f s (%d members of the first case at N <= 1500 side by side); per member, "
               "%.3g s per particle-step in the fill, %.3g after the opening\n",
               pr.calibration_seconds, pr.jobs, pr.fill_seconds_per_particle_step, pr.flow_seconds_per_particle_step);
-  std::printf("%-10s %5s %5s %7s %8s %10s %14s %10s\n", "case", "D", "H", "N", "members", "fill steps",
+  std::printf("%-10s %5s %5s %7s %8s %6s %10s %14s %10s\n", "case", "D", "H", "N", "members", "fills", "fill steps",
               "particle-steps", "projected");
   for (const auto& c : pr.cases)
-    std::printf("%-10s %5g %5g %7lld %8d %10lld %14.3e %9.2f h\n", c.c.name().c_str(), c.c.orifice_width, c.c.height,
-                static_cast<long long>(c.c.particles), c.members, static_cast<long long>(c.fill_steps),
-                static_cast<double>(c.particle_steps), c.seconds / 3600.0);
+    std::printf("%-10s %5g %5g %7lld %8d %6d %10lld %14.3e %9.2f h\n", c.c.name().c_str(), c.c.orifice_width,
+                c.c.height, static_cast<long long>(c.c.particles), c.members, c.fills,
+                static_cast<long long>(c.fill_steps), static_cast<double>(c.particle_steps), c.seconds / 3600.0);
+  int shared = 0, from_shared = 0;
+  for (const auto& f : pr.fills)
+    if (f.shared) {
+      ++shared;
+      from_shared += f.members;
+    }
+  std::printf("fills: %zu distinct piles to fill, %d of them shared by %d members (each filled once in DIR/piles/); "
+              "%.3e particle-steps of fills saved\n",
+              pr.fills.size(), shared, from_shared, static_cast<double>(pr.fill_particle_steps_saved));
   std::printf("study: %zu cases, %d members each (%lld recorded + %lld transient steps), %.3e particle-steps to run; "
               "projected wall time %.2f h with %d jobs at a time\n",
               pr.cases.size(), plan.runs, static_cast<long long>(plan.steps),

@@ -21,6 +21,7 @@
 
 #include "analysis/ensemble_merge.hpp"
 #include "ensemble/ensemble_mpi.hpp"
+#include "ensemble/piles.hpp"
 #include "core/child_process.hpp"
 #include "core/io.hpp"
 #include "core/rng.hpp"
@@ -51,17 +52,8 @@ fs::path member_tmp(const fs::path& dir, int k) { return dir / (member_name(k) +
 
 // The ensemble's identity: the base config. Resuming with another config would mix members of two studies.
 void check_or_store_base(const SimConfig& base, const fs::path& dir) {
-  const fs::path path = dir / "ensemble.toml";
-  const std::string mine = base.to_toml();
-  if (fs::exists(path)) {
-    const std::string stored = read_file<ConfigError>(path, "ensemble config");
-    if (stored != mine)
-      throw ConfigError(dir.string() + " holds an ensemble of another config (" +
-                        config_differences(stored, mine, "stored in ensemble.toml") +
-                        "): use another --out, or delete the folder");
-    return;
-  }
-  write_file_atomic(path, mine);
+  if (fs::exists(dir / "ensemble.toml")) return check_ensemble_config(base, dir);
+  write_file_atomic(dir / "ensemble.toml", base.to_toml());
 }
 
 // Exclusive lock on DIR/.lock for the process's lifetime: two local ensembles in one folder would race.
@@ -90,6 +82,23 @@ void write_member_input(const SimConfig& base, const fs::path& dir, int k) {
   fs::remove_all(tmp);  // a crashed attempt's leftovers
   ensure_directory(tmp);
   write_file_atomic(tmp / "input.toml", member_config(base, k).to_toml());
+}
+
+const std::string& pile_of(const EnsembleOptions& opts, int k) {
+  static const std::string own;
+  return k < static_cast<int>(opts.member_piles.size()) ? opts.member_piles[k] : own;
+}
+
+// A fresh start of member k: its input.toml, and with a shared pile its start checkpoint (the pile with its config),
+// which `silodem run --resume` continues like any checkpoint. Returns that checkpoint (nullopt: its own fill).
+std::optional<CheckpointData> start_member(const SimConfig& base, const fs::path& dir, int k,
+                                           const EnsembleOptions& opts) {
+  write_member_input(base, dir, k);
+  const std::string& pile = pile_of(opts, k);
+  if (pile.empty()) return std::nullopt;
+  CheckpointData c = member_start_from_pile(opts.piles_dir, pile, member_config(base, k));
+  write_checkpoint(member_tmp(dir, k) / kCheckpointFileName, c);
+  return c;
 }
 
 // Moves a complete member into place: the folder appears with its summary.json or not at all.
@@ -181,12 +190,12 @@ class ProgressLine {
 
 // Local scheduler: up to `jobs` children at a time; on a failure no new member starts, running ones finish.
 void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int>& todo, int jobs,
-               ProgressLine& progress) {
+               const EnsembleOptions& opts, ProgressLine& progress) {
   const fs::path exe = self_executable();
   struct Running {
     int k;
     Clock::time_point t0;
-    bool resumed;
+    bool resumed;  // from a checkpoint of its own (a start from a pile is not: failing there is a failure)
   };
   std::map<pid_t, Running> running;
   std::vector<int> queue(todo.rbegin(), todo.rend());  // back = next
@@ -198,8 +207,14 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
       const int k = queue.back();
       queue.pop_back();
       const bool resume = resumable(base, dir, k);
-      if (!resume) write_member_input(base, dir, k);
-      running[spawn_member(exe, dir, k, resume)] = {k, Clock::now(), resume};
+      bool from_pile = false;
+      try {
+        from_pile = !resume && start_member(base, dir, k, opts).has_value();
+      } catch (const std::exception& e) {  // a pile it cannot start from: no new member starts, running ones finish
+        failure = member_name(k) + ": " + e.what();
+        break;
+      }
+      running[spawn_member(exe, dir, k, resume || from_pile)] = {k, Clock::now(), resume};
       progress.print(static_cast<int>(running.size()), true);
     }
     if (running.empty()) break;
@@ -256,7 +271,8 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
 // ranks) make the running member checkpoint and stop. A rank whose launcher dies gets SIGTERM
 // (PR_SET_PDEATHSIG), checkpoints, and exits without the collectives it could no longer complete.
 void run_in_process(const SimConfig& base, const fs::path& dir, const std::vector<int>& todo,
-                    const ObserverFactory& observers, ProgressLine& progress) {
+                    const EnsembleOptions& eopts, ProgressLine& progress) {
+  const ObserverFactory& observers = eopts.observers;
   const pid_t launcher = ::getppid();
   ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   const StopSignalScope signals;
@@ -273,7 +289,7 @@ void run_in_process(const SimConfig& base, const fs::path& dir, const std::vecto
         std::fprintf(stderr, "ensemble: %s: %s; starting it again\n", member_name(k).c_str(), e.what());
       }
     }
-    if (!ck) write_member_input(base, dir, k);
+    if (!ck) ck = start_member(base, dir, k, eopts);
     const SimConfig cfg = load_config((tmp / "input.toml").string());
     RunOptions opts;
     opts.quiet = true;
@@ -310,6 +326,17 @@ std::string member_name(int k) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "member-%03d", k);
   return buf;
+}
+
+void check_ensemble_config(const SimConfig& base, const fs::path& dir) {
+  const fs::path path = dir / "ensemble.toml";
+  if (!fs::exists(path)) return;
+  const std::string mine = base.to_toml();
+  const std::string stored = read_file<ConfigError>(path, "ensemble config");
+  if (stored != mine)
+    throw ConfigError(dir.string() + " holds an ensemble of another config (" +
+                      config_differences(stored, mine, "stored in ensemble.toml") +
+                      "): use another --out, or delete the folder");
 }
 
 bool member_finished(const fs::path& dir, int k) { return fs::exists(member_dir(dir, k) / "summary.json"); }
@@ -358,9 +385,9 @@ EnsembleResult run_ensemble(const SimConfig& base, const fs::path& dir, const En
   std::string failure;
   try {
     if (world.active) {
-      run_in_process(base, dir, todo, opts.observers, progress);
+      run_in_process(base, dir, todo, opts, progress);
     } else {
-      run_local(base, dir, todo, jobs, progress);
+      run_local(base, dir, todo, jobs, opts, progress);
     }
   } catch (const std::exception& e) {
     failure = e.what();

@@ -21,6 +21,10 @@ struct EnsembleOptions {
   std::string label;      // prefix of progress lines (the study's case name)
   MpiWorld world;         // this process's place in an mpirun job (the caller passes mpi_world())
   ObserverFactory observers;  // a member's observers when it runs in this process (MPI ranks)
+  // Shared fills (a study's, ensemble/piles.hpp): member k starts from the finished pile member_piles[k] in
+  // piles_dir instead of filling its own ("" or k past the end: its own fill, fill_source "own").
+  std::filesystem::path piles_dir;
+  std::vector<std::string> member_piles;
 };
 
 struct EnsembleResult {
@@ -34,6 +38,8 @@ struct EnsembleResult {
 SimConfig member_config(const SimConfig& base, int k);
 // "member-007"
 std::string member_name(int k);
+// Throws ConfigError (naming the keys that differ) if dir holds an ensemble of a config other than base.
+void check_ensemble_config(const SimConfig& base, const std::filesystem::path& dir);
 // A member is finished iff DIR/member-NNN/summary.json exists (it is renamed into place complete).
 bool member_finished(const std::filesystem::path& dir, int k);
 

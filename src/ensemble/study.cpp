@@ -1,17 +1,20 @@
-// Owns: parsing a study config's [study] table, the case list, and running the cases and the figures.
-// Not here: members and merging (ensemble.cpp), the figures (python_tools.hpp, python/silodem/figures.py).
+// Owns: parsing a study config's [study] table, the case list, which members share a pile, running the cases (their
+// shared piles first) and the figures. Not here: members, merging (ensemble.cpp), piles (piles.cpp), the figures.
 #include "ensemble/study.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
 #include "ensemble/ensemble_mpi.hpp"
+#include "ensemble/piles.hpp"
 #include "ensemble/python_tools.hpp"
 #include "core/io.hpp"
 
@@ -133,15 +136,65 @@ void apply_study_overrides(StudyPlan& plan, const std::vector<std::string>& sets
   for (const auto& c : plan.cases()) plan.case_config(c);  // every case validates before anything runs
 }
 
+StudyFills study_fills(const StudyPlan& plan) {
+  StudyFills f;
+  const auto cases = plan.cases();
+  std::map<std::string, std::size_t> index;  // id -> f.piles
+  std::vector<std::vector<std::size_t>> of(cases.size());
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const SimConfig base = plan.case_config(cases[i]);
+    for (int k = 0; k < plan.runs; ++k) {
+      const SimConfig m = member_config(base, k);
+      const std::string id = pile_id(pile_key_of(m));
+      auto [it, fresh] = index.try_emplace(id, f.piles.size());
+      if (fresh) f.piles.push_back({id, m, i, 0});
+      ++f.piles[it->second].members;
+      of[i].push_back(it->second);
+    }
+  }
+  for (const auto& members : of) {
+    f.member_piles.emplace_back();
+    for (std::size_t p : members) f.member_piles.back().push_back(f.piles[p].shared() ? f.piles[p].id : "");
+  }
+  return f;
+}
+
 void run_study(const StudyPlan& plan, const fs::path& out, const StudyOptions& opts) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool root_rank = opts.world.rank == 0;
   const auto cases = plan.cases();
+  // Before anything is filled: a case folder of another config is refused now, not after its piles.
+  std::string refusal;
+  if (root_rank) {
+    try {
+      for (const auto& c : cases) check_ensemble_config(plan.case_config(c), out / c.name());
+    } catch (const std::exception& e) {
+      refusal = e.what();
+    }
+  }
+  if (!mpi_all_ok(refusal.empty()))
+    throw ConfigError(refusal.empty() ? out.string() + ": refused by rank 0 (see its message)" : refusal);
+  const StudyFills fills = study_fills(plan);
+  std::map<std::string, const StudyPile*> pile_by_id;
+  int shared = 0, sharing_members = 0;
+  for (const auto& p : fills.piles) {
+    pile_by_id[p.id] = &p;
+    if (p.shared()) {
+      ++shared;
+      sharing_members += p.members;
+    }
+  }
+  const fs::path piles_dir = out / kPilesDirName;
   nlohmann::json manifest = {{"runs", plan.runs},
                              {"steps", plan.steps},
                              {"orifice_sweep_height", plan.orifice_sweep_height},
                              {"height_sweep_orifice", plan.height_sweep_orifice},
-                             {"cases", nlohmann::json::array()}};
+                             {"cases", nlohmann::json::array()},
+                             {"fills",
+                              {{"distinct", fills.piles.size()},
+                               {"shared", shared},
+                               {"members_from_shared", sharing_members},
+                               {"piles_dir", kPilesDirName}}}};
   for (const auto& c : cases)
     manifest["cases"].push_back(
         {{"name", c.name()}, {"D", c.orifice_width}, {"H", c.height}, {"N", c.particles}});
@@ -156,7 +209,28 @@ void run_study(const StudyPlan& plan, const fs::path& out, const StudyOptions& o
       std::fprintf(stderr, "study: case %zu/%zu %s (D = %g, H = %g, N = %lld), %d members of %lld steps\n", i + 1,
                    cases.size(), c.name().c_str(), c.orifice_width, c.height, static_cast<long long>(c.particles),
                    plan.runs, static_cast<long long>(plan.steps));
+    // The shared piles this case's unfinished members start from, each once (most were filled by an earlier case).
+    std::vector<PileJob> need;
+    std::set<std::string> seen;
+    for (int k = 0; k < plan.runs; ++k) {
+      const std::string& id = fills.member_piles[i][k];
+      if (id.empty() || member_finished(out / c.name(), k) || !seen.insert(id).second) continue;
+      need.push_back({id, pile_by_id.at(id)->cfg});
+    }
+    int filled = 0;
+    const auto p0 = std::chrono::steady_clock::now();
+    if (!need.empty()) {
+      PileOptions po;
+      po.jobs = opts.jobs;
+      po.quiet = opts.quiet;
+      po.label = c.name();
+      po.world = opts.world;
+      filled = make_piles(need, piles_dir, po);
+    }
+    const auto p1 = std::chrono::steady_clock::now();
     EnsembleOptions eo;
+    eo.piles_dir = piles_dir;
+    eo.member_piles = fills.member_piles[i];
     eo.runs = plan.runs;
     eo.jobs = opts.jobs;
     eo.quiet = opts.quiet;
@@ -164,7 +238,9 @@ void run_study(const StudyPlan& plan, const fs::path& out, const StudyOptions& o
     eo.world = opts.world;
     eo.observers = opts.observers;
     const EnsembleResult r = run_ensemble(plan.case_config(c), out / c.name(), eo);
-    timing[c.name()] = {{"wall_seconds", r.wall_seconds}, {"computed", r.computed}, {"reused", r.reused}};
+    timing[c.name()] = {{"wall_seconds", r.wall_seconds}, {"computed", r.computed}, {"reused", r.reused},
+                        {"piles_filled", filled},
+                        {"piles_wall_seconds", std::chrono::duration<double>(p1 - p0).count()}};
   }
   if (!root_rank) return;
   const double member_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

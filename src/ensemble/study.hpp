@@ -32,6 +32,22 @@ struct StudyPlan {
   SimConfig case_config(const StudyCase& c) const;
 };
 
+// Which members of a study share a fill (ensemble/piles.hpp): the study's distinct piles (member configs with the
+// same pile key: the D sweep's cases have the same N, so member k of each fills the same pile), and for each case
+// and member the shared pile it starts from, or "" when no other member needs its pile (it fills its own).
+struct StudyPile {
+  std::string id;               // pile_id
+  SimConfig cfg;                // the member config of its first member, in case order
+  std::size_t first_case = 0;   // index into cases() of that member
+  int members = 0;              // members of the study whose pile it is
+  bool shared() const { return members > 1; }
+};
+struct StudyFills {
+  std::vector<StudyPile> piles;                        // every distinct pile, in the order first needed
+  std::vector<std::vector<std::string>> member_piles;  // [case][member]: the shared pile's id, or "" (own fill)
+};
+StudyFills study_fills(const StudyPlan& plan);
+
 // Reads a study config: a normal run config plus a [study] table (see configs/paper.toml).
 StudyPlan load_study(const std::string& path);
 // Command-line changes, applied in this order: --set to the base (every member), then --runs/--steps.
@@ -49,9 +65,19 @@ struct StudyOptions {
 struct PlanCase {
   StudyCase c;
   int members = 0;             // members still to run (all; with an out folder, those not finished in it)
-  int64_t fill_steps = 0;      // expected fill steps per member (run/fill.hpp expected_fill_steps)
-  int64_t particle_steps = 0;  // members x N x (fill + transient + recorded steps)
-  double seconds = 0.0;        // projected wall time: ceil(members / jobs) x one member's time
+  int64_t fill_steps = 0;      // expected fill steps per fill (run/fill.hpp expected_fill_steps)
+  int fills = 0;               // fills this case runs: its members' own, and the shared piles first needed here
+  int64_t particle_steps = 0;  // N x (fills x fill steps + members x (transient + recorded steps))
+  double seconds = 0.0;        // projected wall time: the shared piles, then the members, `jobs` at a time
+};
+struct PlanFill {              // one distinct pile still to fill
+  std::string id;              // pile_id (a pile folder of DIR/piles/ when shared)
+  std::string first_case;      // the case that fills it
+  int64_t particles = 0;
+  int members = 0;             // members still to run that start from it
+  bool shared = false;         // filled once in DIR/piles/ for two or more members of the study
+  int64_t fill_steps = 0;
+  int64_t particle_steps = 0;  // N x fill steps
 };
 struct StudyProjection {
   std::vector<PlanCase> cases;
@@ -61,6 +87,8 @@ struct StudyProjection {
   double calibration_seconds = 0.0;              // wall time the calibration took
   int64_t particle_steps = 0;                    // over the cases
   double projected_seconds = 0.0;                // over the cases (they run one after another)
+  std::vector<PlanFill> fills;                   // every distinct pile to fill (each once)
+  int64_t fill_particle_steps_saved = 0;         // the fills of members that start from a shared pile
 };
 // Calibrates (a few seconds: `jobs` small members of the first case side by side, fill then flow) and projects
 // every case. out: a study folder whose finished members are not counted (null: count every member).

@@ -1,11 +1,13 @@
-// Owns: `silodem study --plan`: the calibration on this machine and the projection of a study's wall time.
-// Not here: running the study (study.cpp), the fill protocol (run/fill.hpp).
+// Owns: `silodem study --plan`: the calibration on this machine and the projection of a study's wall time, each
+// distinct pile counted once. Not here: running the study (study.cpp), which members share (study_fills), run/fill.hpp.
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <thread>
 
 #include "ensemble/ensemble.hpp"
+#include "ensemble/piles.hpp"
 #include "ensemble/study.hpp"
 #include "run/fill.hpp"
 #include "run/run_driver.hpp"
@@ -77,21 +79,55 @@ StudyProjection project_study(const StudyPlan& plan, const fs::path* out, int jo
   pr.fill_seconds_per_particle_step = fill_s / fill_ps;
   pr.flow_seconds_per_particle_step = flow_s / flow_ps * (1.0 + kSamplingOverhead);
 
-  for (const auto& c : cases) {
+  // Each distinct pile is filled once (study_fills): a shared one in the first case that needs it (unless finished in
+  // out/piles), an own one by its member.
+  const StudyFills fills = study_fills(plan);
+  std::map<std::string, std::size_t> fill_of;  // pile id -> pr.fills
+  const fs::path piles_dir = out ? *out / kPilesDirName : fs::path();
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto& c = cases[i];
     const SimConfig cfg = plan.case_config(c);
     PlanCase pc;
     pc.c = c;
     pc.fill_steps = expected_fill_steps(cfg);
-    for (int k = 0; k < plan.runs; ++k)
-      if (!(out && member_finished(*out / c.name(), k))) ++pc.members;
     const double n = static_cast<double>(c.particles);
+    int own = 0, shared_here = 0;
+    for (int k = 0; k < plan.runs; ++k) {
+      if (out && member_finished(*out / c.name(), k)) continue;
+      ++pc.members;
+      const std::string& id = fills.member_piles[i][k];
+      if (id.empty()) {
+        ++own;
+        pr.fills.push_back({pile_id(pile_key_of(member_config(cfg, k))), c.name(), c.particles, 1, false,
+                            pc.fill_steps, static_cast<int64_t>(n * static_cast<double>(pc.fill_steps))});
+        continue;
+      }
+      if (out && pile_finished(piles_dir, id)) {  // filled by an earlier invocation
+        pr.fill_particle_steps_saved += static_cast<int64_t>(n * static_cast<double>(pc.fill_steps));
+        continue;
+      }
+      auto [it, fresh] = fill_of.try_emplace(id, pr.fills.size());
+      if (fresh) {
+        ++shared_here;
+        pr.fills.push_back({id, c.name(), c.particles, 0, true, pc.fill_steps,
+                            static_cast<int64_t>(n * static_cast<double>(pc.fill_steps))});
+      } else {
+        pr.fill_particle_steps_saved += static_cast<int64_t>(n * static_cast<double>(pc.fill_steps));
+      }
+      ++pr.fills[it->second].members;
+    }
+    pc.fills = own + shared_here;
     const double flow_steps = static_cast<double>(cfg.run_transient_steps + cfg.run_steps);
-    pc.particle_steps = static_cast<int64_t>(pc.members * n * (static_cast<double>(pc.fill_steps) + flow_steps));
-    const double member_seconds = n * (static_cast<double>(pc.fill_steps) * pr.fill_seconds_per_particle_step +
-                                       flow_steps * pr.flow_seconds_per_particle_step);
-    // members run `jobs` at a time: ceil(members / jobs) rounds of one member's time
+    const double fill_ps = static_cast<double>(pc.fill_steps);
+    pc.particle_steps = static_cast<int64_t>(n * (pc.fills * fill_ps + pc.members * flow_steps));
+    // The shared piles first, `jobs` at a time; then the members, `jobs` at a time: ceil(members / jobs) rounds of
+    // their mean time (the own-fill members fill, the others start from a pile).
+    const double fill_seconds = n * fill_ps * pr.fill_seconds_per_particle_step;
+    const double flow_seconds = n * flow_steps * pr.flow_seconds_per_particle_step;
+    const int pile_rounds = (shared_here + pr.jobs - 1) / pr.jobs;
     const int rounds = (pc.members + pr.jobs - 1) / pr.jobs;
-    pc.seconds = rounds * member_seconds;
+    const double mean_member = pc.members > 0 ? flow_seconds + fill_seconds * own / pc.members : 0.0;
+    pc.seconds = pile_rounds * fill_seconds + rounds * mean_member;
     pr.projected_seconds += pc.seconds;
     pr.particle_steps += pc.particle_steps;
     pr.cases.push_back(pc);

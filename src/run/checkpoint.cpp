@@ -55,6 +55,7 @@ void walk_checkpoint(V& v, C& c) {
   v.value("wall seconds", g.wall_recorded);
   v.value("neighbour builds", g.neighbor_builds);
   v.list("resume", g.resumes, sizeof(int64_t), [&v](auto& s) { v.value("resume step", s); });
+  v.text("fill source", g.fill_source);
   v.value("step", c.step);
   v.flag("orifice state", c.orifice_open);
   v.value("open step", c.open_step);
@@ -243,6 +244,8 @@ CheckpointData decode_checkpoint(std::string_view b, const std::string& source) 
   if (c.step < 0 || g.phase_steps < 0 || g.fill_steps < 0 || c.open_step < 0 || c.open_step > c.step)
     r.fail("negative or inconsistent step counters");
   if (c.orifice_open != (g.phase != RunPhase::kFill)) r.fail("orifice state does not match the phase");
+  if (g.phase == RunPhase::kFill && g.fill_steps > 0 && !settled_pile(g))
+    r.fail("fill steps set inside an unfinished fill");
   if (g.exits_before_recording > c.exits.size()) r.fail("exits before recording exceed the exits");
   std::vector<uint8_t> seen(n, 0);
   for (std::size_t i = 0; i < n; ++i) {

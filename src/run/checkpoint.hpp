@@ -23,7 +23,8 @@ namespace dem {
 // u64 FNV-1a-64 of everything before it. Bump the version whenever the payload changes; other versions are
 // refused (a run is finished by the silodem that started it, or started again).
 // 2: the list of steps resumed from (RunProgressState::resumes); the snapshot observer's state (frames on disk).
-constexpr uint32_t kCheckpointFormatVersion = 2;
+// 3: where the member's pile came from (RunProgressState::fill_source); a settled pile (a study's shared fill).
+constexpr uint32_t kCheckpointFormatVersion = 3;
 constexpr std::string_view kCheckpointMagic = "SDEMCKPT";
 constexpr std::size_t kCheckpointHeaderBytes = 24;   // magic + version + reserved + payload size
 constexpr std::size_t kCheckpointTrailerBytes = 8;   // checksum
@@ -42,7 +43,16 @@ struct RunProgressState {
   double wall_fill = 0.0, wall_transient = 0.0, wall_recorded = 0.0;  // [s] summed over sessions
   int64_t neighbor_builds = 0;    // builds in earlier sessions (the resumed Simulation counts from 0)
   std::vector<int64_t> resumes;   // the step each earlier session resumed from (summary.json "resumes")
+  std::string fill_source;        // "": the member filled its own pile; else the shared pile's id (summary.json)
 };
+
+// A settled pile: the fill is done and the orifice not yet opened (phase fill, fill_steps = phase_steps > 0). A
+// member's own checkpoints are never in this state (they hold fill_steps = 0 until the opening, which is in the
+// same step); a study's shared pile (ensemble/piles.hpp) and a member's start from it are. Resuming from one
+// opens the orifice with the resuming config's D: the orifice-closed fill does not read D.
+inline bool settled_pile(const RunProgressState& g) {
+  return g.phase == RunPhase::kFill && g.fill_steps > 0 && g.phase_steps == g.fill_steps;
+}
 
 struct CheckpointData {
   std::string config_toml;        // the resolved config (SimConfig::to_toml)

@@ -1,5 +1,5 @@
-// Owns: the phase sequence of one member (fill, open, transient, recorded), resuming it from a checkpoint,
-// the checkpoint schedule, the physics-guard schedule, stop requests, and writing its plain outputs.
+// Owns: the phase sequence of one member (fill, open, transient, recorded), resuming it from a checkpoint or starting
+// it from a settled pile, a pile's fill, the checkpoint and physics-guard schedules, stop requests, its plain outputs.
 // Not here: the step pipeline (simulation.cpp), the checkpoint format (checkpoint.cpp), the analysis.
 #include "run/run_driver.hpp"
 
@@ -185,7 +185,8 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
   if (opts.resume) {  // refuses a checkpoint it cannot step before anything is written
     sim_slot.emplace(restore_simulation(cfg, *opts.resume, (out_dir / kCheckpointFileName).string()));
     st = opts.resume->progress;
-    st.resumes.push_back(sim_slot->step_count());
+    // A start from a shared pile (ensemble/piles.hpp) is not a resume: the member has done nothing yet.
+    if (!settled_pile(st)) st.resumes.push_back(sim_slot->step_count());
   } else {
     sim_slot.emplace(cfg);
     st.domain_top = sim_slot->pile_top();
@@ -200,7 +201,11 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
                  sim.particles().size(), cfg.silo_width, cfg.silo_orifice_width, cfg.time_dt,
                  std::string(sim.kernel().name).c_str(), static_cast<long long>(cfg.run_threads),
                  static_cast<long long>(cfg.run_seed));
-    if (opts.resume)
+    if (opts.resume && settled_pile(st))
+      std::fprintf(stderr, "silodem: starting from the settled pile %s (%lld fill steps)\n",
+                   st.fill_source.empty() ? "of the checkpoint" : st.fill_source.c_str(),
+                   static_cast<long long>(st.fill_steps));
+    else if (opts.resume)
       std::fprintf(stderr, "silodem: resuming at step %lld (%s phase, %lld steps into it)\n",
                    static_cast<long long>(sim.step_count()), phase_name(st.phase),
                    static_cast<long long>(st.phase_steps));
@@ -215,13 +220,17 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
   nlohmann::json summary;
   try {
     if (st.phase == RunPhase::kFill) {
-      const auto t0 = Clock::now();
-      st.fill_steps = fill_loop(sim, st.phase_steps, opts.quiet, [&](int64_t k) {
-        st.phase_steps = k;
-        hooks.after_step(t0);
-      });
-      st.wall_fill += seconds_since(t0);
-      st.phase_steps = st.fill_steps;
+      if (!settled_pile(st)) {  // else it starts from a settled pile: its fill_steps and wall_fill are the pile's
+        const auto t0 = Clock::now();
+        st.fill_steps = fill_loop(sim, st.phase_steps, opts.quiet, [&](int64_t k) {
+          st.phase_steps = k;
+          hooks.after_step(t0);
+        });
+        st.wall_fill += seconds_since(t0);
+        st.phase_steps = st.fill_steps;
+      }
+      // Both ways the next step rebuilds the neighbour list (the opening changes the walls; a restored
+      // Simulation rebuilds first), so a member started from a pile steps bitwise as one that filled it.
       sim.open_orifice();
       st.domain_top = std::max(st.domain_top, sim.band_lo() + cfg.insertion_band_height);
       st.phase = RunPhase::kTransient;
@@ -253,6 +262,7 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
         {"steps", cfg.run_steps},
         {"transient_steps", cfg.run_transient_steps},
         {"fill_steps", st.fill_steps},
+        {"fill_source", st.fill_source.empty() ? std::string("own") : st.fill_source},
         {"dt", cfg.time_dt},
         {"seed", cfg.run_seed},
         {"kernel", std::string(sim.kernel().name)},
@@ -282,6 +292,46 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
   std::error_code ec;
   std::filesystem::remove(out_dir / kCheckpointFileName, ec);
   return summary;
+}
+
+RunProgressState fill_pile(const SimConfig& cfg, const std::filesystem::path& work_dir,
+                           const std::filesystem::path& pile_file, const RunOptions& opts) {
+  RunProgressState st;
+  std::optional<Simulation> sim_slot;
+  const std::string source = (work_dir / kCheckpointFileName).string();
+  if (opts.resume) {
+    if (opts.resume->progress.phase != RunPhase::kFill || settled_pile(opts.resume->progress))
+      throw CheckpointError(source + ": not the checkpoint of an unfinished fill");
+    sim_slot.emplace(restore_simulation(cfg, *opts.resume, source));
+    st = opts.resume->progress;
+    st.resumes.push_back(sim_slot->step_count());
+  } else {
+    sim_slot.emplace(cfg);
+    st.domain_top = sim_slot->pile_top();
+  }
+  Simulation& sim = *sim_slot;
+  ensure_directory(work_dir);
+  const std::vector<std::unique_ptr<RunObserver>> no_observers;
+  StepHooks hooks(sim, st, no_observers, work_dir, opts);
+  const auto t0 = Clock::now();
+  try {
+    st.fill_steps = fill_loop(sim, st.phase_steps, opts.quiet, [&](int64_t k) {
+      st.phase_steps = k;
+      hooks.after_step(t0);
+    });
+  } catch (const InsertionError& e) {
+    throw RunError(e.what());
+  }
+  st.wall_fill += seconds_since(t0);
+  st.phase_steps = st.fill_steps;
+  if (auto v = check_physics(sim, st.domain_top)) throw RunError("settled pile: " + v->message());
+  CheckpointData c = capture_checkpoint(sim);
+  c.progress = st;
+  c.progress.neighbor_builds += sim.neighbor_list().builds;
+  write_checkpoint(pile_file, c);
+  std::error_code ec;
+  std::filesystem::remove(work_dir / kCheckpointFileName, ec);  // the fill's resume point, superseded
+  return c.progress;
 }
 
 }  // namespace dem

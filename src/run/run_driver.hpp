@@ -1,5 +1,5 @@
-// Owns: one member's whole run: fill and settle, open, transient, recorded steps, and its outputs
-// (config.toml, discharge.csv, summary.json, plus the observers'). Not here: the time step (simulation.cpp).
+// Owns: one member's whole run (fill and settle, or start from a settled pile; open, transient, recorded steps; its
+// outputs), and a shared pile's fill. Not here: the time step (simulation.cpp), who shares a pile (ensemble/piles.hpp).
 #pragma once
 #include <filesystem>
 #include <memory>
@@ -34,6 +34,14 @@ constexpr double kCheckpointWallSeconds = 600.0;  // [s] interval when run.check
 // Interrupted after writing a checkpoint on SIGINT/SIGTERM (when a StopSignalScope is alive).
 nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
                           std::vector<std::unique_ptr<RunObserver>> observers);
+
+// A study's shared fill (ensemble/piles.cpp): the fill phase of run_member for cfg, with its checkpoints in
+// work_dir/checkpoint.bin (resumable: opts.resume), its guards and stop requests (Interrupted), then the settled
+// pile (checkpoint.hpp settled_pile) written atomically to pile_file and work_dir's checkpoint removed. Returns the
+// pile's progress (fill_steps, wall_fill, neighbor_builds, resumes). Throws RunError / OutputError / Interrupted.
+struct RunProgressState;
+RunProgressState fill_pile(const SimConfig& cfg, const std::filesystem::path& work_dir,
+                           const std::filesystem::path& pile_file, const RunOptions& opts);
 
 // Settles the fill under gravity (orifice closed) until the mean kinetic energy per grain is below
 // fill.ke_threshold (after at least fill.min_steps). Returns the steps taken; throws RunError.
