@@ -188,8 +188,8 @@ const std::vector<BadInput> kRows = {
     // checkpoints
     {"resume_no_checkpoint", "", "run --resume {ck:missing}", "checkpoint.bin: no checkpoint to resume from"},
     {"resume_nonexistent_dir", "", "run --resume /nonexistent/run", "/nonexistent/run/checkpoint.bin: no checkpoint"},
-    {"checkpoint_other_version", "", "run --resume {ck:version}", "checkpoint format version 3, this silodem reads version 2 only (written by a newer silodem)"},
-    {"checkpoint_old_version", "", "run --resume {ck:old_version}", "checkpoint format version 1, this silodem reads version 2 only (written by an older silodem): finish the run with the silodem that wrote it, or start it again"},
+    {"checkpoint_other_version", "", "run --resume {ck:version}", "checkpoint format version " + std::to_string(kCheckpointFormatVersion + 1) + ", this silodem reads version " + std::to_string(kCheckpointFormatVersion) + " only (written by a newer silodem)"},
+    {"checkpoint_old_version", "", "run --resume {ck:old_version}", "checkpoint format version " + std::to_string(kCheckpointFormatVersion - 1) + ", this silodem reads version " + std::to_string(kCheckpointFormatVersion) + " only (written by an older silodem): finish the run with the silodem that wrote it, or start it again"},
     {"checkpoint_truncated", "", "run --resume {ck:truncated}", "truncated checkpoint"},
     {"checkpoint_bad_checksum", "", "run --resume {ck:checksum}", "checksum mismatch"},
     {"checkpoint_garbage", "", "run --resume {ck:garbage}", "not a silodem checkpoint"},
