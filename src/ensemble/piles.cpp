@@ -229,7 +229,12 @@ CheckpointData member_start_from_pile(const fs::path& piles_dir, const std::stri
   if (stored != key)
     throw ConfigError(dir.string() + " holds the pile of another config (" +
                       config_differences(stored, key, "pile.toml") + "): delete the folder and rerun");
-  CheckpointData c = read_checkpoint(dir / kPileFileName);
+  CheckpointData c;
+  try {
+    c = read_checkpoint(dir / kPileFileName);
+  } catch (const CheckpointError& e) {
+    throw CheckpointError(std::string(e.what()) + "; delete " + dir.string() + " and rerun to fill it again");
+  }
   if (!settled_pile(c.progress))
     throw CheckpointError((dir / kPileFileName).string() + ": not a settled pile (phase " +
                           phase_name(c.progress.phase) + ")");
