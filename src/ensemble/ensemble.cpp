@@ -93,10 +93,13 @@ const std::string& pile_of(const EnsembleOptions& opts, int k) {
 // which `silodem run --resume` continues like any checkpoint. Returns that checkpoint (nullopt: its own fill).
 std::optional<CheckpointData> start_member(const SimConfig& base, const fs::path& dir, int k,
                                            const EnsembleOptions& opts) {
-  write_member_input(base, dir, k);
   const std::string& pile = pile_of(opts, k);
-  if (pile.empty()) return std::nullopt;
-  CheckpointData c = member_start_from_pile(opts.piles_dir, pile, member_config(base, k));
+  if (pile.empty()) {
+    write_member_input(base, dir, k);
+    return std::nullopt;
+  }
+  CheckpointData c = member_start_from_pile(opts.piles_dir, pile, member_config(base, k));  // refuses a bad pile first
+  write_member_input(base, dir, k);
   write_checkpoint(member_tmp(dir, k) / kCheckpointFileName, c);
   return c;
 }
