@@ -3,7 +3,8 @@
 # Owns the comparison protocol; not the decks (bench/lammps/, copied from the LAMMPS anchor) or the silodem config.
 #
 # Usage: bench/compare_lammps.sh [path/to/silodem]      (env: NSTEPS=20000 LAMMPS steps per run, REPS=1; with
-#   REPS > 1 a last table gives the medians)
+#   REPS > 1 a last table gives the medians; KERNELS="fast reference": the kernels measured, by default the first
+#   supported kernel of each tier in `silodem kernels` order, i.e. what auto runs and the fastest reference kernel)
 # Needs: lmp (Debian lammps, GRANULAR + PYTHON), mpirun, python3-lammps, python3-numpy:
 #   apt-get install -y lammps openmpi-bin python3-lammps python3-numpy
 #
@@ -37,8 +38,9 @@ lammps_rate() {  # lammps_rate <ranks> <label>: particle-steps/s from the Loop t
 silodem_rate() {  # silodem_rate <dir>
   python3 -c "import json,sys; print('%.4g' % json.load(open(sys.argv[1]))['particle_steps_per_second'])" "$1/summary.json"
 }
-silodem_run() {  # silodem_run <dir> <threads> <seed>; spinning OpenMP threads: futex wake-ups are slow in a VM
-  OMP_WAIT_POLICY=active "$silodem" run "$here/silo_flow_D14.toml" --out "$1" --threads "$2" --seed "$3" >"$1.log" 2>&1
+silodem_run() {  # silodem_run <dir> <threads> <seed> <kernel>; spinning OpenMP threads: futex wake-ups are slow in a VM
+  OMP_WAIT_POLICY=active "$silodem" run "$here/silo_flow_D14.toml" --out "$1" --threads "$2" --seed "$3" --kernel "$4" \
+    >"$1.log" 2>&1
 }
 
 # print_table <rates file> last|all <title>: the table of the file's last line (one rep), or of all its lines:
@@ -65,31 +67,42 @@ print("%-44s %14s %7.2fx" % ("silodem 2 threads         / its 1 thread", "", rat
 EOF
 }
 
-echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc --all) cores; silodem: $silodem ($("$silodem" kernels | awk '$3 == "*" {print $1}') selected by auto)"
+first_of_tier() {  # the first supported kernel whose description names that tier
+  "$silodem" kernels | awk -v t="$1 tier" '$2 == "yes" && index($0, t) {print $1; exit}'
+}
+kernels=${KERNELS:-"$(first_of_tier fast) $(first_of_tier reference)"}
+echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc --all) cores; silodem: $silodem ($("$silodem" kernels | awk '$3 == "*" {print $1}') selected by auto); kernels measured: $kernels"
 for rep in $(seq 1 "$reps"); do
   l1=$(lammps_rate 1 np1_r$rep)
   l2=$(lammps_rate 2 np2_r$rep)
-  silodem_run s1_r$rep 1 1; s1=$(silodem_rate s1_r$rep)
-  silodem_run s2_r$rep 2 1; s2=$(silodem_rate s2_r$rep)
-  silodem_run m1_r$rep 1 1 & p1=$!
-  silodem_run m2_r$rep 1 2 & p2=$!
-  wait $p1 $p2
-  m1=$(silodem_rate m1_r$rep); m2=$(silodem_rate m2_r$rep)
-  # the machine as a study uses it: an ensemble of 2 members, 2 at a time, every phase (fill included) over the
-  # command's wall time
-  t0=$(date +%s.%N)
-  OMP_WAIT_POLICY=active "$silodem" ensemble "$here/silo_flow_D14.toml" --runs 2 --jobs 2 --quiet --out e_r$rep \
-    >e_r$rep.log 2>&1
-  t1=$(date +%s.%N)
-  e=$(python3 -c "
+  for k in $kernels; do
+    tag=${k}_r$rep
+    silodem_run s1_$tag 1 1 "$k"; s1=$(silodem_rate s1_$tag)
+    silodem_run s2_$tag 2 1 "$k"; s2=$(silodem_rate s2_$tag)
+    silodem_run m1_$tag 1 1 "$k" & p1=$!
+    silodem_run m2_$tag 1 2 "$k" & p2=$!
+    wait $p1 $p2
+    m1=$(silodem_rate m1_$tag); m2=$(silodem_rate m2_$tag)
+    # the machine as a study uses it: an ensemble of 2 members, 2 at a time, every phase (fill included) over the
+    # command's wall time
+    t0=$(date +%s.%N)
+    OMP_WAIT_POLICY=active "$silodem" ensemble "$here/silo_flow_D14.toml" --runs 2 --jobs 2 --quiet --out e_$tag \
+      --set "run.kernel=$k" >e_$tag.log 2>&1
+    t1=$(date +%s.%N)
+    e=$(python3 -c "
 import json, sys
 t = float(sys.argv[1]) - float(sys.argv[2]); ps = 0
 for k in range(2):
-    s = json.load(open('e_r$rep/member-%03d/summary.json' % k))
+    s = json.load(open('e_$tag/member-%03d/summary.json' % k))
     ps += s['particles'] * (s['fill_steps'] + s['transient_steps'] + s['steps'])
 print('%.4g' % (ps / t))" "$t1" "$t0")
-  echo "$l1 $l2 $s1 $s2 $m1 $m2 $e" >>rates.txt
-  print_table rates.txt last "rep $rep"
+    echo "$l1 $l2 $s1 $s2 $m1 $m2 $e" >>"rates.$k.txt"
+    print_table "rates.$k.txt" last "$k, rep $rep"
+  done
 done
-if [ "$reps" -gt 1 ]; then print_table rates.txt all "median of $reps reps; each ratio the median of the reps' ratios"; fi
+if [ "$reps" -gt 1 ]; then
+  for k in $kernels; do
+    print_table "rates.$k.txt" all "$k: median of $reps reps; each ratio the median of the reps' ratios"
+  done
+fi
 echo "logs and summaries: $work"
