@@ -11,6 +11,8 @@
 //    reference's (the equivalence test holds it to that)
 //  - eta_n = normal_damping(m_eff) read per list entry (the pipeline keeps it from one list build to the
 //    next) instead of two mass gathers, a division and a square root per contact
+// compute_fast (the fast tier, avx*_fast): the same distance pass, which also keeps each contact's radii, and the
+// force pass of fast_force_pass.hpp (FMA, one division per normal and one per F_t): a few ulp from the reference.
 // Names: rsq = |x_i - x_j|^2, rsum = r_i + r_j, m_eff = m_i m_j / (m_i + m_j), w_sum = w_i r_i + w_j r_j.
 #pragma GCC optimize("fp-contract=off")
 // GCC 12 flags the gathers' unused source operand (an intrinsics-header false positive)
