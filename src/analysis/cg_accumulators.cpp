@@ -13,31 +13,32 @@ namespace dem::analysis {
 void CgAccumulators::reset(const BinGrid& g) {
   grid = g;
   samples = 0;
-  data_.assign(g.size() * kStride, 0.0);
+  grain_.assign(g.size() * kGrainScalars, 0.0);
+  contact_.assign((g.size() + 1) * kContactScalars, 0.0);
+  quad_.assign(g.size() * kQuadPerBin, 0.0);
 }
 
 std::vector<double> CgAccumulators::scalar_array(int k) const {
   std::vector<double> out(grid.size());
-  for (std::size_t b = 0; b < out.size(); ++b) out[b] = data_[b * kStride + k];
+  for (std::size_t b = 0; b < out.size(); ++b) out[b] = sum(k, b);
   return out;
 }
 
 std::vector<double> CgAccumulators::quad_array() const {
-  std::vector<double> out(grid.size() * kQuadPerBin);
-  for (std::size_t b = 0; b < grid.size(); ++b)
-    std::copy_n(quad_of(b), kQuadPerBin, out.begin() + b * kQuadPerBin);
-  return out;
+  return std::vector<double>(quad_.begin(), quad_.begin() + grid.size() * kQuadPerBin);
 }
 
 void CgAccumulators::set_scalar_array(int k, const std::vector<double>& v) {
   if (v.size() != grid.size()) throw std::runtime_error("analysis: scalar array does not match the grid");
-  for (std::size_t b = 0; b < v.size(); ++b) data_[b * kStride + k] = v[b];
+  for (std::size_t b = 0; b < v.size(); ++b) {
+    if (k < kGrainScalars) grain_[b * kGrainScalars + k] = v[b];
+    else contact_[b * kContactScalars + (k - kGrainScalars)] = v[b];
+  }
 }
 
 void CgAccumulators::set_quad_array(const std::vector<double>& v) {
   if (v.size() != grid.size() * kQuadPerBin) throw std::runtime_error("analysis: quadrant array does not match the grid");
-  for (std::size_t b = 0; b < grid.size(); ++b)
-    std::copy_n(v.begin() + b * kQuadPerBin, kQuadPerBin, data_.begin() + b * kStride + kNumScalar);
+  std::copy(v.begin(), v.end(), quad_.begin());
 }
 
 void CgAccumulators::add_grain(double x, double y, double ux, double uy, double radius, double mass) {
@@ -48,7 +49,8 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
   const double fu = std::floor(u), fv = std::floor(v);
   const int ix = static_cast<int>(fu) - grid.k_min, iy = static_cast<int>(fv) - grid.l_min;
   if (ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) return;
-  double* d = data_.data() + grid.index(ix, iy) * kStride;
+  const std::size_t b = grid.index(ix, iy);
+  double* d = grain_.data() + b * kGrainScalars;
   const double mux = mass * ux, muy = mass * uy;
   d[kCount] += 1.0;
   d[kArea] += std::numbers::pi * radius * radius;
@@ -66,7 +68,7 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
   const double sx = qx ? xi : 1.0 + xi, sy = qy ? eta : 1.0 + eta;  // from the left / lower node, in [0, 1)
   const double wx[2] = {1.0 - sx, sx}, wy[2] = {1.0 - sy, sy};
   const double wa[4] = {wx[0] * wy[0], wx[1] * wy[0], wx[0] * wy[1], wx[1] * wy[1]};
-  double* q = d + kNumScalar + (qx + 2 * qy) * kQuadPerQuadrant;
+  double* q = quad_.data() + b * kQuadPerBin + (qx + 2 * qy) * kQuadPerQuadrant;
   for (int k = 0; k < kQuadPairs; ++k) q[k] += mass * wa[kQuadPairNodes[k][0]] * wa[kQuadPairNodes[k][1]];
   for (int a = 0; a < 4; ++a) {
     q[kQuadPairs + 2 * a] += wa[a] * mux;
@@ -75,6 +77,47 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
 }
 
 void CgAccumulators::add_branch(double ax, double ay, double bx, double by, double fx, double fy) {
+  const double inv_w = 1.0 / grid.w;
+  // Bin units u = x/w + 1/2, where bin edges are the integers (as in add_branch_walk).
+  const double ua = ax * inv_w + 0.5, va = ay * inv_w + 0.5, ub = bx * inv_w + 0.5, vb = by * inv_w + 0.5;
+  const int i = static_cast<int>(std::floor(ua)), j = static_cast<int>(std::floor(va));
+  const int ib = static_cast<int>(std::floor(ub)), jb = static_cast<int>(std::floor(vb));
+  // A branch shorter than a bin crosses at most one column edge and one row edge: three pieces, split without
+  // a loop or a data-dependent branch. Longer ones (bins narrower than a grain) take the walk.
+  if (std::abs(ib - i) > 1 || std::abs(jb - j) > 1) {
+    add_branch_walk(ax, ay, bx, by, fx, fy);
+    return;
+  }
+  const double dx = bx - ax, dy = by - ay;
+  const double cxx = fx * dx, cxy = fx * dy, cyx = fy * dx, cyy = fy * dy;
+  // The same arithmetic as the walk, so the same pieces to the last bit: t of the column edge (2 when none),
+  // of the row edge, the first crossing taken first (ties: the column edge), each t clamped to [t0, 1].
+  const bool cx = ib != i, cy = jb != j;
+  const int si = ib > i ? 1 : -1, sj = jb > j ? 1 : -1;
+  const double du = ub - ua, dv = vb - va;
+  const double tx = cx ? ((si > 0 ? i + 1 : i) - ua) / du : 2.0;
+  const double ty = cy ? ((sj > 0 ? j + 1 : j) - va) / dv : 2.0;
+  const bool x_first = cx && (!cy || tx <= ty);
+  const double t1 = std::min(1.0, std::max(0.0, x_first ? tx : ty));
+  const double t2 = std::min(1.0, std::max(t1, x_first ? ty : tx));
+  // Pieces: [0, t1] in the start bin, [t1, t2] in the bin after the first edge, [t2, 1] in the end bin. An
+  // empty piece, or one outside the grid, goes to the sink bin (the walk skips both).
+  const int mi = x_first ? i + si : (cy ? i : ib), mj = x_first ? j : (cy ? j + sj : jb);
+  const double frac[3] = {t1, t2 - t1, 1.0 - t2};
+  const int bi[3] = {i, mi, ib}, bj[3] = {j, mj, jb};
+  const std::size_t sink = grid.size();
+  for (int k = 0; k < 3; ++k) {
+    const unsigned ix = static_cast<unsigned>(bi[k] - grid.k_min), iy = static_cast<unsigned>(bj[k] - grid.l_min);
+    const bool in = frac[k] > 0.0 && ix < static_cast<unsigned>(grid.nx) && iy < static_cast<unsigned>(grid.ny);
+    double* d = contact_.data() + (in ? static_cast<std::size_t>(iy) * grid.nx + ix : sink) * kContactScalars;
+    d[0] += frac[k] * cxx;
+    d[1] += frac[k] * cxy;
+    d[2] += frac[k] * cyx;
+    d[3] += frac[k] * cyy;
+  }
+}
+
+void CgAccumulators::add_branch_walk(double ax, double ay, double bx, double by, double fx, double fy) {
   const double dx = bx - ax, dy = by - ay;
   const double cxx = fx * dx, cxy = fx * dy, cyx = fy * dx, cyy = fy * dy;
   const double inv_w = 1.0 / grid.w;
@@ -92,11 +135,11 @@ void CgAccumulators::add_branch(double ax, double ay, double bx, double by, doub
   auto deposit = [&](double frac) {
     const int ix = i - grid.k_min, iy = j - grid.l_min;
     if (frac <= 0.0 || ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) return;
-    double* d = data_.data() + grid.index(ix, iy) * kStride;
-    d[kCxx] += frac * cxx;
-    d[kCxy] += frac * cxy;
-    d[kCyx] += frac * cyx;
-    d[kCyy] += frac * cyy;
+    double* d = contact_.data() + grid.index(ix, iy) * kContactScalars;
+    d[0] += frac * cxx;
+    d[1] += frac * cxy;
+    d[2] += frac * cyx;
+    d[3] += frac * cyy;
   };
   while (nx_left + ny_left > 0) {
     const bool step_x = nx_left > 0 && (ny_left == 0 || tx <= ty);
@@ -123,15 +166,22 @@ void CgAccumulators::grow_to(const BinGrid& taller) {
   if (!grid.compatible(taller) || taller.ny < grid.ny)
     throw std::runtime_error("analysis: cannot regrid accumulators onto an incompatible grid");
   if (taller.ny == grid.ny) return;
-  // Row-major (iy, ix) with the same nx: the old data is a prefix of the new array.
-  data_.resize(taller.size() * kStride, 0.0);
+  // Row-major (iy, ix) with the same nx: the old data is a prefix of each new block (the sink is not kept).
+  grain_.resize(taller.size() * kGrainScalars, 0.0);
+  contact_.resize(grid.size() * kContactScalars);
+  contact_.resize((taller.size() + 1) * kContactScalars, 0.0);
+  quad_.resize(taller.size() * kQuadPerBin, 0.0);
   grid = taller;
 }
 
 void CgAccumulators::merge(const CgAccumulators& o) {
   if (!grid.compatible(o.grid)) throw std::runtime_error("analysis: merging accumulators of different grids");
   if (o.grid.ny > grid.ny) grow_to(o.grid);
-  for (std::size_t j = 0; j < o.data_.size(); ++j) data_[j] += o.data_[j];  // o's rows are a prefix
+  // o's rows are a prefix of each block
+  const std::size_t nb = o.grid.size();
+  for (std::size_t j = 0; j < nb * kGrainScalars; ++j) grain_[j] += o.grain_[j];
+  for (std::size_t j = 0; j < nb * kContactScalars; ++j) contact_[j] += o.contact_[j];
+  for (std::size_t j = 0; j < nb * kQuadPerBin; ++j) quad_[j] += o.quad_[j];
   samples += o.samples;
 }
 
@@ -165,7 +215,13 @@ std::string CgAccumulators::serialize() const {
   put(out, grid.orifice_width);
   put(out, grid.exit_depth);
   put(out, samples);
-  out.append(reinterpret_cast<const char*>(data_.data()), data_.size() * sizeof(double));
+  // Bin by bin, each bin's kStride sums in Scalar order then its quadrants (the format of SDCGACC2 blobs).
+  std::vector<double> bin(kStride);
+  for (std::size_t b = 0; b < grid.size(); ++b) {
+    for (int k = 0; k < kNumScalar; ++k) bin[k] = sum(k, b);
+    std::copy_n(quad_of(b), kQuadPerBin, bin.begin() + kNumScalar);
+    out.append(reinterpret_cast<const char*>(bin.data()), bin.size() * sizeof(double));
+  }
   return out;
 }
 
@@ -187,9 +243,15 @@ CgAccumulators CgAccumulators::deserialize(std::string_view blob) {
   CgAccumulators acc;
   acc.reset(g);
   acc.samples = get<int64_t>(blob, pos);
-  const std::size_t need = acc.data_.size() * sizeof(double);
+  const std::size_t need = g.size() * kStride * sizeof(double);
   if (blob.size() - pos != need) throw std::runtime_error("analysis state: size does not match its grid");
-  std::memcpy(acc.data_.data(), blob.data() + pos, need);
+  std::vector<double> bin(kStride);
+  for (std::size_t b = 0; b < g.size(); ++b, pos += kStride * sizeof(double)) {
+    std::memcpy(bin.data(), blob.data() + pos, kStride * sizeof(double));
+    std::copy_n(bin.begin(), kGrainScalars, acc.grain_.begin() + b * kGrainScalars);
+    std::copy_n(bin.begin() + kGrainScalars, kContactScalars, acc.contact_.begin() + b * kContactScalars);
+    std::copy_n(bin.begin() + kNumScalar, kQuadPerBin, acc.quad_.begin() + b * kQuadPerBin);
+  }
   return acc;
 }
 

@@ -46,15 +46,21 @@ struct CgAccumulators {
       "count", "area", "sum_ux", "sum_uy", "sum_m", "sum_m_ux", "sum_m_uy", "sum_m_ux_ux", "sum_m_ux_uy",
       "sum_m_uy_uy", "sum_fb_xx", "sum_fb_xy", "sum_fb_yx", "sum_fb_yy"};
 
-  // All sums of one bin are contiguous (kNumScalar scalars, then kQuadPerBin quadrant sums), bins row-major
-  // (iy, ix): a grain's update touches ~5 cache lines instead of one per array (sampling cost, see README).
-  static constexpr int kStride = kNumScalar + kQuadPerBin;
+  // Three blocks, each row-major over bins (iy, ix), so a sample touches only the sums it adds to: the grain
+  // block (kGrainScalars sums a grain adds to, 80 B a bin), the contact block (the four sum_fb, 32 B a bin,
+  // plus one sink bin that takes the pieces of a branch outside the grid) and the quadrant block
+  // (kQuadPerBin sums a bin, of which a grain adds to one quadrant's 144 B). docs/ANALYSIS.md, Cost.
+  static constexpr int kGrainScalars = kCxx;  // count .. sum_m_uy_uy
+  static constexpr int kContactScalars = kNumScalar - kCxx;
+  static constexpr int kStride = kNumScalar + kQuadPerBin;  // sums of one bin (the serialised layout)
 
   BinGrid grid;
   int64_t samples = 0;  // snapshots accumulated
 
-  double sum(int k, std::size_t b) const { return data_[b * kStride + k]; }
-  const double* quad_of(std::size_t b) const { return data_.data() + b * kStride + kNumScalar; }
+  double sum(int k, std::size_t b) const {
+    return k < kGrainScalars ? grain_[b * kGrainScalars + k] : contact_[b * kContactScalars + (k - kGrainScalars)];
+  }
+  const double* quad_of(std::size_t b) const { return quad_.data() + b * kQuadPerBin; }
   std::vector<double> scalar_array(int k) const;  // grid.size() values of sum k
   std::vector<double> quad_array() const;         // grid.size() * kQuadPerBin
   void set_scalar_array(int k, const std::vector<double>& v);
@@ -67,6 +73,8 @@ struct CgAccumulators {
   void add_grain(double x, double y, double ux, double uy, double radius, double mass);
   // Splits f (x) (b_end - a) over the bins the segment a -> b_end crosses, by length fraction.
   void add_branch(double ax, double ay, double bx, double by, double fx, double fy);
+  // The same split by the plain edge-by-edge walk (any number of crossings): add_branch's fallback.
+  void add_branch_walk(double ax, double ay, double bx, double by, double fx, double fy);
   // Adds another set of sums (same layout; heights may differ: the result covers both).
   void merge(const CgAccumulators& o);
   // The same sums on a taller grid (same layout below); new rows are zero.
@@ -76,7 +84,9 @@ struct CgAccumulators {
   static CgAccumulators deserialize(std::string_view blob);  // throws std::runtime_error when malformed
 
  private:
-  std::vector<double> data_;  // grid.size() * kStride
+  std::vector<double> grain_;    // grid.size() * kGrainScalars
+  std::vector<double> contact_;  // (grid.size() + 1) * kContactScalars: the last bin is the sink, never read
+  std::vector<double> quad_;     // grid.size() * kQuadPerBin
 };
 
 }  // namespace dem::analysis
