@@ -83,7 +83,7 @@ const bool registered = [] {
     for (bool contacts : {true, false}) {
       const std::string name = std::string("sample/run_pile_N10920/") + (cold ? "cold/" : "hot/") +
                                (contacts ? "grains+contacts" : "grains");
-      benchmark::RegisterBenchmark(name.c_str(), sample_bench, cold, contacts)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+      benchmark::RegisterBenchmark(name.c_str(), sample_bench, cold, contacts)->Unit(benchmark::kMicrosecond);
     }
   return true;
 }();

@@ -7,14 +7,45 @@
 #include <cstring>
 #include <numbers>
 #include <stdexcept>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace dem::analysis {
+namespace {
+
+// static_cast<int>(std::floor(u)) for |u| < 2^31, without the branches of SSE2's floor.
+inline int floor_int(double u) {
+  const int t = static_cast<int>(u);  // toward zero
+  return t - (u < static_cast<double>(t));
+}
+
+// c ? a : b, std::min and std::max (the same values, NaNs included), without a branch: GCC turns the plain
+// forms into jumps here, and the contact split's conditions are data (each mispredicts about every other time).
+#if defined(__SSE2__)
+inline double select(bool c, double a, double b) {
+  const __m128d m = _mm_castsi128_pd(_mm_set1_epi64x(-static_cast<int64_t>(c)));
+  return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(m, _mm_set_sd(a)), _mm_andnot_pd(m, _mm_set_sd(b))));
+}
+inline double min_of(double a, double b) { return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(b), _mm_set_sd(a))); }  // b < a ? b : a
+inline double max_of(double a, double b) { return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(b), _mm_set_sd(a))); }  // b > a ? b : a
+#else
+inline double select(bool c, double a, double b) { return c ? a : b; }
+inline double min_of(double a, double b) { return std::min(a, b); }
+inline double max_of(double a, double b) { return std::max(a, b); }
+#endif
+template <class T>
+inline T select_int(bool c, T a, T b) {  // c ? a : b by a mask (GCC would jump)
+  return b ^ ((a ^ b) & (T{0} - static_cast<T>(c)));
+}
+
+}  // namespace
 
 void CgAccumulators::reset(const BinGrid& g) {
   grid = g;
   samples = 0;
   grain_.assign(g.size() * kGrainScalars, 0.0);
-  contact_.assign((g.size() + 1) * kContactScalars, 0.0);
+  contact_.assign((g.size() + kSinkBins) * kContactScalars, 0.0);
   quad_.assign(g.size() * kQuadPerBin, 0.0);
 }
 
@@ -46,10 +77,15 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
   // u = x/w + 1/2: bin edges at integer u, so floor(u) is the Heaviside bin and u - floor(u) - 1/2 in
   // [-1/2, 1/2) the position inside it, in bin units.
   const double u = x * inv_w + 0.5, v = y * inv_w + 0.5;
-  const double fu = std::floor(u), fv = std::floor(v);
-  const int ix = static_cast<int>(fu) - grid.k_min, iy = static_cast<int>(fv) - grid.l_min;
+  const int ku = floor_int(u), kv = floor_int(v);
+  const double fu = ku, fv = kv;
+  const int ix = ku - grid.k_min, iy = kv - grid.l_min;
   if (ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) return;
-  const std::size_t b = grid.index(ix, iy);
+  add_grain_in(grid.index(ix, iy), u, v, fu, fv, ux, uy, radius, mass);
+}
+
+inline void CgAccumulators::add_grain_in(std::size_t b, double u, double v, double fu, double fv, double ux, double uy,
+                                  double radius, double mass) {
   double* d = grain_.data() + b * kGrainScalars;
   const double mux = mass * ux, muy = mass * uy;
   d[kCount] += 1.0;
@@ -77,45 +113,107 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
 }
 
 void CgAccumulators::add_branch(double ax, double ay, double bx, double by, double fx, double fy) {
-  const double inv_w = 1.0 / grid.w;
+  split_branch(ax, ay, bx, by, fx, fy, 1.0 / grid.w, grid.size());
+}
+
+// A branch shorter than a bin crosses at most one column edge and one row edge: three pieces, split with
+// selects instead of the walk's loop and its data-dependent branches (they mispredict on every other
+// contact). Longer ones (bins narrower than a grain) take the walk. The arithmetic is the walk's, so the
+// pieces are the same to the last bit: t of the column edge (2 when none) and of the row edge, the first
+// crossing first (ties: the column edge), each t clamped to [t_before, 1].
+#if defined(__SSE2__)
+// The same arithmetic on (x, y) pairs, one SSE2 operation for both axes (each lane the scalar code's value).
+inline void CgAccumulators::split_branch(double ax, double ay, double bx, double by, double fx, double fy,
+                                         double inv_w, std::size_t sink) {
+  const __m128d one = _mm_set1_pd(1.0), iw = _mm_set1_pd(inv_w), half = _mm_set1_pd(0.5);
+  const __m128d a = _mm_set_pd(ay, ax), b = _mm_set_pd(by, bx);  // lane 0: x, lane 1: y
+  const __m128d ua = _mm_add_pd(_mm_mul_pd(a, iw), half), ub = _mm_add_pd(_mm_mul_pd(b, iw), half);
+  auto floor2 = [&](__m128d u) {  // floor, as floor_int: truncate, then one less where that rounded up
+    const __m128d t = _mm_cvtepi32_pd(_mm_cvttpd_epi32(u));
+    return _mm_sub_pd(t, _mm_and_pd(_mm_cmplt_pd(u, t), one));
+  };
+  const __m128d fa = floor2(ua), fb = floor2(ub);
+  const __m128i ka = _mm_cvttpd_epi32(fa), kb = _mm_cvttpd_epi32(fb);
+  const int i = _mm_cvtsi128_si32(ka), j = _mm_cvtsi128_si32(_mm_shuffle_epi32(ka, 1));
+  const int ib = _mm_cvtsi128_si32(kb), jb = _mm_cvtsi128_si32(_mm_shuffle_epi32(kb, 1));
+  const int ni = ib - i, nj = jb - j;
+  if (static_cast<unsigned>(ni + 1) > 2u || static_cast<unsigned>(nj + 1) > 2u) [[unlikely]] {
+    add_branch_walk(ax, ay, bx, by, fx, fy);
+    return;
+  }
+  const __m128d d = _mm_sub_pd(b, a);                                         // (dx, dy)
+  const __m128d c_x = _mm_mul_pd(_mm_set1_pd(fx), d), c_y = _mm_mul_pd(_mm_set1_pd(fy), d);  // (cxx, cxy), (cyx, cyy)
+  const __m128d crosses = _mm_cmpneq_pd(fb, fa);
+  const __m128d edge = _mm_add_pd(fa, _mm_and_pd(_mm_cmpgt_pd(fb, fa), one));  // i + (ni > 0), j + (nj > 0)
+  const __m128d q = _mm_div_pd(_mm_sub_pd(edge, ua), _mm_sub_pd(ub, ua));
+  const __m128d t = _mm_or_pd(_mm_and_pd(crosses, q), _mm_andnot_pd(crosses, _mm_set1_pd(2.0)));
+  const double tx = _mm_cvtsd_f64(t), ty = _mm_cvtsd_f64(_mm_unpackhi_pd(t, t));
+  const bool cx = ni != 0, cy = nj != 0;
+  const bool x_first = cx & (!cy | (tx <= ty));
+  const double t1 = min_of(1.0, max_of(0.0, select(x_first, tx, ty)));
+  const double t2 = min_of(1.0, max_of(t1, select(x_first, ty, tx)));
+  const double frac[3] = {t1, t2 - t1, 1.0 - t2};
+  const unsigned nx = static_cast<unsigned>(grid.nx), ny = static_cast<unsigned>(grid.ny);
+  const unsigned ix = static_cast<unsigned>(i - grid.k_min), iy = static_cast<unsigned>(j - grid.l_min);
+  const unsigned ixb = static_cast<unsigned>(ib - grid.k_min), iyb = static_cast<unsigned>(jb - grid.l_min);
+  std::size_t at[3];
+  if ((ix < nx) & (iy < ny) & (ixb < nx) & (iyb < ny)) [[likely]] {
+    // Both ends inside, so the middle bin too: the start bin and offsets.
+    const std::ptrdiff_t b0 = static_cast<std::ptrdiff_t>(iy) * nx + ix, row = nx;
+    const std::ptrdiff_t bin[3] = {b0, b0 + select_int<std::ptrdiff_t>(x_first, ni, nj * row), b0 + ni + nj * row};
+    for (int k = 0; k < 3; ++k) at[k] = select_int(frac[k] > 0.0, static_cast<std::size_t>(bin[k]), sink + k);
+  } else {
+    const int bi[3] = {i, select_int(x_first, ib, i), ib}, bj[3] = {j, select_int(x_first, j, jb), jb};
+    for (int k = 0; k < 3; ++k) {
+      const unsigned kx = static_cast<unsigned>(bi[k] - grid.k_min), ky = static_cast<unsigned>(bj[k] - grid.l_min);
+      const bool in = (frac[k] > 0.0) & (kx < nx) & (ky < ny);
+      at[k] = select_int(in, static_cast<std::size_t>(ky) * nx + kx, sink + k);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    double* dst = contact_.data() + at[k] * kContactScalars;
+    const __m128d f = _mm_set1_pd(frac[k]);
+    _mm_storeu_pd(dst, _mm_add_pd(_mm_loadu_pd(dst), _mm_mul_pd(f, c_x)));
+    _mm_storeu_pd(dst + 2, _mm_add_pd(_mm_loadu_pd(dst + 2), _mm_mul_pd(f, c_y)));
+  }
+}
+#else
+inline void CgAccumulators::split_branch(double ax, double ay, double bx, double by, double fx, double fy,
+                                         double inv_w, std::size_t sink) {
   // Bin units u = x/w + 1/2, where bin edges are the integers (as in add_branch_walk).
   const double ua = ax * inv_w + 0.5, va = ay * inv_w + 0.5, ub = bx * inv_w + 0.5, vb = by * inv_w + 0.5;
-  const int i = static_cast<int>(std::floor(ua)), j = static_cast<int>(std::floor(va));
-  const int ib = static_cast<int>(std::floor(ub)), jb = static_cast<int>(std::floor(vb));
-  // A branch shorter than a bin crosses at most one column edge and one row edge: three pieces, split without
-  // a loop or a data-dependent branch. Longer ones (bins narrower than a grain) take the walk.
-  if (std::abs(ib - i) > 1 || std::abs(jb - j) > 1) {
+  const int i = floor_int(ua), j = floor_int(va), ib = floor_int(ub), jb = floor_int(vb);
+  const int ni = ib - i, nj = jb - j;
+  if (static_cast<unsigned>(ni + 1) > 2u || static_cast<unsigned>(nj + 1) > 2u) [[unlikely]] {
     add_branch_walk(ax, ay, bx, by, fx, fy);
     return;
   }
   const double dx = bx - ax, dy = by - ay;
   const double cxx = fx * dx, cxy = fx * dy, cyx = fy * dx, cyy = fy * dy;
-  // The same arithmetic as the walk, so the same pieces to the last bit: t of the column edge (2 when none),
-  // of the row edge, the first crossing taken first (ties: the column edge), each t clamped to [t0, 1].
-  const bool cx = ib != i, cy = jb != j;
-  const int si = ib > i ? 1 : -1, sj = jb > j ? 1 : -1;
+  const bool cx = ni != 0, cy = nj != 0;
   const double du = ub - ua, dv = vb - va;
-  const double tx = cx ? ((si > 0 ? i + 1 : i) - ua) / du : 2.0;
-  const double ty = cy ? ((sj > 0 ? j + 1 : j) - va) / dv : 2.0;
-  const bool x_first = cx && (!cy || tx <= ty);
-  const double t1 = std::min(1.0, std::max(0.0, x_first ? tx : ty));
-  const double t2 = std::min(1.0, std::max(t1, x_first ? ty : tx));
+  // Both quotients always (a 0/0 where there is no crossing is selected away).
+  const double qx = (static_cast<double>(i + (ni > 0)) - ua) / du, qy = (static_cast<double>(j + (nj > 0)) - va) / dv;
+  const double tx = select(cx, qx, 2.0), ty = select(cy, qy, 2.0);
+  const bool x_first = cx & (!cy | (tx <= ty));
+  const double t1 = min_of(1.0, max_of(0.0, select(x_first, tx, ty)));
+  const double t2 = min_of(1.0, max_of(t1, select(x_first, ty, tx)));
   // Pieces: [0, t1] in the start bin, [t1, t2] in the bin after the first edge, [t2, 1] in the end bin. An
-  // empty piece, or one outside the grid, goes to the sink bin (the walk skips both).
-  const int mi = x_first ? i + si : (cy ? i : ib), mj = x_first ? j : (cy ? j + sj : jb);
+  // empty piece, or one outside the grid, goes to a sink bin (the walk skips both); piece k to sink + k.
   const double frac[3] = {t1, t2 - t1, 1.0 - t2};
-  const int bi[3] = {i, mi, ib}, bj[3] = {j, mj, jb};
-  const std::size_t sink = grid.size();
+  const int bi[3] = {i, select_int(x_first, ib, i), ib}, bj[3] = {j, select_int(x_first, j, jb), jb};
+  const unsigned nx = static_cast<unsigned>(grid.nx), ny = static_cast<unsigned>(grid.ny);
   for (int k = 0; k < 3; ++k) {
     const unsigned ix = static_cast<unsigned>(bi[k] - grid.k_min), iy = static_cast<unsigned>(bj[k] - grid.l_min);
-    const bool in = frac[k] > 0.0 && ix < static_cast<unsigned>(grid.nx) && iy < static_cast<unsigned>(grid.ny);
-    double* d = contact_.data() + (in ? static_cast<std::size_t>(iy) * grid.nx + ix : sink) * kContactScalars;
+    const bool in = (frac[k] > 0.0) & (ix < nx) & (iy < ny);
+    double* d = contact_.data() + select_int(in, static_cast<std::size_t>(iy) * nx + ix, sink + k) * kContactScalars;
     d[0] += frac[k] * cxx;
     d[1] += frac[k] * cxy;
     d[2] += frac[k] * cyx;
     d[3] += frac[k] * cyy;
   }
 }
+#endif
 
 void CgAccumulators::add_branch_walk(double ax, double ay, double bx, double by, double fx, double fy) {
   const double dx = bx - ax, dy = by - ay;
@@ -154,11 +252,43 @@ void CgAccumulators::add_branch_walk(double ax, double ay, double bx, double by,
 
 void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
                                 const std::vector<WallContact>& walls) {
-  for (std::size_t i = 0; i < p.size(); ++i) add_grain(p.x[i], p.y[i], p.vx[i], p.vy[i], p.radius[i], p.mass[i]);
-  // f_ij (x) (x_i - x_j): the segment runs from j to i.
-  for (const PairContact& c : pairs) add_branch(p.x[c.j], p.y[c.j], p.x[c.i], p.y[c.i], c.fx, c.fy);
-  // f_iw (x) (x_i - c): from the contact point to the centre.
-  for (const WallContact& c : walls) add_branch(c.cx, c.cy, p.x[c.i], p.y[c.i], c.fx, c.fy);
+  const std::size_t n = p.size(), nb = grid.size();
+  const double inv_w = 1.0 / grid.w;
+  // The grains in array order (the cell order of the last list build, so bins come two or three rows at a
+  // time), each grain's sums prefetched kPrefetchAhead grains ahead: its grain-block line(s) and the three
+  // lines of its quadrant. The hardware prefetchers do not follow this pattern; these misses were most of
+  // the sample's time.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i + kPrefetchAhead < n) {
+      const std::size_t a = i + kPrefetchAhead;
+      const double u = p.x[a] * inv_w + 0.5, v = p.y[a] * inv_w + 0.5;
+      const int ku = floor_int(u), kv = floor_int(v);
+      const unsigned ix = static_cast<unsigned>(ku - grid.k_min), iy = static_cast<unsigned>(kv - grid.l_min);
+      const bool in = (ix < static_cast<unsigned>(grid.nx)) & (iy < static_cast<unsigned>(grid.ny));
+      const std::size_t b = select_int(in, static_cast<std::size_t>(iy) * grid.nx + ix, std::size_t{0});
+      const int q = (u - ku >= 0.5) + 2 * (v - kv >= 0.5);
+      const char* g = reinterpret_cast<const char*>(grain_.data() + b * kGrainScalars);
+      const char* qs = reinterpret_cast<const char*>(quad_.data() + b * kQuadPerBin + q * kQuadPerQuadrant);
+      __builtin_prefetch(g, 1, 3);
+      __builtin_prefetch(g + kGrainScalars * sizeof(double) - 1, 1, 3);
+      __builtin_prefetch(qs, 1, 3);
+      __builtin_prefetch(qs + 64, 1, 3);
+      __builtin_prefetch(qs + 128, 1, 3);  // 144 bytes always span three lines
+    }
+    const double u = p.x[i] * inv_w + 0.5, v = p.y[i] * inv_w + 0.5;
+    const int ku = floor_int(u), kv = floor_int(v);
+    const int ix = ku - grid.k_min, iy = kv - grid.l_min;
+    if (ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) continue;
+    add_grain_in(grid.index(ix, iy), u, v, ku, kv, p.vx[i], p.vy[i], p.radius[i], p.mass[i]);
+  }
+  // f_ij (x) (x_i - x_j): the segment runs from j to i; f_iw (x) (x_i - c): from the contact point to the
+  // centre. Consecutive contacts take turns among four sets of sink bins, so their empty pieces do not wait on
+  // each other's additions.
+  std::size_t k = 0;
+  for (const PairContact& c : pairs)
+    split_branch(p.x[c.j], p.y[c.j], p.x[c.i], p.y[c.i], c.fx, c.fy, inv_w, nb + 3 * (k++ & 3));
+  for (const WallContact& c : walls)
+    split_branch(c.cx, c.cy, p.x[c.i], p.y[c.i], c.fx, c.fy, inv_w, nb + 3 * (k++ & 3));
   ++samples;
 }
 
@@ -166,10 +296,10 @@ void CgAccumulators::grow_to(const BinGrid& taller) {
   if (!grid.compatible(taller) || taller.ny < grid.ny)
     throw std::runtime_error("analysis: cannot regrid accumulators onto an incompatible grid");
   if (taller.ny == grid.ny) return;
-  // Row-major (iy, ix) with the same nx: the old data is a prefix of each new block (the sink is not kept).
+  // Row-major (iy, ix) with the same nx: the old data is a prefix of each new block (the sinks are not kept).
   grain_.resize(taller.size() * kGrainScalars, 0.0);
   contact_.resize(grid.size() * kContactScalars);
-  contact_.resize((taller.size() + 1) * kContactScalars, 0.0);
+  contact_.resize((taller.size() + kSinkBins) * kContactScalars, 0.0);
   quad_.resize(taller.size() * kQuadPerBin, 0.0);
   grid = taller;
 }

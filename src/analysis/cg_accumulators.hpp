@@ -48,10 +48,12 @@ struct CgAccumulators {
 
   // Three blocks, each row-major over bins (iy, ix), so a sample touches only the sums it adds to: the grain
   // block (kGrainScalars sums a grain adds to, 80 B a bin), the contact block (the four sum_fb, 32 B a bin,
-  // plus one sink bin that takes the pieces of a branch outside the grid) and the quadrant block
+  // plus kSinkBins sink bins that take the empty pieces of a branch and those outside the grid) and the quadrant block
   // (kQuadPerBin sums a bin, of which a grain adds to one quadrant's 144 B). docs/ANALYSIS.md, Cost.
   static constexpr int kGrainScalars = kCxx;  // count .. sum_m_uy_uy
   static constexpr int kContactScalars = kNumScalar - kCxx;
+  static constexpr int kSinkBins = 12;  // after the grid's bins in the contact block, never read
+  static constexpr std::size_t kPrefetchAhead = 16;  // [grains] add_sample's prefetch distance
   static constexpr int kStride = kNumScalar + kQuadPerBin;  // sums of one bin (the serialised layout)
 
   BinGrid grid;
@@ -84,8 +86,14 @@ struct CgAccumulators {
   static CgAccumulators deserialize(std::string_view blob);  // throws std::runtime_error when malformed
 
  private:
+  // One grain into bin b of the grid: u, v its position in bin units (x / w + 1/2), fu, fv their floors.
+  void add_grain_in(std::size_t b, double u, double v, double fu, double fv, double ux, double uy, double radius,
+                    double mass);
+
+  void split_branch(double ax, double ay, double bx, double by, double fx, double fy, double inv_w, std::size_t sink);
+
   std::vector<double> grain_;    // grid.size() * kGrainScalars
-  std::vector<double> contact_;  // (grid.size() + 1) * kContactScalars: the last bin is the sink, never read
+  std::vector<double> contact_;  // (grid.size() + kSinkBins) * kContactScalars
   std::vector<double> quad_;     // grid.size() * kQuadPerBin
 };
 
