@@ -10,6 +10,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 namespace dem::analysis {
 namespace {
@@ -38,6 +41,39 @@ template <class T>
 inline T select_int(bool c, T a, T b) {  // c ? a : b by a mask (GCC would jump)
   return b ^ ((a ^ b) & (T{0} - static_cast<T>(c)));
 }
+
+#if defined(__SSE2__)
+// The three pieces [0, t1], [t1, t2], [t2, 1] of a branch from bin (i, j) to (i + ni, j + nj), |ni|, |nj| <= 1,
+// into the contact block: f (x) b times each piece's length share, c_x = (cxx, cxy), c_y = (cyx, cyy). An empty
+// piece, or one outside the grid, goes to sink + k (the walk skips both).
+inline void deposit_pieces(double* contact, const BinGrid& g, int i, int j, int ni, int nj, bool x_first, double t1,
+                           double t2, __m128d c_x, __m128d c_y, std::size_t sink) {
+  const double frac[3] = {t1, t2 - t1, 1.0 - t2};
+  const unsigned nx = static_cast<unsigned>(g.nx), ny = static_cast<unsigned>(g.ny);
+  const unsigned ix = static_cast<unsigned>(i - g.k_min), iy = static_cast<unsigned>(j - g.l_min);
+  const unsigned ixb = static_cast<unsigned>(i + ni - g.k_min), iyb = static_cast<unsigned>(j + nj - g.l_min);
+  std::size_t at[3];
+  if ((ix < nx) & (iy < ny) & (ixb < nx) & (iyb < ny)) [[likely]] {
+    // Both ends inside, so the middle bin too: the start bin and offsets.
+    const std::ptrdiff_t b0 = static_cast<std::ptrdiff_t>(iy) * nx + ix, row = nx;
+    const std::ptrdiff_t bin[3] = {b0, b0 + select_int<std::ptrdiff_t>(x_first, ni, nj * row), b0 + ni + nj * row};
+    for (int k = 0; k < 3; ++k) at[k] = select_int(frac[k] > 0.0, static_cast<std::size_t>(bin[k]), sink + k);
+  } else {
+    const int bi[3] = {i, select_int(x_first, i + ni, i), i + ni}, bj[3] = {j, select_int(x_first, j, j + nj), j + nj};
+    for (int k = 0; k < 3; ++k) {
+      const unsigned kx = static_cast<unsigned>(bi[k] - g.k_min), ky = static_cast<unsigned>(bj[k] - g.l_min);
+      const bool in = (frac[k] > 0.0) & (kx < nx) & (ky < ny);
+      at[k] = select_int(in, static_cast<std::size_t>(ky) * nx + kx, sink + k);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    double* dst = contact + at[k] * CgAccumulators::kContactScalars;
+    const __m128d f = _mm_set1_pd(frac[k]);
+    _mm_storeu_pd(dst, _mm_add_pd(_mm_loadu_pd(dst), _mm_mul_pd(f, c_x)));
+    _mm_storeu_pd(dst + 2, _mm_add_pd(_mm_loadu_pd(dst + 2), _mm_mul_pd(f, c_y)));
+  }
+}
+#endif
 
 }  // namespace
 
@@ -152,30 +188,7 @@ inline void CgAccumulators::split_branch(double ax, double ay, double bx, double
   const bool x_first = cx & (!cy | (tx <= ty));
   const double t1 = min_of(1.0, max_of(0.0, select(x_first, tx, ty)));
   const double t2 = min_of(1.0, max_of(t1, select(x_first, ty, tx)));
-  const double frac[3] = {t1, t2 - t1, 1.0 - t2};
-  const unsigned nx = static_cast<unsigned>(grid.nx), ny = static_cast<unsigned>(grid.ny);
-  const unsigned ix = static_cast<unsigned>(i - grid.k_min), iy = static_cast<unsigned>(j - grid.l_min);
-  const unsigned ixb = static_cast<unsigned>(ib - grid.k_min), iyb = static_cast<unsigned>(jb - grid.l_min);
-  std::size_t at[3];
-  if ((ix < nx) & (iy < ny) & (ixb < nx) & (iyb < ny)) [[likely]] {
-    // Both ends inside, so the middle bin too: the start bin and offsets.
-    const std::ptrdiff_t b0 = static_cast<std::ptrdiff_t>(iy) * nx + ix, row = nx;
-    const std::ptrdiff_t bin[3] = {b0, b0 + select_int<std::ptrdiff_t>(x_first, ni, nj * row), b0 + ni + nj * row};
-    for (int k = 0; k < 3; ++k) at[k] = select_int(frac[k] > 0.0, static_cast<std::size_t>(bin[k]), sink + k);
-  } else {
-    const int bi[3] = {i, select_int(x_first, ib, i), ib}, bj[3] = {j, select_int(x_first, j, jb), jb};
-    for (int k = 0; k < 3; ++k) {
-      const unsigned kx = static_cast<unsigned>(bi[k] - grid.k_min), ky = static_cast<unsigned>(bj[k] - grid.l_min);
-      const bool in = (frac[k] > 0.0) & (kx < nx) & (ky < ny);
-      at[k] = select_int(in, static_cast<std::size_t>(ky) * nx + kx, sink + k);
-    }
-  }
-  for (int k = 0; k < 3; ++k) {
-    double* dst = contact_.data() + at[k] * kContactScalars;
-    const __m128d f = _mm_set1_pd(frac[k]);
-    _mm_storeu_pd(dst, _mm_add_pd(_mm_loadu_pd(dst), _mm_mul_pd(f, c_x)));
-    _mm_storeu_pd(dst + 2, _mm_add_pd(_mm_loadu_pd(dst + 2), _mm_mul_pd(f, c_y)));
-  }
+  deposit_pieces(contact_.data(), grid, i, j, ni, nj, x_first, t1, t2, c_x, c_y, sink);
 }
 #else
 inline void CgAccumulators::split_branch(double ax, double ay, double bx, double by, double fx, double fy,
@@ -212,6 +225,74 @@ inline void CgAccumulators::split_branch(double ax, double ay, double bx, double
     d[2] += frac[k] * cyx;
     d[3] += frac[k] * cyy;
   }
+}
+#endif
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// Four pair contacts at a time: split_branch's arithmetic on four lanes of AVX2 (no FMA, so every lane has
+// split_branch's bits), then each contact's pieces deposited in log order as split_branch deposits them. A
+// group with a branch longer than a bin step goes through split_branch contact by contact. Returns how many
+// contacts it added (a multiple of four); the caller adds the rest.
+__attribute__((target("avx2"))) std::size_t CgAccumulators::split_pairs_avx2(const ParticleArrays& p,
+                                                                            const std::vector<PairContact>& pairs,
+                                                                            double inv_w) {
+  const std::size_t n = pairs.size() & ~std::size_t{3}, nb = grid.size();
+  const __m256d iw = _mm256_set1_pd(inv_w), half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0);
+  const __m256d zero = _mm256_setzero_pd(), two = _mm256_set1_pd(2.0);
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  const __m128i one_i = _mm_set1_epi32(1);
+  alignas(32) double t1s[4], t2s[4], cxx[4], cxy[4], cyx[4], cyy[4];
+  alignas(16) int is[4], js[4], nis[4], njs[4];
+  for (std::size_t k = 0; k < n; k += 4) {
+    const PairContact* c = pairs.data() + k;
+    // Lane l is contact k + l; the segment runs from j to i.
+    const __m256d ax = _mm256_set_pd(p.x[c[3].j], p.x[c[2].j], p.x[c[1].j], p.x[c[0].j]);
+    const __m256d ay = _mm256_set_pd(p.y[c[3].j], p.y[c[2].j], p.y[c[1].j], p.y[c[0].j]);
+    const __m256d bx = _mm256_set_pd(p.x[c[3].i], p.x[c[2].i], p.x[c[1].i], p.x[c[0].i]);
+    const __m256d by = _mm256_set_pd(p.y[c[3].i], p.y[c[2].i], p.y[c[1].i], p.y[c[0].i]);
+    const __m256d ua = _mm256_add_pd(_mm256_mul_pd(ax, iw), half), va = _mm256_add_pd(_mm256_mul_pd(ay, iw), half);
+    const __m256d ub = _mm256_add_pd(_mm256_mul_pd(bx, iw), half), vb = _mm256_add_pd(_mm256_mul_pd(by, iw), half);
+    const __m256d fua = _mm256_floor_pd(ua), fva = _mm256_floor_pd(va);
+    const __m256d fub = _mm256_floor_pd(ub), fvb = _mm256_floor_pd(vb);
+    const __m128i ki = _mm256_cvttpd_epi32(fua), kj = _mm256_cvttpd_epi32(fva);
+    const __m128i ni = _mm_sub_epi32(_mm256_cvttpd_epi32(fub), ki), nj = _mm_sub_epi32(_mm256_cvttpd_epi32(fvb), kj);
+    const __m128i far = _mm_or_si128(_mm_cmpgt_epi32(_mm_abs_epi32(ni), one_i), _mm_cmpgt_epi32(_mm_abs_epi32(nj), one_i));
+    if (!_mm_testz_si128(far, far)) [[unlikely]] {
+      for (std::size_t l = k; l < k + 4; ++l)
+        split_branch(p.x[pairs[l].j], p.y[pairs[l].j], p.x[pairs[l].i], p.y[pairs[l].i], pairs[l].fx, pairs[l].fy,
+                     inv_w, nb + 3 * (l & 3));
+      continue;
+    }
+    const __m256d fx = _mm256_set_pd(c[3].fx, c[2].fx, c[1].fx, c[0].fx);
+    const __m256d fy = _mm256_set_pd(c[3].fy, c[2].fy, c[1].fy, c[0].fy);
+    const __m256d dx = _mm256_sub_pd(bx, ax), dy = _mm256_sub_pd(by, ay);
+    _mm256_store_pd(cxx, _mm256_mul_pd(fx, dx));
+    _mm256_store_pd(cxy, _mm256_mul_pd(fx, dy));
+    _mm256_store_pd(cyx, _mm256_mul_pd(fy, dx));
+    _mm256_store_pd(cyy, _mm256_mul_pd(fy, dy));
+    const __m256d cxm = _mm256_cmp_pd(fub, fua, _CMP_NEQ_UQ), cym = _mm256_cmp_pd(fvb, fva, _CMP_NEQ_UQ);
+    const __m256d ex = _mm256_add_pd(fua, _mm256_and_pd(_mm256_cmp_pd(fub, fua, _CMP_GT_OQ), one));
+    const __m256d ey = _mm256_add_pd(fva, _mm256_and_pd(_mm256_cmp_pd(fvb, fva, _CMP_GT_OQ), one));
+    const __m256d qx = _mm256_div_pd(_mm256_sub_pd(ex, ua), _mm256_sub_pd(ub, ua));
+    const __m256d qy = _mm256_div_pd(_mm256_sub_pd(ey, va), _mm256_sub_pd(vb, va));
+    const __m256d tx = _mm256_blendv_pd(two, qx, cxm), ty = _mm256_blendv_pd(two, qy, cym);
+    // x_first = cx & (!cy | tx <= ty)
+    const __m256d xf = _mm256_and_pd(cxm, _mm256_or_pd(_mm256_xor_pd(cym, all), _mm256_cmp_pd(tx, ty, _CMP_LE_OQ)));
+    const __m256d first = _mm256_blendv_pd(ty, tx, xf), second = _mm256_blendv_pd(tx, ty, xf);
+    const __m256d t1 = _mm256_min_pd(_mm256_max_pd(first, zero), one);   // min_of(1, max_of(0, first))
+    const __m256d t2 = _mm256_min_pd(_mm256_max_pd(second, t1), one);    // min_of(1, max_of(t1, second))
+    _mm256_store_pd(t1s, t1);
+    _mm256_store_pd(t2s, t2);
+    _mm_store_si128(reinterpret_cast<__m128i*>(is), ki);
+    _mm_store_si128(reinterpret_cast<__m128i*>(js), kj);
+    _mm_store_si128(reinterpret_cast<__m128i*>(nis), ni);
+    _mm_store_si128(reinterpret_cast<__m128i*>(njs), nj);
+    const int xfirst = _mm256_movemask_pd(xf);
+    for (int l = 0; l < 4; ++l)
+      deposit_pieces(contact_.data(), grid, is[l], js[l], nis[l], njs[l], (xfirst >> l) & 1, t1s[l], t2s[l],
+                     _mm_set_pd(cxy[l], cxx[l]), _mm_set_pd(cyy[l], cyx[l]), nb + 3 * ((k + l) & 3));
+  }
+  return n;
 }
 #endif
 
@@ -285,8 +366,14 @@ void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairC
   // centre. Consecutive contacts take turns among four sets of sink bins, so their empty pieces do not wait on
   // each other's additions.
   std::size_t k = 0;
-  for (const PairContact& c : pairs)
-    split_branch(p.x[c.j], p.y[c.j], p.x[c.i], p.y[c.i], c.fx, c.fy, inv_w, nb + 3 * (k++ & 3));
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) k = split_pairs_avx2(p, pairs, inv_w);
+#endif
+  for (; k < pairs.size(); ++k) {
+    const PairContact& c = pairs[k];
+    split_branch(p.x[c.j], p.y[c.j], p.x[c.i], p.y[c.i], c.fx, c.fy, inv_w, nb + 3 * (k & 3));
+  }
   for (const WallContact& c : walls)
     split_branch(c.cx, c.cy, p.x[c.i], p.y[c.i], c.fx, c.fy, inv_w, nb + 3 * (k++ & 3));
   ++samples;

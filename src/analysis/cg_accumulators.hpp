@@ -91,6 +91,7 @@ struct CgAccumulators {
                     double mass);
 
   void split_branch(double ax, double ay, double bx, double by, double fx, double fy, double inv_w, std::size_t sink);
+  std::size_t split_pairs_avx2(const ParticleArrays& p, const std::vector<PairContact>& pairs, double inv_w);
 
   std::vector<double> grain_;    // grid.size() * kGrainScalars
   std::vector<double> contact_;  // (grid.size() + kSinkBins) * kContactScalars
