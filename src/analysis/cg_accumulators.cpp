@@ -331,10 +331,8 @@ void CgAccumulators::add_branch_walk(double ax, double ay, double bx, double by,
   deposit(1.0 - t0);
 }
 
-void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
-                                const std::vector<WallContact>& walls) {
-  const std::size_t n = p.size(), nb = grid.size();
-  const double inv_w = 1.0 / grid.w;
+inline void CgAccumulators::grain_pass(const ParticleArrays& p, double inv_w) {
+  const std::size_t n = p.size();
   // The grains in array order (the cell order of the last list build, so bins come two or three rows at a
   // time), each grain's sums prefetched kPrefetchAhead grains ahead: its grain-block line(s) and the three
   // lines of its quadrant. The hardware prefetchers do not follow this pattern; these misses were most of
@@ -362,10 +360,38 @@ void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairC
     if (ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) continue;
     add_grain_in(grid.index(ix, iy), u, v, ku, kv, p.vx[i], p.vy[i], p.radius[i], p.mass[i]);
   }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same pass compiled for AVX2 (no FMA: the same bits), where the quadrant sums' updates take half the
+// instructions.
+__attribute__((target("avx2"))) void CgAccumulators::grain_pass_avx2(const ParticleArrays& p, double inv_w) {
+  grain_pass(p, inv_w);
+}
+#endif
+
+void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
+                                const std::vector<WallContact>& walls) {
+  const std::size_t nb = grid.size();
+  const double inv_w = 1.0 / grid.w;
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2_grains = __builtin_cpu_supports("avx2");
+  if (avx2_grains) grain_pass_avx2(p, inv_w);
+  else grain_pass(p, inv_w);
+#else
+  grain_pass(p, inv_w);
+#endif
   // f_ij (x) (x_i - x_j): the segment runs from j to i; f_iw (x) (x_i - c): from the contact point to the
   // centre. Consecutive contacts take turns among four sets of sink bins, so their empty pieces do not wait on
   // each other's additions.
   std::size_t k = 0;
+  // The contact block (32 B a bin, ~400 KB at D = 14) fetched in one forward sweep before the contacts come
+  // to it in their own order.
+  {
+    const char* c0 = reinterpret_cast<const char*>(contact_.data());
+    const std::size_t bytes = nb * kContactScalars * sizeof(double);
+    for (std::size_t off = 0; off < bytes; off += 64) __builtin_prefetch(c0 + off, 1, 3);
+  }
 #if defined(__x86_64__) && defined(__GNUC__)
   static const bool avx2 = __builtin_cpu_supports("avx2");
   if (avx2) k = split_pairs_avx2(p, pairs, inv_w);

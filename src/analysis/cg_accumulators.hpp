@@ -91,6 +91,8 @@ struct CgAccumulators {
                     double mass);
 
   void split_branch(double ax, double ay, double bx, double by, double fx, double fy, double inv_w, std::size_t sink);
+  void grain_pass(const ParticleArrays& p, double inv_w);
+  void grain_pass_avx2(const ParticleArrays& p, double inv_w);
   std::size_t split_pairs_avx2(const ParticleArrays& p, const std::vector<PairContact>& pairs, double inv_w);
 
   std::vector<double> grain_;    // grid.size() * kGrainScalars
