@@ -7,37 +7,105 @@
 #include <cstring>
 #include <numbers>
 #include <stdexcept>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 namespace dem::analysis {
+namespace {
+
+// static_cast<int>(std::floor(u)) for |u| < 2^31, without the branches of SSE2's floor.
+inline int floor_int(double u) {
+  const int t = static_cast<int>(u);  // toward zero
+  return t - (u < static_cast<double>(t));
+}
+
+// c ? a : b, std::min and std::max (the same values, NaNs included), without a branch: GCC turns the plain
+// forms into jumps here, and the contact split's conditions are data (each mispredicts about every other time).
+#if defined(__SSE2__)
+inline double select(bool c, double a, double b) {
+  const __m128d m = _mm_castsi128_pd(_mm_set1_epi64x(-static_cast<int64_t>(c)));
+  return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(m, _mm_set_sd(a)), _mm_andnot_pd(m, _mm_set_sd(b))));
+}
+inline double min_of(double a, double b) { return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(b), _mm_set_sd(a))); }  // b < a ? b : a
+inline double max_of(double a, double b) { return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(b), _mm_set_sd(a))); }  // b > a ? b : a
+#else
+inline double select(bool c, double a, double b) { return c ? a : b; }
+inline double min_of(double a, double b) { return std::min(a, b); }
+inline double max_of(double a, double b) { return std::max(a, b); }
+#endif
+template <class T>
+inline T select_int(bool c, T a, T b) {  // c ? a : b by a mask (GCC would jump)
+  return b ^ ((a ^ b) & (T{0} - static_cast<T>(c)));
+}
+
+#if defined(__SSE2__)
+// The three pieces [0, t1], [t1, t2], [t2, 1] of a branch from bin (i, j) to (i + ni, j + nj), |ni|, |nj| <= 1,
+// into the contact block: f (x) b times each piece's length share, c_x = (cxx, cxy), c_y = (cyx, cyy). An empty
+// piece, or one outside the grid, goes to sink + k (the walk skips both).
+inline void deposit_pieces(double* contact, const BinGrid& g, int i, int j, int ni, int nj, bool x_first, double t1,
+                           double t2, __m128d c_x, __m128d c_y, std::size_t sink) {
+  const double frac[3] = {t1, t2 - t1, 1.0 - t2};
+  const unsigned nx = static_cast<unsigned>(g.nx), ny = static_cast<unsigned>(g.ny);
+  const unsigned ix = static_cast<unsigned>(i - g.k_min), iy = static_cast<unsigned>(j - g.l_min);
+  const unsigned ixb = static_cast<unsigned>(i + ni - g.k_min), iyb = static_cast<unsigned>(j + nj - g.l_min);
+  std::size_t at[3];
+  if ((ix < nx) & (iy < ny) & (ixb < nx) & (iyb < ny)) [[likely]] {
+    // Both ends inside, so the middle bin too: the start bin and offsets.
+    const std::ptrdiff_t b0 = static_cast<std::ptrdiff_t>(iy) * nx + ix, row = nx;
+    const std::ptrdiff_t bin[3] = {b0, b0 + select_int<std::ptrdiff_t>(x_first, ni, nj * row), b0 + ni + nj * row};
+    for (int k = 0; k < 3; ++k) at[k] = select_int(frac[k] > 0.0, static_cast<std::size_t>(bin[k]), sink + k);
+  } else {
+    const int bi[3] = {i, select_int(x_first, i + ni, i), i + ni}, bj[3] = {j, select_int(x_first, j, j + nj), j + nj};
+    for (int k = 0; k < 3; ++k) {
+      const unsigned kx = static_cast<unsigned>(bi[k] - g.k_min), ky = static_cast<unsigned>(bj[k] - g.l_min);
+      const bool in = (frac[k] > 0.0) & (kx < nx) & (ky < ny);
+      at[k] = select_int(in, static_cast<std::size_t>(ky) * nx + kx, sink + k);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    double* dst = contact + at[k] * CgAccumulators::kContactScalars;
+    const __m128d f = _mm_set1_pd(frac[k]);
+    _mm_storeu_pd(dst, _mm_add_pd(_mm_loadu_pd(dst), _mm_mul_pd(f, c_x)));
+    _mm_storeu_pd(dst + 2, _mm_add_pd(_mm_loadu_pd(dst + 2), _mm_mul_pd(f, c_y)));
+  }
+}
+#endif
+
+}  // namespace
 
 void CgAccumulators::reset(const BinGrid& g) {
   grid = g;
   samples = 0;
-  data_.assign(g.size() * kStride, 0.0);
+  grain_.assign(g.size() * kGrainScalars, 0.0);
+  contact_.assign((g.size() + kSinkBins) * kContactScalars, 0.0);
+  quad_.assign(g.size() * kQuadPerBin, 0.0);
 }
 
 std::vector<double> CgAccumulators::scalar_array(int k) const {
   std::vector<double> out(grid.size());
-  for (std::size_t b = 0; b < out.size(); ++b) out[b] = data_[b * kStride + k];
+  for (std::size_t b = 0; b < out.size(); ++b) out[b] = sum(k, b);
   return out;
 }
 
 std::vector<double> CgAccumulators::quad_array() const {
-  std::vector<double> out(grid.size() * kQuadPerBin);
-  for (std::size_t b = 0; b < grid.size(); ++b)
-    std::copy_n(quad_of(b), kQuadPerBin, out.begin() + b * kQuadPerBin);
-  return out;
+  return std::vector<double>(quad_.begin(), quad_.begin() + grid.size() * kQuadPerBin);
 }
 
 void CgAccumulators::set_scalar_array(int k, const std::vector<double>& v) {
   if (v.size() != grid.size()) throw std::runtime_error("analysis: scalar array does not match the grid");
-  for (std::size_t b = 0; b < v.size(); ++b) data_[b * kStride + k] = v[b];
+  for (std::size_t b = 0; b < v.size(); ++b) {
+    if (k < kGrainScalars) grain_[b * kGrainScalars + k] = v[b];
+    else contact_[b * kContactScalars + (k - kGrainScalars)] = v[b];
+  }
 }
 
 void CgAccumulators::set_quad_array(const std::vector<double>& v) {
   if (v.size() != grid.size() * kQuadPerBin) throw std::runtime_error("analysis: quadrant array does not match the grid");
-  for (std::size_t b = 0; b < grid.size(); ++b)
-    std::copy_n(v.begin() + b * kQuadPerBin, kQuadPerBin, data_.begin() + b * kStride + kNumScalar);
+  std::copy(v.begin(), v.end(), quad_.begin());
 }
 
 void CgAccumulators::add_grain(double x, double y, double ux, double uy, double radius, double mass) {
@@ -45,10 +113,16 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
   // u = x/w + 1/2: bin edges at integer u, so floor(u) is the Heaviside bin and u - floor(u) - 1/2 in
   // [-1/2, 1/2) the position inside it, in bin units.
   const double u = x * inv_w + 0.5, v = y * inv_w + 0.5;
-  const double fu = std::floor(u), fv = std::floor(v);
-  const int ix = static_cast<int>(fu) - grid.k_min, iy = static_cast<int>(fv) - grid.l_min;
+  const int ku = floor_int(u), kv = floor_int(v);
+  const double fu = ku, fv = kv;
+  const int ix = ku - grid.k_min, iy = kv - grid.l_min;
   if (ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) return;
-  double* d = data_.data() + grid.index(ix, iy) * kStride;
+  add_grain_in(grid.index(ix, iy), u, v, fu, fv, ux, uy, radius, mass);
+}
+
+inline void CgAccumulators::add_grain_in(std::size_t b, double u, double v, double fu, double fv, double ux, double uy,
+                                  double radius, double mass) {
+  double* d = grain_.data() + b * kGrainScalars;
   const double mux = mass * ux, muy = mass * uy;
   d[kCount] += 1.0;
   d[kArea] += std::numbers::pi * radius * radius;
@@ -66,7 +140,7 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
   const double sx = qx ? xi : 1.0 + xi, sy = qy ? eta : 1.0 + eta;  // from the left / lower node, in [0, 1)
   const double wx[2] = {1.0 - sx, sx}, wy[2] = {1.0 - sy, sy};
   const double wa[4] = {wx[0] * wy[0], wx[1] * wy[0], wx[0] * wy[1], wx[1] * wy[1]};
-  double* q = d + kNumScalar + (qx + 2 * qy) * kQuadPerQuadrant;
+  double* q = quad_.data() + b * kQuadPerBin + (qx + 2 * qy) * kQuadPerQuadrant;
   for (int k = 0; k < kQuadPairs; ++k) q[k] += mass * wa[kQuadPairNodes[k][0]] * wa[kQuadPairNodes[k][1]];
   for (int a = 0; a < 4; ++a) {
     q[kQuadPairs + 2 * a] += wa[a] * mux;
@@ -75,6 +149,154 @@ void CgAccumulators::add_grain(double x, double y, double ux, double uy, double 
 }
 
 void CgAccumulators::add_branch(double ax, double ay, double bx, double by, double fx, double fy) {
+  split_branch(ax, ay, bx, by, fx, fy, 1.0 / grid.w, grid.size());
+}
+
+// A branch shorter than a bin crosses at most one column edge and one row edge: three pieces, split with
+// selects instead of the walk's loop and its data-dependent branches (they mispredict on every other
+// contact). Longer ones (bins narrower than a grain) take the walk. The arithmetic is the walk's, so the
+// pieces are the same to the last bit: t of the column edge (2 when none) and of the row edge, the first
+// crossing first (ties: the column edge), each t clamped to [t_before, 1].
+#if defined(__SSE2__)
+// The same arithmetic on (x, y) pairs, one SSE2 operation for both axes (each lane the scalar code's value).
+inline void CgAccumulators::split_branch(double ax, double ay, double bx, double by, double fx, double fy,
+                                         double inv_w, std::size_t sink) {
+  const __m128d one = _mm_set1_pd(1.0), iw = _mm_set1_pd(inv_w), half = _mm_set1_pd(0.5);
+  const __m128d a = _mm_set_pd(ay, ax), b = _mm_set_pd(by, bx);  // lane 0: x, lane 1: y
+  const __m128d ua = _mm_add_pd(_mm_mul_pd(a, iw), half), ub = _mm_add_pd(_mm_mul_pd(b, iw), half);
+  auto floor2 = [&](__m128d u) {  // floor, as floor_int: truncate, then one less where that rounded up
+    const __m128d t = _mm_cvtepi32_pd(_mm_cvttpd_epi32(u));
+    return _mm_sub_pd(t, _mm_and_pd(_mm_cmplt_pd(u, t), one));
+  };
+  const __m128d fa = floor2(ua), fb = floor2(ub);
+  const __m128i ka = _mm_cvttpd_epi32(fa), kb = _mm_cvttpd_epi32(fb);
+  const int i = _mm_cvtsi128_si32(ka), j = _mm_cvtsi128_si32(_mm_shuffle_epi32(ka, 1));
+  const int ib = _mm_cvtsi128_si32(kb), jb = _mm_cvtsi128_si32(_mm_shuffle_epi32(kb, 1));
+  const int ni = ib - i, nj = jb - j;
+  if (static_cast<unsigned>(ni + 1) > 2u || static_cast<unsigned>(nj + 1) > 2u) [[unlikely]] {
+    add_branch_walk(ax, ay, bx, by, fx, fy);
+    return;
+  }
+  const __m128d d = _mm_sub_pd(b, a);                                         // (dx, dy)
+  const __m128d c_x = _mm_mul_pd(_mm_set1_pd(fx), d), c_y = _mm_mul_pd(_mm_set1_pd(fy), d);  // (cxx, cxy), (cyx, cyy)
+  const __m128d crosses = _mm_cmpneq_pd(fb, fa);
+  const __m128d edge = _mm_add_pd(fa, _mm_and_pd(_mm_cmpgt_pd(fb, fa), one));  // i + (ni > 0), j + (nj > 0)
+  const __m128d q = _mm_div_pd(_mm_sub_pd(edge, ua), _mm_sub_pd(ub, ua));
+  const __m128d t = _mm_or_pd(_mm_and_pd(crosses, q), _mm_andnot_pd(crosses, _mm_set1_pd(2.0)));
+  const double tx = _mm_cvtsd_f64(t), ty = _mm_cvtsd_f64(_mm_unpackhi_pd(t, t));
+  const bool cx = ni != 0, cy = nj != 0;
+  const bool x_first = cx & (!cy | (tx <= ty));
+  const double t1 = min_of(1.0, max_of(0.0, select(x_first, tx, ty)));
+  const double t2 = min_of(1.0, max_of(t1, select(x_first, ty, tx)));
+  deposit_pieces(contact_.data(), grid, i, j, ni, nj, x_first, t1, t2, c_x, c_y, sink);
+}
+#else
+inline void CgAccumulators::split_branch(double ax, double ay, double bx, double by, double fx, double fy,
+                                         double inv_w, std::size_t sink) {
+  // Bin units u = x/w + 1/2, where bin edges are the integers (as in add_branch_walk).
+  const double ua = ax * inv_w + 0.5, va = ay * inv_w + 0.5, ub = bx * inv_w + 0.5, vb = by * inv_w + 0.5;
+  const int i = floor_int(ua), j = floor_int(va), ib = floor_int(ub), jb = floor_int(vb);
+  const int ni = ib - i, nj = jb - j;
+  if (static_cast<unsigned>(ni + 1) > 2u || static_cast<unsigned>(nj + 1) > 2u) [[unlikely]] {
+    add_branch_walk(ax, ay, bx, by, fx, fy);
+    return;
+  }
+  const double dx = bx - ax, dy = by - ay;
+  const double cxx = fx * dx, cxy = fx * dy, cyx = fy * dx, cyy = fy * dy;
+  const bool cx = ni != 0, cy = nj != 0;
+  const double du = ub - ua, dv = vb - va;
+  // Both quotients always (a 0/0 where there is no crossing is selected away).
+  const double qx = (static_cast<double>(i + (ni > 0)) - ua) / du, qy = (static_cast<double>(j + (nj > 0)) - va) / dv;
+  const double tx = select(cx, qx, 2.0), ty = select(cy, qy, 2.0);
+  const bool x_first = cx & (!cy | (tx <= ty));
+  const double t1 = min_of(1.0, max_of(0.0, select(x_first, tx, ty)));
+  const double t2 = min_of(1.0, max_of(t1, select(x_first, ty, tx)));
+  // Pieces: [0, t1] in the start bin, [t1, t2] in the bin after the first edge, [t2, 1] in the end bin. An
+  // empty piece, or one outside the grid, goes to a sink bin (the walk skips both); piece k to sink + k.
+  const double frac[3] = {t1, t2 - t1, 1.0 - t2};
+  const int bi[3] = {i, select_int(x_first, ib, i), ib}, bj[3] = {j, select_int(x_first, j, jb), jb};
+  const unsigned nx = static_cast<unsigned>(grid.nx), ny = static_cast<unsigned>(grid.ny);
+  for (int k = 0; k < 3; ++k) {
+    const unsigned ix = static_cast<unsigned>(bi[k] - grid.k_min), iy = static_cast<unsigned>(bj[k] - grid.l_min);
+    const bool in = (frac[k] > 0.0) & (ix < nx) & (iy < ny);
+    double* d = contact_.data() + select_int(in, static_cast<std::size_t>(iy) * nx + ix, sink + k) * kContactScalars;
+    d[0] += frac[k] * cxx;
+    d[1] += frac[k] * cxy;
+    d[2] += frac[k] * cyx;
+    d[3] += frac[k] * cyy;
+  }
+}
+#endif
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// Four pair contacts at a time: split_branch's arithmetic on four lanes of AVX2 (no FMA, so every lane has
+// split_branch's bits), then each contact's pieces deposited in log order as split_branch deposits them. A
+// group with a branch longer than a bin step goes through split_branch contact by contact. Returns how many
+// contacts it added (a multiple of four); the caller adds the rest.
+__attribute__((target("avx2"))) std::size_t CgAccumulators::split_pairs_avx2(const ParticleArrays& p,
+                                                                            const std::vector<PairContact>& pairs,
+                                                                            double inv_w) {
+  const std::size_t n = pairs.size() & ~std::size_t{3}, nb = grid.size();
+  const __m256d iw = _mm256_set1_pd(inv_w), half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0);
+  const __m256d zero = _mm256_setzero_pd(), two = _mm256_set1_pd(2.0);
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  const __m128i one_i = _mm_set1_epi32(1);
+  alignas(32) double t1s[4], t2s[4], cxx[4], cxy[4], cyx[4], cyy[4];
+  alignas(16) int is[4], js[4], nis[4], njs[4];
+  for (std::size_t k = 0; k < n; k += 4) {
+    const PairContact* c = pairs.data() + k;
+    // Lane l is contact k + l; the segment runs from j to i.
+    const __m256d ax = _mm256_set_pd(p.x[c[3].j], p.x[c[2].j], p.x[c[1].j], p.x[c[0].j]);
+    const __m256d ay = _mm256_set_pd(p.y[c[3].j], p.y[c[2].j], p.y[c[1].j], p.y[c[0].j]);
+    const __m256d bx = _mm256_set_pd(p.x[c[3].i], p.x[c[2].i], p.x[c[1].i], p.x[c[0].i]);
+    const __m256d by = _mm256_set_pd(p.y[c[3].i], p.y[c[2].i], p.y[c[1].i], p.y[c[0].i]);
+    const __m256d ua = _mm256_add_pd(_mm256_mul_pd(ax, iw), half), va = _mm256_add_pd(_mm256_mul_pd(ay, iw), half);
+    const __m256d ub = _mm256_add_pd(_mm256_mul_pd(bx, iw), half), vb = _mm256_add_pd(_mm256_mul_pd(by, iw), half);
+    const __m256d fua = _mm256_floor_pd(ua), fva = _mm256_floor_pd(va);
+    const __m256d fub = _mm256_floor_pd(ub), fvb = _mm256_floor_pd(vb);
+    const __m128i ki = _mm256_cvttpd_epi32(fua), kj = _mm256_cvttpd_epi32(fva);
+    const __m128i ni = _mm_sub_epi32(_mm256_cvttpd_epi32(fub), ki), nj = _mm_sub_epi32(_mm256_cvttpd_epi32(fvb), kj);
+    const __m128i far = _mm_or_si128(_mm_cmpgt_epi32(_mm_abs_epi32(ni), one_i), _mm_cmpgt_epi32(_mm_abs_epi32(nj), one_i));
+    if (!_mm_testz_si128(far, far)) [[unlikely]] {
+      for (std::size_t l = k; l < k + 4; ++l)
+        split_branch(p.x[pairs[l].j], p.y[pairs[l].j], p.x[pairs[l].i], p.y[pairs[l].i], pairs[l].fx, pairs[l].fy,
+                     inv_w, nb + 3 * (l & 3));
+      continue;
+    }
+    const __m256d fx = _mm256_set_pd(c[3].fx, c[2].fx, c[1].fx, c[0].fx);
+    const __m256d fy = _mm256_set_pd(c[3].fy, c[2].fy, c[1].fy, c[0].fy);
+    const __m256d dx = _mm256_sub_pd(bx, ax), dy = _mm256_sub_pd(by, ay);
+    _mm256_store_pd(cxx, _mm256_mul_pd(fx, dx));
+    _mm256_store_pd(cxy, _mm256_mul_pd(fx, dy));
+    _mm256_store_pd(cyx, _mm256_mul_pd(fy, dx));
+    _mm256_store_pd(cyy, _mm256_mul_pd(fy, dy));
+    const __m256d cxm = _mm256_cmp_pd(fub, fua, _CMP_NEQ_UQ), cym = _mm256_cmp_pd(fvb, fva, _CMP_NEQ_UQ);
+    const __m256d ex = _mm256_add_pd(fua, _mm256_and_pd(_mm256_cmp_pd(fub, fua, _CMP_GT_OQ), one));
+    const __m256d ey = _mm256_add_pd(fva, _mm256_and_pd(_mm256_cmp_pd(fvb, fva, _CMP_GT_OQ), one));
+    const __m256d qx = _mm256_div_pd(_mm256_sub_pd(ex, ua), _mm256_sub_pd(ub, ua));
+    const __m256d qy = _mm256_div_pd(_mm256_sub_pd(ey, va), _mm256_sub_pd(vb, va));
+    const __m256d tx = _mm256_blendv_pd(two, qx, cxm), ty = _mm256_blendv_pd(two, qy, cym);
+    // x_first = cx & (!cy | tx <= ty)
+    const __m256d xf = _mm256_and_pd(cxm, _mm256_or_pd(_mm256_xor_pd(cym, all), _mm256_cmp_pd(tx, ty, _CMP_LE_OQ)));
+    const __m256d first = _mm256_blendv_pd(ty, tx, xf), second = _mm256_blendv_pd(tx, ty, xf);
+    const __m256d t1 = _mm256_min_pd(_mm256_max_pd(first, zero), one);   // min_of(1, max_of(0, first))
+    const __m256d t2 = _mm256_min_pd(_mm256_max_pd(second, t1), one);    // min_of(1, max_of(t1, second))
+    _mm256_store_pd(t1s, t1);
+    _mm256_store_pd(t2s, t2);
+    _mm_store_si128(reinterpret_cast<__m128i*>(is), ki);
+    _mm_store_si128(reinterpret_cast<__m128i*>(js), kj);
+    _mm_store_si128(reinterpret_cast<__m128i*>(nis), ni);
+    _mm_store_si128(reinterpret_cast<__m128i*>(njs), nj);
+    const int xfirst = _mm256_movemask_pd(xf);
+    for (int l = 0; l < 4; ++l)
+      deposit_pieces(contact_.data(), grid, is[l], js[l], nis[l], njs[l], (xfirst >> l) & 1, t1s[l], t2s[l],
+                     _mm_set_pd(cxy[l], cxx[l]), _mm_set_pd(cyy[l], cyx[l]), nb + 3 * ((k + l) & 3));
+  }
+  return n;
+}
+#endif
+
+void CgAccumulators::add_branch_walk(double ax, double ay, double bx, double by, double fx, double fy) {
   const double dx = bx - ax, dy = by - ay;
   const double cxx = fx * dx, cxy = fx * dy, cyx = fy * dx, cyy = fy * dy;
   const double inv_w = 1.0 / grid.w;
@@ -92,11 +314,11 @@ void CgAccumulators::add_branch(double ax, double ay, double bx, double by, doub
   auto deposit = [&](double frac) {
     const int ix = i - grid.k_min, iy = j - grid.l_min;
     if (frac <= 0.0 || ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) return;
-    double* d = data_.data() + grid.index(ix, iy) * kStride;
-    d[kCxx] += frac * cxx;
-    d[kCxy] += frac * cxy;
-    d[kCyx] += frac * cyx;
-    d[kCyy] += frac * cyy;
+    double* d = contact_.data() + grid.index(ix, iy) * kContactScalars;
+    d[0] += frac * cxx;
+    d[1] += frac * cxy;
+    d[2] += frac * cyx;
+    d[3] += frac * cyy;
   };
   while (nx_left + ny_left > 0) {
     const bool step_x = nx_left > 0 && (ny_left == 0 || tx <= ty);
@@ -109,13 +331,77 @@ void CgAccumulators::add_branch(double ax, double ay, double bx, double by, doub
   deposit(1.0 - t0);
 }
 
+inline void CgAccumulators::grain_pass(const ParticleArrays& p, double inv_w) {
+  const std::size_t n = p.size();
+  // The grains in array order (the cell order of the last list build, so bins come two or three rows at a
+  // time), each grain's sums prefetched kPrefetchAhead grains ahead: its grain-block line(s) and the three
+  // lines of its quadrant. The hardware prefetchers do not follow this pattern; these misses were most of
+  // the sample's time.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i + kPrefetchAhead < n) {
+      const std::size_t a = i + kPrefetchAhead;
+      const double u = p.x[a] * inv_w + 0.5, v = p.y[a] * inv_w + 0.5;
+      const int ku = floor_int(u), kv = floor_int(v);
+      const unsigned ix = static_cast<unsigned>(ku - grid.k_min), iy = static_cast<unsigned>(kv - grid.l_min);
+      const bool in = (ix < static_cast<unsigned>(grid.nx)) & (iy < static_cast<unsigned>(grid.ny));
+      const std::size_t b = select_int(in, static_cast<std::size_t>(iy) * grid.nx + ix, std::size_t{0});
+      const int q = (u - ku >= 0.5) + 2 * (v - kv >= 0.5);
+      const char* g = reinterpret_cast<const char*>(grain_.data() + b * kGrainScalars);
+      const char* qs = reinterpret_cast<const char*>(quad_.data() + b * kQuadPerBin + q * kQuadPerQuadrant);
+      __builtin_prefetch(g, 1, 3);
+      __builtin_prefetch(g + kGrainScalars * sizeof(double) - 1, 1, 3);
+      __builtin_prefetch(qs, 1, 3);
+      __builtin_prefetch(qs + 64, 1, 3);
+      __builtin_prefetch(qs + 128, 1, 3);  // 144 bytes always span three lines
+    }
+    const double u = p.x[i] * inv_w + 0.5, v = p.y[i] * inv_w + 0.5;
+    const int ku = floor_int(u), kv = floor_int(v);
+    const int ix = ku - grid.k_min, iy = kv - grid.l_min;
+    if (ix < 0 || ix >= grid.nx || iy < 0 || iy >= grid.ny) continue;
+    add_grain_in(grid.index(ix, iy), u, v, ku, kv, p.vx[i], p.vy[i], p.radius[i], p.mass[i]);
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same pass compiled for AVX2 (no FMA: the same bits), where the quadrant sums' updates take half the
+// instructions.
+__attribute__((target("avx2"))) void CgAccumulators::grain_pass_avx2(const ParticleArrays& p, double inv_w) {
+  grain_pass(p, inv_w);
+}
+#endif
+
 void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
                                 const std::vector<WallContact>& walls) {
-  for (std::size_t i = 0; i < p.size(); ++i) add_grain(p.x[i], p.y[i], p.vx[i], p.vy[i], p.radius[i], p.mass[i]);
-  // f_ij (x) (x_i - x_j): the segment runs from j to i.
-  for (const PairContact& c : pairs) add_branch(p.x[c.j], p.y[c.j], p.x[c.i], p.y[c.i], c.fx, c.fy);
-  // f_iw (x) (x_i - c): from the contact point to the centre.
-  for (const WallContact& c : walls) add_branch(c.cx, c.cy, p.x[c.i], p.y[c.i], c.fx, c.fy);
+  const std::size_t nb = grid.size();
+  const double inv_w = 1.0 / grid.w;
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2_grains = __builtin_cpu_supports("avx2");
+  if (avx2_grains) grain_pass_avx2(p, inv_w);
+  else grain_pass(p, inv_w);
+#else
+  grain_pass(p, inv_w);
+#endif
+  // f_ij (x) (x_i - x_j): the segment runs from j to i; f_iw (x) (x_i - c): from the contact point to the
+  // centre. Consecutive contacts take turns among four sets of sink bins, so their empty pieces do not wait on
+  // each other's additions.
+  std::size_t k = 0;
+  // The contact block (32 B a bin, ~400 KB at D = 14) fetched in one forward sweep before the contacts come
+  // to it in their own order.
+  {
+    const char* c0 = reinterpret_cast<const char*>(contact_.data());
+    const std::size_t bytes = nb * kContactScalars * sizeof(double);
+    for (std::size_t off = 0; off < bytes; off += 64) __builtin_prefetch(c0 + off, 1, 3);
+  }
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) k = split_pairs_avx2(p, pairs, inv_w);
+#endif
+  for (; k < pairs.size(); ++k) {
+    const PairContact& c = pairs[k];
+    split_branch(p.x[c.j], p.y[c.j], p.x[c.i], p.y[c.i], c.fx, c.fy, inv_w, nb + 3 * (k & 3));
+  }
+  for (const WallContact& c : walls)
+    split_branch(c.cx, c.cy, p.x[c.i], p.y[c.i], c.fx, c.fy, inv_w, nb + 3 * (k++ & 3));
   ++samples;
 }
 
@@ -123,15 +409,22 @@ void CgAccumulators::grow_to(const BinGrid& taller) {
   if (!grid.compatible(taller) || taller.ny < grid.ny)
     throw std::runtime_error("analysis: cannot regrid accumulators onto an incompatible grid");
   if (taller.ny == grid.ny) return;
-  // Row-major (iy, ix) with the same nx: the old data is a prefix of the new array.
-  data_.resize(taller.size() * kStride, 0.0);
+  // Row-major (iy, ix) with the same nx: the old data is a prefix of each new block (the sinks are not kept).
+  grain_.resize(taller.size() * kGrainScalars, 0.0);
+  contact_.resize(grid.size() * kContactScalars);
+  contact_.resize((taller.size() + kSinkBins) * kContactScalars, 0.0);
+  quad_.resize(taller.size() * kQuadPerBin, 0.0);
   grid = taller;
 }
 
 void CgAccumulators::merge(const CgAccumulators& o) {
   if (!grid.compatible(o.grid)) throw std::runtime_error("analysis: merging accumulators of different grids");
   if (o.grid.ny > grid.ny) grow_to(o.grid);
-  for (std::size_t j = 0; j < o.data_.size(); ++j) data_[j] += o.data_[j];  // o's rows are a prefix
+  // o's rows are a prefix of each block
+  const std::size_t nb = o.grid.size();
+  for (std::size_t j = 0; j < nb * kGrainScalars; ++j) grain_[j] += o.grain_[j];
+  for (std::size_t j = 0; j < nb * kContactScalars; ++j) contact_[j] += o.contact_[j];
+  for (std::size_t j = 0; j < nb * kQuadPerBin; ++j) quad_[j] += o.quad_[j];
   samples += o.samples;
 }
 
@@ -165,7 +458,13 @@ std::string CgAccumulators::serialize() const {
   put(out, grid.orifice_width);
   put(out, grid.exit_depth);
   put(out, samples);
-  out.append(reinterpret_cast<const char*>(data_.data()), data_.size() * sizeof(double));
+  // Bin by bin, each bin's kStride sums in Scalar order then its quadrants (the format of SDCGACC2 blobs).
+  std::vector<double> bin(kStride);
+  for (std::size_t b = 0; b < grid.size(); ++b) {
+    for (int k = 0; k < kNumScalar; ++k) bin[k] = sum(k, b);
+    std::copy_n(quad_of(b), kQuadPerBin, bin.begin() + kNumScalar);
+    out.append(reinterpret_cast<const char*>(bin.data()), bin.size() * sizeof(double));
+  }
   return out;
 }
 
@@ -187,9 +486,15 @@ CgAccumulators CgAccumulators::deserialize(std::string_view blob) {
   CgAccumulators acc;
   acc.reset(g);
   acc.samples = get<int64_t>(blob, pos);
-  const std::size_t need = acc.data_.size() * sizeof(double);
+  const std::size_t need = g.size() * kStride * sizeof(double);
   if (blob.size() - pos != need) throw std::runtime_error("analysis state: size does not match its grid");
-  std::memcpy(acc.data_.data(), blob.data() + pos, need);
+  std::vector<double> bin(kStride);
+  for (std::size_t b = 0; b < g.size(); ++b, pos += kStride * sizeof(double)) {
+    std::memcpy(bin.data(), blob.data() + pos, kStride * sizeof(double));
+    std::copy_n(bin.begin(), kGrainScalars, acc.grain_.begin() + b * kGrainScalars);
+    std::copy_n(bin.begin() + kGrainScalars, kContactScalars, acc.contact_.begin() + b * kContactScalars);
+    std::copy_n(bin.begin() + kNumScalar, kQuadPerBin, acc.quad_.begin() + b * kQuadPerBin);
+  }
   return acc;
 }
 
