@@ -12,10 +12,9 @@ namespace {
 
 // Best first: the order is the benchmarks' on the CPUs measured (docs/PERFORMANCE.md), not the ISA width's. The
 // fast tier leads: auto runs it wherever the CPU can. avx512_fast before avx2_fast: on AMD Zen 5 (the one CPU here
-// with both) the kernel benchmark at N = 1e4 ran 1.09x faster with it (quiet, medians of 3); Zen 3 has
-// only avx2. A CPU kind measured otherwise would get
-// its own order here, keyed on cpu_isa() and the vendor and family, not a run-time race (auto must pick the
-// same kernel on every run, or results would change between runs of one config).
+// with both) the kernel benchmark at N = 1e4 ran 1.09x faster with it (quiet, medians of 3); Zen 3 has only
+// avx2. A CPU kind measured otherwise would get its own order here, keyed on cpu_isa() and the vendor and family,
+// not a run-time race (auto must pick the same kernel on every run, or results would change between runs).
 constexpr KernelInfo kKernels[] = {
     {"avx512_fast", "fast tier, AVX-512: the avx512 pipeline with FMA, one division per normal and per F_t, radii "
      "carried from the distance pass, row-window loads; OpenMP", isa::kAvx512, &kernels::avx512::compute_fast,
