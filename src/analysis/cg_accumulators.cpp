@@ -46,13 +46,14 @@ inline T select_int(bool c, T a, T b) {  // c ? a : b by a mask (GCC would jump)
 // The three pieces [0, t1], [t1, t2], [t2, 1] of a branch from bin (i, j) to (i + ni, j + nj), |ni|, |nj| <= 1,
 // into the contact block: f (x) b times each piece's length share, c_x = (cxx, cxy), c_y = (cyx, cyy). An empty
 // piece, or one outside the grid, goes to sink + k (the walk skips both).
-inline void deposit_pieces(double* contact, const BinGrid& g, int i, int j, int ni, int nj, bool x_first, double t1,
-                           double t2, __m128d c_x, __m128d c_y, std::size_t sink) {
-  const double frac[3] = {t1, t2 - t1, 1.0 - t2};
+// Where the three pieces [0, t1], [t1, t2], [t2, 1] of a branch from bin (i, j) to (i + ni, j + nj),
+// |ni|, |nj| <= 1, go in the contact block: their bins, or sink + k for an empty piece or one outside the grid
+// (the walk skips both).
+inline void piece_bins(const BinGrid& g, int i, int j, int ni, int nj, bool x_first, const double frac[3],
+                       std::size_t sink, std::size_t at[3]) {
   const unsigned nx = static_cast<unsigned>(g.nx), ny = static_cast<unsigned>(g.ny);
   const unsigned ix = static_cast<unsigned>(i - g.k_min), iy = static_cast<unsigned>(j - g.l_min);
   const unsigned ixb = static_cast<unsigned>(i + ni - g.k_min), iyb = static_cast<unsigned>(j + nj - g.l_min);
-  std::size_t at[3];
   if ((ix < nx) & (iy < ny) & (ixb < nx) & (iyb < ny)) [[likely]] {
     // Both ends inside, so the middle bin too: the start bin and offsets.
     const std::ptrdiff_t b0 = static_cast<std::ptrdiff_t>(iy) * nx + ix, row = nx;
@@ -66,6 +67,14 @@ inline void deposit_pieces(double* contact, const BinGrid& g, int i, int j, int 
       at[k] = select_int(in, static_cast<std::size_t>(ky) * nx + kx, sink + k);
     }
   }
+}
+
+// The pieces into the contact block: f (x) b times each piece's length share, c_x = (cxx, cxy), c_y = (cyx, cyy).
+inline void deposit_pieces(double* contact, const BinGrid& g, int i, int j, int ni, int nj, bool x_first, double t1,
+                           double t2, __m128d c_x, __m128d c_y, std::size_t sink) {
+  const double frac[3] = {t1, t2 - t1, 1.0 - t2};
+  std::size_t at[3];
+  piece_bins(g, i, j, ni, nj, x_first, frac, sink, at);
   for (int k = 0; k < 3; ++k) {
     double* dst = contact + at[k] * CgAccumulators::kContactScalars;
     const __m128d f = _mm_set1_pd(frac[k]);
@@ -241,7 +250,7 @@ __attribute__((target("avx2"))) std::size_t CgAccumulators::split_pairs_avx2(con
   const __m256d zero = _mm256_setzero_pd(), two = _mm256_set1_pd(2.0);
   const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   const __m128i one_i = _mm_set1_epi32(1);
-  alignas(32) double t1s[4], t2s[4], cxx[4], cxy[4], cyx[4], cyy[4];
+  alignas(32) double t1s[4], t2s[4];
   alignas(16) int is[4], js[4], nis[4], njs[4];
   for (std::size_t k = 0; k < n; k += 4) {
     const PairContact* c = pairs.data() + k;
@@ -266,10 +275,13 @@ __attribute__((target("avx2"))) std::size_t CgAccumulators::split_pairs_avx2(con
     const __m256d fx = _mm256_set_pd(c[3].fx, c[2].fx, c[1].fx, c[0].fx);
     const __m256d fy = _mm256_set_pd(c[3].fy, c[2].fy, c[1].fy, c[0].fy);
     const __m256d dx = _mm256_sub_pd(bx, ax), dy = _mm256_sub_pd(by, ay);
-    _mm256_store_pd(cxx, _mm256_mul_pd(fx, dx));
-    _mm256_store_pd(cxy, _mm256_mul_pd(fx, dy));
-    _mm256_store_pd(cyx, _mm256_mul_pd(fy, dx));
-    _mm256_store_pd(cyy, _mm256_mul_pd(fy, dy));
+    // f (x) b of each lane as one vector (cxx, cxy, cyx, cyy): a 4 x 4 transpose.
+    const __m256d vxx = _mm256_mul_pd(fx, dx), vxy = _mm256_mul_pd(fx, dy);
+    const __m256d vyx = _mm256_mul_pd(fy, dx), vyy = _mm256_mul_pd(fy, dy);
+    const __m256d lo01 = _mm256_unpacklo_pd(vxx, vxy), hi01 = _mm256_unpackhi_pd(vxx, vxy);  // (xx0 xy0 xx2 xy2), (xx1 xy1 xx3 xy3)
+    const __m256d lo23 = _mm256_unpacklo_pd(vyx, vyy), hi23 = _mm256_unpackhi_pd(vyx, vyy);
+    const __m256d cl[4] = {_mm256_permute2f128_pd(lo01, lo23, 0x20), _mm256_permute2f128_pd(hi01, hi23, 0x20),
+                           _mm256_permute2f128_pd(lo01, lo23, 0x31), _mm256_permute2f128_pd(hi01, hi23, 0x31)};
     const __m256d cxm = _mm256_cmp_pd(fub, fua, _CMP_NEQ_UQ), cym = _mm256_cmp_pd(fvb, fva, _CMP_NEQ_UQ);
     const __m256d ex = _mm256_add_pd(fua, _mm256_and_pd(_mm256_cmp_pd(fub, fua, _CMP_GT_OQ), one));
     const __m256d ey = _mm256_add_pd(fva, _mm256_and_pd(_mm256_cmp_pd(fvb, fva, _CMP_GT_OQ), one));
@@ -288,9 +300,15 @@ __attribute__((target("avx2"))) std::size_t CgAccumulators::split_pairs_avx2(con
     _mm_store_si128(reinterpret_cast<__m128i*>(nis), ni);
     _mm_store_si128(reinterpret_cast<__m128i*>(njs), nj);
     const int xfirst = _mm256_movemask_pd(xf);
-    for (int l = 0; l < 4; ++l)
-      deposit_pieces(contact_.data(), grid, is[l], js[l], nis[l], njs[l], (xfirst >> l) & 1, t1s[l], t2s[l],
-                     _mm_set_pd(cxy[l], cxx[l]), _mm_set_pd(cyy[l], cyx[l]), nb + 3 * ((k + l) & 3));
+    for (int l = 0; l < 4; ++l) {
+      const double frac[3] = {t1s[l], t2s[l] - t1s[l], 1.0 - t2s[l]};
+      std::size_t at[3];
+      piece_bins(grid, is[l], js[l], nis[l], njs[l], (xfirst >> l) & 1, frac, nb + 3 * ((k + l) & 3), at);
+      for (int m = 0; m < 3; ++m) {
+        double* dst = contact_.data() + at[m] * kContactScalars;
+        _mm256_storeu_pd(dst, _mm256_add_pd(_mm256_loadu_pd(dst), _mm256_mul_pd(_mm256_set1_pd(frac[m]), cl[l])));
+      }
+    }
   }
   return n;
 }
