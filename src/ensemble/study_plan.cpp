@@ -22,8 +22,9 @@ using Clock = std::chrono::steady_clock;
 // [grains] the calibration silo: the first case's W, D and config at this N (a pile ~ 40 d tall at W = 40)
 constexpr int64_t kCalibrationGrains = 1500;
 constexpr int64_t kCalibrationFlowSteps = 5000;  // [steps] after opening, timed
-// Cost of the analysis sampling on top of the step (summary.json's sampling_overhead at the defaults, D = 14)
-constexpr double kSamplingOverhead = 0.07;
+// Cost of the analysis sampling on top of the step (summary.json's sampling_overhead at the defaults, D = 14:
+// median 0.031 of five runs on Zen 5 after issue 21's sampling work, docs/ANALYSIS.md Cost; 0.07 before)
+constexpr double kSamplingOverhead = 0.031;
 
 struct CalibrationRun {
   double fill_seconds = 0, flow_seconds = 0;
