@@ -1,7 +1,7 @@
 // Owns: the fast tier's bound against the scalar reference: per grain, force and torque within kFastRelTol of that
 // grain's largest contact force (and per logged contact), at 1-3 threads, on dense packings at rest and moving.
-// Not here: the checks every kernel shares (test_kernel_equivalence.cpp: the log's pairs, kept scratch, 200 steps;
-// test_kernel_selection.cpp: run-to-run bits), the flow (bench/compare_tiers.sh), resume (tests/run/).
+// and the tiny silo's discharge rate against its reference kernel's. Not here: the checks every kernel shares
+// (test_kernel_equivalence.cpp, test_kernel_selection.cpp), the 8 + 8 paper-size flow (bench/compare_tiers.sh).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,9 +10,12 @@
 #include <string>
 #include <tuple>
 
+#include "core/config.hpp"
 #include "engine/cell_list.hpp"
 #include "engine/integrator.hpp"
 #include "kernels/contact_kernel.hpp"
+#include "run/run_driver.hpp"
+#include "sim/simulation.hpp"
 #include "support/dense_packing.hpp"
 #include "support/test_support.hpp"
 
@@ -137,6 +140,55 @@ TEST_P(FastTier, RoundsOtherwiseThanTheReference) {
   std::size_t differ = 0;
   for (std::size_t i = 0; i < n; ++i) differ += got.p.fx[i] != ref.p.fx[i] || got.p.fy[i] != ref.p.fy[i];
   EXPECT_GT(differ, 0u);
+}
+
+// The same flow, small: configs/silo_tiny.toml (N = 400, D = 8), six members, each filled once with the scalar
+// kernel (its own fill protocol), then opened and run 10 000 steps (the first grains exit after ~2 time units)
+// + 20 000 steps counted, once on the
+// fast kernel and once on its reference-tier twin (name without "_fast"). The trajectories decorrelate within a
+// few hundred steps, so the two sets of rates are two samples of one flow: their means must agree within 3
+// combined standard errors (a chance failure of ~0.3 % for a correct kernel; the seeds are fixed, so the test
+// gives the same answer every run). Measured: 24.7 +- 1.0 exits (both fast kernels, which agree to the bit) against
+// 24.8 +- 0.8; with grain-grain friction taken out of the fast pass, 30.5 +- 1.0: the test fails, as it should.
+TEST(FastTierFlow, TinySiloDrainsAtTheReferenceRate) {
+  for (const KernelInfo& k : available_kernels()) {
+    if (k.tier != KernelTier::kFast || !kernel_supported(k)) continue;
+    const std::string twin_name(k.name.substr(0, k.name.size() - std::string_view("_fast").size()));
+    const KernelInfo& twin = test::kernel_named(twin_name);
+    ASSERT_EQ(twin.tier, KernelTier::kReference) << twin_name;
+    std::vector<double> rate[2];
+    for (uint64_t seed = 1; seed <= 6; ++seed) {
+      SimConfig cfg = load_config(test::source_path("configs/silo_tiny.toml"));
+      cfg.run_kernel = "scalar";
+      cfg.run_seed = static_cast<int64_t>(seed);
+      Simulation filled(cfg);
+      settle_fill(filled, /*quiet=*/true);
+      filled.open_orifice();
+      for (int side = 0; side < 2; ++side) {
+        Simulation sim = filled;
+        sim.set_kernel(side == 0 ? twin : k);
+        for (int s = 0; s < 10000; ++s) sim.step();
+        const std::size_t before = sim.exits().size();
+        for (int s = 0; s < 20000; ++s) sim.step();
+        rate[side].push_back(static_cast<double>(sim.exits().size() - before));
+      }
+    }
+    auto mean_se = [](const std::vector<double>& v) {
+      double m = 0.0, q = 0.0;
+      for (double x : v) m += x;
+      m /= static_cast<double>(v.size());
+      for (double x : v) q += (x - m) * (x - m);
+      return std::pair{m, std::sqrt(q / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()))};
+    };
+    const auto [m_ref, se_ref] = mean_se(rate[0]);
+    const auto [m_fast, se_fast] = mean_se(rate[1]);
+    EXPECT_GT(m_ref, 10.0) << "the silo drains";
+    EXPECT_GT(se_ref + se_fast, 0.0) << "the members differ";
+    EXPECT_LE(std::fabs(m_fast - m_ref), 3.0 * std::hypot(se_ref, se_fast))
+        << k.name << ": " << m_fast << " +- " << se_fast << " grains per 20 000 steps against " << twin_name << "'s "
+        << m_ref << " +- " << se_ref;
+    RecordProperty(std::string(k.name) + "_exits", std::to_string(m_fast) + " vs " + std::to_string(m_ref));
+  }
 }
 
 std::vector<std::tuple<std::string, std::size_t, int, double>> cases() {
