@@ -148,7 +148,7 @@ TEST_P(FastTier, RoundsOtherwiseThanTheReference) {
 // fast kernel and once on its reference-tier twin (name without "_fast"). The trajectories decorrelate within a
 // few hundred steps, so the two sets of rates are two samples of one flow: their means must agree within 3
 // combined standard errors (a chance failure of ~0.3 % for a correct kernel; the seeds are fixed, so the test
-// gives the same answer every run). Measured: 24.7 +- 1.0 exits (both fast kernels, which agree to the bit) against
+// gives the same answer every run). Measured: 24.7 +- 1.0 exits (both fast kernels give the same counts) against
 // 24.8 +- 0.8; with grain-grain friction taken out of the fast pass, 30.5 +- 1.0: the test fails, as it should.
 TEST(FastTierFlow, TinySiloDrainsAtTheReferenceRate) {
   for (const KernelInfo& k : available_kernels()) {
