@@ -151,8 +151,10 @@ TEST_P(FastTier, RoundsOtherwiseThanTheReference) {
 // gives the same answer every run). Measured: 24.7 +- 1.0 exits (both fast kernels give the same counts) against
 // 24.8 +- 0.8; with grain-grain friction taken out of the fast pass, 30.5 +- 1.0: the test fails, as it should.
 TEST(FastTierFlow, TinySiloDrainsAtTheReferenceRate) {
+  int checked = 0;
   for (const KernelInfo& k : available_kernels()) {
     if (k.tier != KernelTier::kFast || !kernel_supported(k)) continue;
+    ++checked;
     const std::string twin_name(k.name.substr(0, k.name.size() - std::string_view("_fast").size()));
     const KernelInfo& twin = test::kernel_named(twin_name);
     ASSERT_EQ(twin.tier, KernelTier::kReference) << twin_name;
@@ -189,6 +191,7 @@ TEST(FastTierFlow, TinySiloDrainsAtTheReferenceRate) {
         << m_ref << " +- " << se_ref;
     RecordProperty(std::string(k.name) + "_exits", std::to_string(m_fast) + " vs " + std::to_string(m_ref));
   }
+  if (checked == 0) GTEST_SKIP() << "no fast-tier kernel runs on this CPU";
 }
 
 std::vector<std::tuple<std::string, std::size_t, int, double>> cases() {
