@@ -53,7 +53,6 @@ constexpr uint32_t kAvx512 = 1u << 1;  // F + DQ + VL
 // fast: the same model in another operation order, held to a stated tolerance of the scalar kernel
 // (tests/kernels/test_fast_tier.cpp) and to the same flow (bench/compare_tiers.sh); deterministic per thread count.
 enum class KernelTier { kReference, kFast };
-std::string_view tier_name(KernelTier t);  // "reference", "fast"
 
 struct KernelInfo {
   std::string_view name;         // "avx2"; also the value of --kernel and DEM_KERNEL

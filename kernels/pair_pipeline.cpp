@@ -84,7 +84,7 @@ void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams
     for (uint32_t c = nc; c < (nc + kLanePad - 1) / kLanePad * kLanePad; ++c) {
       b.ci[c] = b.cj[c] = b.ck[c] = 0;
       b.dx[c] = 1.0; b.dy[c] = 0.0; b.rsq[c] = 1.0;
-      b.ri[c] = b.rj[c] = 0.5;
+      if (stages.carry_radii) b.ri[c] = b.rj[c] = 0.5;
     }
     stages.contact_forces(fin, cp, b, nc);
     accumulate(b, nc, i1, fx, fy, tq, s.spill);

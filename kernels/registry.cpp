@@ -41,8 +41,6 @@ uint32_t cpu_isa() {
   return bits;
 }
 
-std::string_view tier_name(KernelTier t) { return t == KernelTier::kFast ? "fast" : "reference"; }
-
 bool kernel_supported(const KernelInfo& k) { return (k.required_isa & ~cpu_isa()) == 0; }
 
 std::span<const KernelInfo> available_kernels() { return kKernels; }

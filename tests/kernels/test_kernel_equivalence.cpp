@@ -24,11 +24,12 @@
 namespace dem {
 namespace {
 
-// The reference-tier kernels restate the reference's arithmetic in the same order without FMA, so each
-// contact's force is bitwise the reference's; the fast tier's differs by a few ulp (test_fast_tier.cpp). Threads change only the order of the sums for grains whose contacts straddle a
-// thread boundary: a few ulp of the largest terms, so 1e-12 relative to max |F| (and max |F| r_max for
-// torques) leaves a margin of ~1e3, while a missed, doubled or wrong contact shifts a grain's force by at
-// least the dashpot and spring of one contact, many orders above the tolerance.
+// The reference-tier kernels restate the reference's arithmetic in the same order without FMA, so each contact's
+// force is bitwise the reference's; the fast tier's differs by a few ulp (test_fast_tier.cpp). Threads change only
+// the order of the sums for grains whose contacts straddle a thread boundary: a few ulp of the largest terms, so
+// 1e-12 relative to max |F| (and max |F| r_max for torques) leaves a margin of ~1e3, while a missed, doubled or
+// wrong contact shifts a grain's force by at least the dashpot and spring of one contact, many orders above the
+// tolerance.
 constexpr double kForceRelTol = 1e-12;
 constexpr double kRMax = 0.55;  // [d] largest radius of dense_packing()
 
