@@ -1,5 +1,6 @@
 // Owns: `silodem study STUDY_CONFIG [--runs N] [--steps S] [--jobs J] [--out DIR] [--set k=v]... [--no-figures]`.
 // Not here: the case list and running it (study.cpp).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -27,7 +28,7 @@ void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
                           {"fill_seconds_per_particle_step", pr.fill_seconds_per_particle_step},
                           {"flow_seconds_per_particle_step", pr.flow_seconds_per_particle_step}}},
                         {"cases", nlohmann::json::array()}};
-    for (const auto& c : pr.cases)
+    for (const auto& c : pr.cases) {
       j["cases"].push_back({{"name", c.c.name()},
                             {"D", c.c.orifice_width},
                             {"H", c.c.height},
@@ -37,6 +38,8 @@ void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
                             {"fills", c.fills},
                             {"particle_steps", c.particle_steps},
                             {"projected_seconds", c.seconds}});
+      if (!c.c.sweep_key.empty()) j["cases"].back()["sweep"] = {{"key", c.c.sweep_key}, {"value", c.c.sweep_value.label}};
+    }
     j["fills"] = nlohmann::json::array();
     for (const auto& f : pr.fills)
       j["fills"].push_back({{"id", f.id},
@@ -53,10 +56,12 @@ void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
   std::printf("calibration: %.1f s (%d members of the first case at N <= 1500 side by side); per member, "
               "%.3g s per particle-step in the fill, %.3g after the opening\n",
               pr.calibration_seconds, pr.jobs, pr.fill_seconds_per_particle_step, pr.flow_seconds_per_particle_step);
-  std::printf("%-10s %5s %5s %7s %8s %6s %10s %14s %10s\n", "case", "D", "H", "N", "members", "fills", "fill steps",
-              "particle-steps", "projected");
+  int name_width = 10;  // the paper's case names fit; a sweep's case (sweep-contact.mu_p-0.2) widens the column
+  for (const auto& c : pr.cases) name_width = std::max(name_width, static_cast<int>(c.c.name().size()));
+  std::printf("%-*s %5s %5s %7s %8s %6s %10s %14s %10s\n", name_width, "case", "D", "H", "N", "members", "fills",
+              "fill steps", "particle-steps", "projected");
   for (const auto& c : pr.cases)
-    std::printf("%-10s %5g %5g %7lld %8d %6d %10lld %14.3e %9.2f h\n", c.c.name().c_str(), c.c.orifice_width,
+    std::printf("%-*s %5g %5g %7lld %8d %6d %10lld %14.3e %9.2f h\n", name_width, c.c.name().c_str(), c.c.orifice_width,
                 c.c.height, static_cast<long long>(c.c.particles), c.members, c.fills,
                 static_cast<long long>(c.fill_steps), static_cast<double>(c.particle_steps), c.seconds / 3600.0);
   int shared = 0, from_shared = 0;

@@ -1,7 +1,8 @@
-// Owns: parsing a study config's [study] table, the case list, which members share a pile, running the cases (their
-// shared piles first) and the figures. Not here: members, merging (ensemble.cpp), piles (piles.cpp), the figures.
+// Owns: parsing a study config's [study] table, the case list (the sweeps' cases after the paper's), which members share
+// a pile, running the cases (their shared piles first) and the figures. [study.sweeps] itself: study_sweeps.cpp. Not here: members, merging (ensemble.cpp), piles (piles.cpp), the figures.
 #include "ensemble/study.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "ensemble/ensemble_mpi.hpp"
 #include "ensemble/piles.hpp"
 #include "ensemble/python_tools.hpp"
+#include "ensemble/study_sweeps.hpp"
 #include "core/io.hpp"
 
 namespace dem {
@@ -49,6 +51,33 @@ T read_number(const toml::table& t, const char* key, T fallback, const std::stri
   throw ConfigError(where + ": [study] " + key + " must be a number");
 }
 
+// A sweep value as JSON (a number, true/false or a string, as in the config).
+nlohmann::json sweep_json(const SweepValue& v) {
+  const toml::table t = toml::parse("v = " + v.toml);
+  const toml::node& n = *t.get("v");
+  if (auto d = n.value_exact<double>()) return *d;
+  if (auto i = n.value_exact<int64_t>()) return *i;
+  if (auto b = n.value_exact<bool>()) return *b;
+  return v.label;
+}
+
+// study.json's "sweeps": for each sweep its key, the base case's value, and each value's case (name, D, H, N).
+nlohmann::json sweeps_manifest(const StudyPlan& plan, const std::vector<StudyCase>& cases) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& sc : plan.sweep_cases()) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const auto& pt : sc.points) {
+      const auto c = std::find_if(cases.begin(), cases.end(), [&](const StudyCase& x) { return x.name() == pt.case_name; });
+      if (c == cases.end()) throw ConfigError("study.sweeps: no case " + pt.case_name);  // lay_out lists every one
+      const SweepValue typed = sweep_value_of(plan.case_config(*c), sc.key);  // 6 for a float key reads 6.0
+      points.push_back({{"value", sweep_json(typed)}, {"label", pt.value.label}, {"case", pt.case_name},
+                        {"D", c->orifice_width}, {"H", c->height}, {"N", c->particles}});
+    }
+    out.push_back({{"key", sc.key}, {"base", sweep_json(sc.base)}, {"base_case", sc.base_case}, {"points", points}});
+  }
+  return out;
+}
+
 void check_plan(const StudyPlan& p, const std::string& where) {
   if (p.runs < 1) throw ConfigError(where + ": study.runs must be at least 1");
   if (p.steps < 1) throw ConfigError(where + ": study.steps must be at least 1");
@@ -64,22 +93,65 @@ void check_plan(const StudyPlan& p, const std::string& where) {
 
 }  // namespace
 
-std::string StudyCase::name() const { return "D" + format_length(orifice_width) + "-H" + format_length(height); }
+std::string StudyCase::name() const {
+  if (!sweep_key.empty()) return "sweep-" + sweep_key + "-" + sweep_value.label;
+  return "D" + format_length(orifice_width) + "-H" + format_length(height);
+}
 
-std::vector<StudyCase> StudyPlan::cases() const {
-  auto count_for = [&](double h) {
-    for (std::size_t i = 0; i < heights.size(); ++i)
-      if (heights[i] == h) return particle_counts[i];
-    throw ConfigError("study: no particle count for H = " + format_length(h));
-  };
+namespace {
+
+int64_t count_for(const StudyPlan& p, double h) {
+  for (std::size_t i = 0; i < p.heights.size(); ++i)
+    if (p.heights[i] == h) return p.particle_counts[i];
+  throw ConfigError("study: no particle count for H = " + format_length(h));
+}
+
+// The D and H sweeps' cases; then each sweep's values at the base case, a value whose case config is already a case's
+// (the base's own value: the base case) being that case, not a new one. sweeps: where each value is (may be null).
+std::vector<StudyCase> lay_out(const StudyPlan& p, std::vector<SweepCases>* sweeps) {
   std::vector<StudyCase> out;
-  for (double d : orifice_widths) out.push_back({d, orifice_sweep_height, count_for(orifice_sweep_height)});
-  for (std::size_t i = 0; i < heights.size(); ++i) {
-    const StudyCase c{height_sweep_orifice, heights[i], particle_counts[i]};
+  for (double d : p.orifice_widths) out.push_back({d, p.orifice_sweep_height, count_for(p, p.orifice_sweep_height), "", {}});
+  for (std::size_t i = 0; i < p.heights.size(); ++i) {
+    const StudyCase c{p.height_sweep_orifice, p.heights[i], p.particle_counts[i], "", {}};
     bool dup = false;
     for (const auto& o : out) dup = dup || o.name() == c.name();
     if (!dup) out.push_back(c);
   }
+  if (p.sweeps.empty()) return out;
+  std::vector<std::string> configs;  // out[i]'s config
+  for (const auto& c : out) configs.push_back(p.case_config(c).to_toml());
+  const StudyCase base{p.height_sweep_orifice, p.orifice_sweep_height, count_for(p, p.orifice_sweep_height), "", {}};
+  const SimConfig base_cfg = p.case_config(base);
+  for (const auto& sw : p.sweeps) {
+    SweepCases sc{sw.key, sweep_value_of(base_cfg, sw.key), base.name(), {}};
+    for (const auto& v : sw.values) {
+      StudyCase c = base;
+      c.sweep_key = sw.key;
+      c.sweep_value = v;
+      const SimConfig cfg = p.case_config(c);
+      c.orifice_width = cfg.silo_orifice_width;  // a sweep of silo.orifice_width moves D
+      const std::string text = cfg.to_toml();
+      const auto same = std::find(configs.begin(), configs.end(), text);
+      if (same != configs.end()) {
+        sc.points.push_back({v, out[same - configs.begin()].name()});
+        continue;
+      }
+      configs.push_back(text);
+      out.push_back(c);
+      sc.points.push_back({v, c.name()});
+    }
+    if (sweeps) sweeps->push_back(std::move(sc));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<StudyCase> StudyPlan::cases() const { return lay_out(*this, nullptr); }
+
+std::vector<SweepCases> StudyPlan::sweep_cases() const {
+  std::vector<SweepCases> out;
+  lay_out(*this, &out);
   return out;
 }
 
@@ -88,9 +160,19 @@ SimConfig StudyPlan::case_config(const StudyCase& c) const {
   cfg.silo_orifice_width = c.orifice_width;
   cfg.particles_count = c.particles;
   cfg.run_steps = steps;
+  if (!c.sweep_key.empty()) apply_sweep_value(cfg, c.sweep_key, c.sweep_value, "study case " + c.name());
   if (cfg.output_snapshot_every == 0 && snapshots_per_member > 0)
     cfg.output_snapshot_every = std::max<int64_t>(1, steps / snapshots_per_member);
-  cfg.validate();
+  if (c.sweep_key.empty()) {
+    cfg.validate();
+    return cfg;
+  }
+  try {
+    cfg.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError("study case " + c.name() + " ([study.sweeps] '" + c.sweep_key + "' = " + c.sweep_value.label +
+                      "): " + e.what());
+  }
   return cfg;
 }
 
@@ -107,7 +189,7 @@ StudyPlan load_study(const std::string& path) {
   StudyPlan p;
   for (const auto& [k, v] : *st) {
     static const char* known[] = {"runs", "steps", "orifice_widths", "orifice_sweep_height", "heights",
-                                  "particle_counts", "height_sweep_orifice", "snapshots_per_member"};
+                                  "particle_counts", "height_sweep_orifice", "snapshots_per_member", "sweeps"};
     bool ok = false;
     for (const char* n : known) ok = ok || k.str() == n;
     if (!ok) throw ConfigError(path + ": unknown key 'study." + std::string(k.str()) + "'");
@@ -120,10 +202,17 @@ StudyPlan load_study(const std::string& path) {
   p.particle_counts = read_array<int64_t>(*st, "particle_counts", path);
   p.height_sweep_orifice = read_number<double>(*st, "height_sweep_orifice", p.height_sweep_orifice, path);
   p.snapshots_per_member = static_cast<int>(read_number<int64_t>(*st, "snapshots_per_member", 1, path));
+  toml::table sweeps;
+  if (st->contains("sweeps")) {
+    const toml::table* t = (*st)["sweeps"].as_table();
+    if (!t) throw ConfigError(path + ": study.sweeps must be a table ([study.sweeps], one key = [values] a line)");
+    sweeps = *t;
+  }
   root.erase("study");
   std::ostringstream rest;
   rest << root << "\n";
   p.base = parse_config(rest.str(), path);
+  p.sweeps = read_sweeps(sweeps, p.base, path);
   check_plan(p, path);
   return p;
 }
@@ -196,8 +285,10 @@ void run_study(const StudyPlan& plan, const fs::path& out, const StudyOptions& o
                                {"members_from_shared", sharing_members},
                                {"piles_dir", kPilesDirName}}}};
   for (const auto& c : cases)
-    manifest["cases"].push_back(
-        {{"name", c.name()}, {"D", c.orifice_width}, {"H", c.height}, {"N", c.particles}});
+    if (c.sweep_key.empty())
+      manifest["cases"].push_back(
+          {{"name", c.name()}, {"D", c.orifice_width}, {"H", c.height}, {"N", c.particles}});
+  if (!plan.sweeps.empty()) manifest["sweeps"] = sweeps_manifest(plan, cases);
   if (root_rank) {
     ensure_directory(out);
     write_file_atomic(out / "study.json", manifest.dump(2) + "\n");
@@ -206,9 +297,10 @@ void run_study(const StudyPlan& plan, const fs::path& out, const StudyOptions& o
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const auto& c = cases[i];
     if (root_rank && !opts.quiet)
-      std::fprintf(stderr, "study: case %zu/%zu %s (D = %g, H = %g, N = %lld), %d members of %lld steps\n", i + 1,
+      std::fprintf(stderr, "study: case %zu/%zu %s (D = %g, H = %g, N = %lld%s), %d members of %lld steps\n", i + 1,
                    cases.size(), c.name().c_str(), c.orifice_width, c.height, static_cast<long long>(c.particles),
-                   plan.runs, static_cast<long long>(plan.steps));
+                   c.sweep_key.empty() ? "" : (", " + c.sweep_key + " = " + c.sweep_value.label).c_str(), plan.runs,
+                   static_cast<long long>(plan.steps));
     // The shared piles this case's unfinished members start from, each once (most were filled by an earlier case).
     std::vector<PileJob> need;
     std::set<std::string> seen;

@@ -1,9 +1,11 @@
-// Owns: the paper's study as data (the D sweep at one H, the H sweep at one D, the paper's N per H) read
-// from a study config's [study] table, and running it: one ensemble per case, then the figures.
+// Owns: the paper's study as data (the D sweep at one H, the H sweep at one D, the paper's N per H, and the
+// [study.sweeps] of any other key around the base case) read from a study config's [study] table, and running
+// it: one ensemble per case, then the figures.
 // Not here: an ensemble (ensemble.hpp), the figures (python_tools.hpp).
 #pragma once
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/config.hpp"
@@ -11,11 +13,39 @@
 
 namespace dem {
 
+// One value of a [study.sweeps] entry: the TOML text applied to the config, and the label that names its case.
+struct SweepValue {
+  std::string toml;   // "0.1", "3", "true", "\"drop\"" (a float in its shortest round-trip decimal form)
+  std::string label;  // "0.1", "3", "true", "drop" (file-system safe: [A-Za-z0-9._+-] only)
+};
+// One [study.sweeps] entry: a config key and its values, each a case at the study's base case (D =
+// height_sweep_orifice, H = orifice_sweep_height, its N) with that one key changed (study_sweeps.cpp).
+struct StudySweep {
+  std::string key;                  // "contact.mu_p"
+  std::vector<SweepValue> values;   // in the config's order
+};
+// The keys a sweep may not vary, each with the reason (the study sets them itself).
+const std::vector<std::pair<std::string, std::string>>& keys_the_study_sets();
+
 struct StudyCase {
   double orifice_width;  // D [d]
   double height;         // H [d], the fill height the paper names the case by
   int64_t particles;     // N for that H (the paper's table)
-  std::string name() const;  // "D14-H250"
+  std::string sweep_key;    // a sweep's case: the key it changes from the base ("" for the D and H sweeps' cases)
+  SweepValue sweep_value;   // ... and its value
+  std::string name() const;  // "D14-H250"; a sweep's case "sweep-<key>-<label>", e.g. "sweep-contact.mu_p-0.2"
+};
+
+// Where each value of a sweep is: its own case, or a case of the same config (the base case, for the base's value).
+struct SweepPoint {
+  SweepValue value;
+  std::string case_name;
+};
+struct SweepCases {
+  std::string key;
+  SweepValue base;                   // the base case's value of the key
+  std::string base_case;             // the base case's name (D<height_sweep_orifice>-H<orifice_sweep_height>)
+  std::vector<SweepPoint> points;    // one per value, in the config's order
 };
 
 struct StudyPlan {
@@ -28,8 +58,11 @@ struct StudyPlan {
   std::vector<int64_t> particle_counts;  // ... with N per height (same order)
   double height_sweep_orifice = 14;   // ... at this D
   int snapshots_per_member = 1;       // output.snapshot_every = steps / this, unless set explicitly (0: none)
-  std::vector<StudyCase> cases() const;  // the D sweep, then the heights not already in it
+  std::vector<StudySweep> sweeps;     // [study.sweeps], in key order
+  // The D sweep, then the heights not already in it, then each sweep's values whose config is no case's yet.
+  std::vector<StudyCase> cases() const;
   SimConfig case_config(const StudyCase& c) const;
+  std::vector<SweepCases> sweep_cases() const;  // each sweep's values and their cases (empty without sweeps)
 };
 
 // Which members of a study share a fill (ensemble/piles.hpp): the study's distinct piles (member configs with the
