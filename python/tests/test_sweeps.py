@@ -1,0 +1,123 @@
+# Owns: tests of silodem.sweeps on a real tiny sweep study (a mu_p sweep made by the silodem binary once per module):
+# the swept key as a dimension, every variable equal to its case's files, the fallback without study.json, skips.
+# Not here: the study's D and H cases (test_load.py), the C++ side of the sweeps (tests/ensemble/test_sweeps.cpp).
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import silodem
+from conftest import run_silodem
+from silodem import data
+
+# The tiny silo of conftest's TINY_STUDY with no D or H sweep but its base case D8-H20 (mu_p = 0.4), and mu_p swept
+# over 0.8, 0.1, 0.4 (listed unsorted: the loader sorts; 0.4 is the base case itself). 2 members each, ~15 s on 2 cores.
+TINY_SWEEP = """
+[study]
+runs = 2
+steps = 8000
+orifice_widths = []
+orifice_sweep_height = 20
+heights = [20]
+particle_counts = [400]
+height_sweep_orifice = 8
+snapshots_per_member = 0
+
+[study.sweeps]
+"contact.mu_p" = [0.8, 0.1, 0.4]
+
+[silo]
+width = 20.0
+exit_depth = 2.0
+
+[fill]
+min_steps = 5000
+ke_threshold = 1e-4
+
+[run]
+seed = 7
+transient_steps = 15000
+
+[analysis]
+sample_every = 25
+"""
+KEY = "contact.mu_p"
+CASES = {0.1: "sweep-contact.mu_p-0.1", 0.4: "D8-H20", 0.8: "sweep-contact.mu_p-0.8"}
+
+
+@pytest.fixture(scope="module")
+def sweep_study(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("sweep")
+    (d / "sweep.toml").write_text(TINY_SWEEP)
+    out = d / "out"
+    run_silodem("study", str(d / "sweep.toml"), "--out", str(out), "--quiet", "--no-figures", "--jobs", "2")
+    return out
+
+
+def test_the_swept_key_is_a_dimension_with_each_values_case(sweep_study):
+    ds = silodem.load_sweep(sweep_study, KEY)
+    assert ds[KEY].values.tolist() == [0.1, 0.4, 0.8]
+    assert ds["case"].values.tolist() == [CASES[v] for v in (0.1, 0.4, 0.8)]
+    assert ds["label"].values.tolist() == ["0.1", "0.4", "0.8"]
+    assert ds.attrs["base"] == 0.4 and ds.attrs["base_case"] == "D8-H20"
+    assert ds["D"].values.tolist() == [8.0] * 3 and ds["N"].values.tolist() == [400.0] * 3
+    assert ds["members"].values.tolist() == [2, 2, 2]
+    for name in ("discharge_rate", "v_o", "centreline_I", "v", "I", "member_discharge_rate"):
+        assert ds[name].dims[0] == KEY, name
+    assert silodem.sweep_keys(sweep_study) == [KEY]
+    assert list(silodem.load_sweeps(sweep_study)) == [KEY]
+
+
+def test_every_variable_is_its_cases_files(sweep_study):
+    ds = silodem.load_sweep(sweep_study, KEY)
+    for value, case in CASES.items():
+        one = ds.sel({KEY: value})
+        merged = data.load_run(sweep_study / case / "merged")
+        s = merged.summary
+        for k in ("discharge_rate", "discharge_rate_se", "discharge_mass_rate", "discharge_mass_rate_se"):
+            assert float(one[k]) == pytest.approx(s[k], rel=0, abs=0), (case, k)
+        members = [json.loads((sweep_study / case / f"member-{k:03d}" / "summary.json").read_text())["discharge_rate"]
+                   for k in range(2)]
+        np.testing.assert_array_equal(one["member_discharge_rate"].values, members)
+        ov = merged.tables["outlet_velocity"]
+        got = one["v_o"].sel(x_bar=ov["x_bar"].to_numpy()).values
+        np.testing.assert_array_equal(got, ov["v_o"].to_numpy(dtype=float))
+        cl = merged.tables["centreline"]
+        got = one["centreline_I"].sel(y=cl["y"].to_numpy()).values
+        np.testing.assert_array_equal(got, cl["I"].to_numpy(dtype=float))
+        v = one["v"].sel(y=merged.fields["y"], x=merged.fields["x"]).values
+        np.testing.assert_array_equal(v, merged.fields["v"].values)
+    # The three cases really differ (another mu_p is another flow), and grains left in each.
+    assert np.all(ds["discharge_rate"].values > 0)
+    assert not np.allclose(ds["v"].isel({KEY: 0}), ds["v"].isel({KEY: 2}), equal_nan=True)
+
+
+def test_without_study_json_the_sweep_folders_are_read(sweep_study, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(sweep_study, copy, ignore=shutil.ignore_patterns("piles", "member-*"))
+    (copy / "study.json").unlink()
+    ds = silodem.load_sweep(copy, KEY)
+    assert ds[KEY].values.tolist() == [0.1, 0.8]  # the base's own value is the base case: no sweep folder
+    assert ds.attrs["base"] is None
+    assert np.isnan(ds["D"].values).all()
+
+
+def test_unmerged_values_are_skipped_and_unknown_keys_refused(sweep_study, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(sweep_study, copy, ignore=shutil.ignore_patterns("piles"))
+    shutil.rmtree(copy / CASES[0.8] / "merged")
+    with pytest.warns(UserWarning, match="0.8"):
+        ds = silodem.load_sweep(copy, KEY)
+    assert ds[KEY].values.tolist() == [0.1, 0.4]
+    assert ds.attrs["skipped"] == ["0.8"]
+    with pytest.raises(KeyError, match="contact.mu_w"):
+        silodem.load_sweep(copy, "contact.mu_w")
+    with pytest.raises(silodem.MissingFileError):
+        silodem.load_sweep(tmp_path / "nowhere", KEY)
+    (copy / "study.json").write_text("{\"sweeps\": 3")
+    with pytest.raises(silodem.CorruptFileError):
+        silodem.sweep_keys(copy)
