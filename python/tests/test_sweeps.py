@@ -121,3 +121,29 @@ def test_unmerged_values_are_skipped_and_unknown_keys_refused(sweep_study, tmp_p
     (copy / "study.json").write_text("{\"sweeps\": 3")
     with pytest.raises(silodem.CorruptFileError):
         silodem.sweep_keys(copy)
+
+
+def test_sweep_figures_write_csv_png_pdf_of_the_loaded_sweep(sweep_study, tmp_path):
+    from silodem import sweep_figures
+
+    copy = tmp_path / "copy"
+    shutil.copytree(sweep_study, copy, ignore=shutil.ignore_patterns("piles", "member-*.tmp"))
+    r = sweep_figures.render(copy)
+    names = [f"sweep_{KEY}_{n}" for n in ("rate", "outlet", "centreline")]
+    for ext in ("csv", "png", "pdf"):
+        assert sorted(Path(p).name for p in r[ext]) == sorted(f"{n}.{ext}" for n in names), ext
+        for n in names:
+            assert (copy / "figures" / f"{n}.{ext}").stat().st_size > 0
+    ds = silodem.load_sweep(copy, KEY)
+    rate = silodem.read_csv(copy / "figures" / f"sweep_{KEY}_rate.csv")
+    assert rate["value"].tolist() == [0.1, 0.4, 0.8]
+    np.testing.assert_allclose(rate["discharge_rate"], ds["discharge_rate"].values, rtol=1e-9)
+    np.testing.assert_allclose(rate["discharge_rate_se"], ds["discharge_rate_se"].values, rtol=1e-9)
+    outlet = silodem.read_csv(copy / "figures" / f"sweep_{KEY}_outlet.csv")
+    centre = outlet[outlet["x_bar"] == 0.0]
+    assert len(centre) == 3
+    np.testing.assert_allclose(centre["v_o_scaled"], 1.0, rtol=1e-12)  # v_o / v_o(0) at x_bar = 0
+    one = outlet[outlet["value"] == 0.8]
+    np.testing.assert_allclose(one["v_o"], ds["v_o"].sel({KEY: 0.8}).values, rtol=1e-9)
+    cl = silodem.read_csv(copy / "figures" / f"sweep_{KEY}_centreline.csv")
+    assert set(cl["value"]) == {0.1, 0.4, 0.8} and cl["y"].max() <= sweep_figures.CENTRELINE_TOP
