@@ -121,6 +121,26 @@ TEST(Sweeps, CasesAreNamedByKeyAndShortestValueAndTheBaseValueIsTheBaseCase) {
   fs::remove_all(dir);
 }
 
+TEST(Sweeps, FrictionSweepConfigIsThePapersBaseCaseWithMuPSwept) {
+  const StudyPlan fr = load_study(test::source_path("configs/friction-sweep.toml"));
+  EXPECT_EQ(names(fr.cases()), (std::vector<std::string>{"D14-H250", "sweep-contact.mu_p-0.1", "sweep-contact.mu_p-0.2",
+                                                         "sweep-contact.mu_p-0.8"}));
+  const auto sc = fr.sweep_cases();
+  ASSERT_EQ(sc.size(), 1u);
+  EXPECT_EQ(sc[0].points.front().value.label, "0.1");
+  EXPECT_EQ(sc[0].points.back().value.label, "0.8");
+  EXPECT_LT(fr.runs, 50) << "reduced statistics";
+  // Its base case is the paper's D14-H250 but for the statistics (run.steps, and the snapshot interval from it).
+  const StudyPlan paper = load_study(test::source_path("configs/paper.toml"));
+  SimConfig base = fr.case_config(fr.cases().front());
+  SimConfig paper_base;
+  for (const auto& c : paper.cases())
+    if (c.name() == "D14-H250") paper_base = paper.case_config(c);
+  base.run_steps = paper_base.run_steps;
+  base.output_snapshot_every = paper_base.output_snapshot_every;
+  EXPECT_EQ(base.to_toml(), paper_base.to_toml()) << config_differences(paper_base.to_toml(), base.to_toml(), "paper");
+}
+
 TEST(Sweeps, EveryBadSweepIsRefusedNamingTheKeyBeforeAnythingRuns) {
   const fs::path dir = test::fresh_dir("sweep_refusals");
   ensure_directory(dir);
