@@ -1,5 +1,5 @@
 # Owns: the figures of a study's sweeps (one set per swept key): the discharge rate against the value, the scaled
-# outlet profile per value, the centreline v(y) and I(y) per value; each as CSV, PNG and PDF. Not here: loading (sweeps.py).
+# outlet profile and the centreline v(y), I(y) per value; each as CSV, PNG and PDF. Not here: loading (sweeps.py).
 """Figures of a study's [study.sweeps]: `python3 -m silodem.sweep_figures DIR` writes, for each swept key K, into
 DIR/figures/ (the key's dots kept: sweep_contact.mu_p_rate.png):
 
@@ -159,7 +159,8 @@ def centreline_figure(ds: xr.Dataset) -> SweepFigure:
         v, v_se = (one[n].values.astype(float) for n in ("centreline_v", "centreline_v_se"))
         I, I_se = (one[n].values.astype(float) for n in ("centreline_I", "centreline_I_se"))
         curves.append((lab, v, v_se, I, I_se))
-        rows += [[lab, y[j], v[j], v_se[j], I[j], I_se[j]] for j in np.flatnonzero(keep & (np.isfinite(v) | np.isfinite(I)))]
+        shown = np.flatnonzero(keep & (np.isfinite(v) | np.isfinite(I)))
+        rows += [[lab, y[j], v[j], v_se[j], I[j], I_se[j]] for j in shown]
 
     def draw(plt):
         fig, (a, b) = plt.subplots(1, 2, figsize=(8.4, 3.8))

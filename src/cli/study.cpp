@@ -38,7 +38,8 @@ void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
                             {"fills", c.fills},
                             {"particle_steps", c.particle_steps},
                             {"projected_seconds", c.seconds}});
-      if (!c.c.sweep_key.empty()) j["cases"].back()["sweep"] = {{"key", c.c.sweep_key}, {"value", c.c.sweep_value.label}};
+      if (!c.c.sweep_key.empty())
+        j["cases"].back()["sweep"] = {{"key", c.c.sweep_key}, {"value", c.c.sweep_value.label}};
     }
     j["fills"] = nlohmann::json::array();
     for (const auto& f : pr.fills)

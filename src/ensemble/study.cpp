@@ -1,5 +1,5 @@
-// Owns: parsing a study config's [study] table, the case list (the sweeps' cases after the paper's), which members share
-// a pile, running the cases (their shared piles first) and the figures. [study.sweeps] itself: study_sweeps.cpp. Not here: members, merging (ensemble.cpp), piles (piles.cpp), the figures.
+// Owns: parsing a study config's [study] table, the case list (the paper's, then the sweeps'), which members share a
+// pile, running the cases and the figures. Not here: [study.sweeps] (study_sweeps.cpp), members (ensemble.cpp), piles.
 #include "ensemble/study.hpp"
 
 #include <algorithm>
@@ -67,7 +67,8 @@ nlohmann::json sweeps_manifest(const StudyPlan& plan, const std::vector<StudyCas
   for (const auto& sc : plan.sweep_cases()) {
     nlohmann::json points = nlohmann::json::array();
     for (const auto& pt : sc.points) {
-      const auto c = std::find_if(cases.begin(), cases.end(), [&](const StudyCase& x) { return x.name() == pt.case_name; });
+      const auto c =
+          std::find_if(cases.begin(), cases.end(), [&](const StudyCase& x) { return x.name() == pt.case_name; });
       if (c == cases.end()) throw ConfigError("study.sweeps: no case " + pt.case_name);  // lay_out lists every one
       const SweepValue typed = sweep_value_of(plan.case_config(*c), sc.key);  // 6 for a float key reads 6.0
       points.push_back({{"value", sweep_json(typed)}, {"label", pt.value.label}, {"case", pt.case_name},
@@ -110,7 +111,8 @@ int64_t count_for(const StudyPlan& p, double h) {
 // (the base's own value: the base case) being that case, not a new one. sweeps: where each value is (may be null).
 std::vector<StudyCase> lay_out(const StudyPlan& p, std::vector<SweepCases>* sweeps) {
   std::vector<StudyCase> out;
-  for (double d : p.orifice_widths) out.push_back({d, p.orifice_sweep_height, count_for(p, p.orifice_sweep_height), "", {}});
+  for (double d : p.orifice_widths)
+    out.push_back({d, p.orifice_sweep_height, count_for(p, p.orifice_sweep_height), "", {}});
   for (std::size_t i = 0; i < p.heights.size(); ++i) {
     const StudyCase c{p.height_sweep_orifice, p.heights[i], p.particle_counts[i], "", {}};
     bool dup = false;

@@ -51,7 +51,9 @@ SweepValue to_sweep_value(const toml::node& n, const std::string& where) {
   throw ConfigError(where + ": " + m);
 }
 
-void flatten(const toml::table& t, const std::string& prefix, std::vector<std::pair<std::string, const toml::node*>>& out) {
+using Entries = std::vector<std::pair<std::string, const toml::node*>>;  // "section.key" -> its value
+
+void flatten(const toml::table& t, const std::string& prefix, Entries& out) {
   for (const auto& [k, v] : t) {
     const std::string key = prefix + std::string(k.str());
     if (const toml::table* sub = v.as_table())
@@ -89,7 +91,7 @@ SweepValue sweep_value_of(const SimConfig& cfg, const std::string& key) {
 }
 
 std::vector<StudySweep> read_sweeps(const toml::table& sweeps, const SimConfig& base, const std::string& where) {
-  std::vector<std::pair<std::string, const toml::node*>> entries;
+  Entries entries;
   flatten(sweeps, "", entries);
   const std::vector<std::string> known = config_keys();
   std::vector<StudySweep> out;

@@ -1,5 +1,5 @@
-// Owns: a study config's [study.sweeps]: reading its entries, checking each key (known, not set by the study) and value
-// (type, range), the values' labels and TOML texts. Not here: the cases they make (study.cpp), the config keys (config.cpp).
+// Owns: a study config's [study.sweeps]: reading its entries, checking each key (known, not set by the study) and
+// value (type, range), the values' labels and TOML texts. Not here: the cases they make (study.cpp), the key table.
 #pragma once
 #include <string>
 #include <vector>

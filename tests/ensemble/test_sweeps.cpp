@@ -1,5 +1,5 @@
-// Owns: tests of a study's [study.sweeps]: the case list and folder names, a value equal to the base's being the base
-// case, which sweep cases share piles, each bad sweep refused before anything runs, a small sweep study run and resumed.
+// Owns: tests of a study's [study.sweeps]: the case list and folder names, the base's value being the base case, which
+// sweep cases share piles, each bad sweep refused before anything runs, a small sweep study run and resumed.
 // Not here: the paper's cases (test_ensemble.cpp), the piles themselves (test_shared_fills.cpp), the Python loader.
 #include <gtest/gtest.h>
 
@@ -50,7 +50,9 @@ transient_steps = 2000
 sample_every = 50
 )";
 
-std::string study_text(const std::string& sweeps) { return kStudyHead + "\n[study.sweeps]\n" + sweeps + "\n" + kPhysics; }
+std::string study_text(const std::string& sweeps) {
+  return kStudyHead + "\n[study.sweeps]\n" + sweeps + "\n" + kPhysics;
+}
 
 StudyPlan plan_of(const fs::path& dir, const std::string& sweeps) {
   ensure_directory(dir);
@@ -82,8 +84,9 @@ TEST(Sweeps, CasesAreNamedByKeyAndShortestValueAndTheBaseValueIsTheBaseCase) {
     EXPECT_EQ(s.base_case, "D8-H20");
     for (const auto& p : s.points) where[s.key].push_back(p.case_name);
   }
-  EXPECT_EQ(where["contact.mu_p"], (std::vector<std::string>{"sweep-contact.mu_p-0.1", "D8-H20", "sweep-contact.mu_p-10",
-                                                             "sweep-contact.mu_p-1e-05", "sweep-contact.mu_p-2"}));
+  EXPECT_EQ(where["contact.mu_p"],
+            (std::vector<std::string>{"sweep-contact.mu_p-0.1", "D8-H20", "sweep-contact.mu_p-10",
+                                      "sweep-contact.mu_p-1e-05", "sweep-contact.mu_p-2"}));
   EXPECT_EQ(where["silo.orifice_width"], (std::vector<std::string>{"sweep-silo.orifice_width-6", "D8-H20"}));
   EXPECT_EQ(plan.sweep_cases()[1].base.label, "0.4");
 
@@ -195,7 +198,8 @@ TEST(Sweeps, ASweepStudyListsItsCasesSharesTheBasePileAndResumes) {
   ensure_directory(dir);
   write_file_atomic(dir / "study.toml", study_text("\"contact.mu_p\" = [0.1, 0.4]\n\"silo.orifice_width\" = [6]\n"));
   const fs::path out = dir / "study";
-  const std::string cmd = "study " + (dir / "study.toml").string() + " --no-figures --quiet --jobs 2 --out " + out.string();
+  const std::string cmd =
+      "study " + (dir / "study.toml").string() + " --no-figures --quiet --jobs 2 --out " + out.string();
   const auto r = test::run_silodem(cmd);
   ASSERT_EQ(r.status, 0) << r.output;
 
