@@ -254,8 +254,8 @@ def collect_with(doc, doc_text):
     return entries
 
 
-def check():
-    with open(os.path.join(ROOT, DOC), encoding="utf-8") as f:
+def check(doc_path):
+    with open(doc_path, encoding="utf-8") as f:
         _, block, _ = split_doc(f.read())
     listed, actual = parse(block), collect()
     problems = []
@@ -289,11 +289,12 @@ def main():
     g = ap.add_mutually_exclusive_group(required=True)
     g.add_argument("--write", action="store_true", help=f"regenerate the code map in {DOC}")
     g.add_argument("--check", action="store_true", help="exit 1 when the map has drifted from the files")
+    ap.add_argument("--doc", default=os.path.join(ROOT, DOC), help=argparse.SUPPRESS)  # tests check a stale copy
     args = ap.parse_args()
     if args.write:
         write()
         return 0
-    return check()
+    return check(args.doc)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
-// Owns: `silodem config keys [--json]`: every config key with its type, default, unit, allowed range and
-// meaning, from the parser's own table (core/config_keys.hpp). Not here: the table.
+// Owns: `silodem config keys [--json | --markdown]`: every config key with its type, default, unit, allowed range
+// and meaning, from the parser's own table (core/config_keys.hpp); --markdown is docs/MODEL.md's parameter table
+// (docs/tools/param_table.py). Not here: the table.
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -19,6 +20,32 @@ std::string range_text(const ConfigKeyInfo& k) {
   return buf;
 }
 
+// A table cell: a "|" would end the cell, so it is escaped.
+std::string markdown_cell(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+// Numbers as %g (so 40, not the table's 4e+01), strings as code; bools and integers as the table has them.
+std::string markdown_default(const ConfigKeyInfo& k) {
+  if (k.type == "string") return "`" + k.default_value + "`";
+  if (k.type != "float") return k.default_value;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", std::stod(k.default_value));
+  return buf;
+}
+
+void print_markdown(const std::vector<ConfigKeyInfo>& all) {
+  std::printf("| key | type | default | unit | range | meaning |\n|---|---|---|---|---|---|\n");
+  for (const auto& k : all)
+    std::printf("| `%s` | %s | %s | %s | %s | %s |\n", k.name.c_str(), k.type.c_str(), markdown_default(k).c_str(),
+                markdown_cell(k.unit).c_str(), range_text(k).c_str(), markdown_cell(k.meaning).c_str());
+}
+
 }  // namespace
 
 void register_config(CLI::App& app, Action& action) {
@@ -26,7 +53,10 @@ void register_config(CLI::App& app, Action& action) {
   cmd->require_subcommand(1);
   auto* keys = cmd->add_subcommand("keys", "List every config key: type, default, unit, allowed range, meaning");
   auto json = std::make_shared<bool>(false);
-  keys->add_flag("--json", *json, "one JSON array of {name, section, key, type, default, unit, min, max, meaning}");
+  auto markdown = std::make_shared<bool>(false);
+  auto* json_flag =
+      keys->add_flag("--json", *json, "one JSON array of {name, section, key, type, default, unit, min, max, meaning}");
+  keys->add_flag("--markdown", *markdown, "one Markdown table (docs/MODEL.md's parameter table)")->excludes(json_flag);
   keys->callback([=, &action] {
     action = [=] {
       const auto all = config_key_table();
@@ -46,6 +76,8 @@ void register_config(CLI::App& app, Action& action) {
           out.push_back(e);
         }
         std::printf("%s\n", out.dump(2).c_str());
+      } else if (*markdown) {
+        print_markdown(all);
       } else {
         std::printf("%-30s %-8s %-12s %-10s %-18s %s\n", "key", "type", "default", "unit", "range", "meaning");
         for (const auto& k : all)
