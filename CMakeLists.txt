@@ -156,6 +156,9 @@ install(TARGETS ${SILODEM_LAYERS} silodem_all EXPORT silodemTargets
 install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/silodem FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY kernels/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/silodem/kernels FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT silodemTargets NAMESPACE silodem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/silodem)
+# The HDF5 files silodem_analysis links (privately, so the exported targets name them): the package config checks
+# they are still there instead of running FindHDF5, whose C probe fails in a C++-only consumer.
+set(SILODEM_HDF5_LINKED ${HDF5_C_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 configure_package_config_file(cmake/silodemConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/silodemConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/silodem PATH_VARS SILODEM_PYTHON_INSTALL_DIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/silodemConfigVersion.cmake COMPATIBILITY SameMinorVersion)
