@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 # Owns: the code map of docs/HACKING.md (between its code-map markers), generated from the files themselves: every
-# file of the repository, its line count, and what it owns (the headline of its `Owns:` header line; else of its
-# first comment or docstring; else the few fixed descriptions below). `--write` regenerates the section, `--check` fails on
-# drift. Not here: the map's prose around the markers, the parameter table (param_table.py).
+# file git tracks, its line count, and what it owns (the headline of its `Owns:` header line, else of its first
+# comment or docstring; a file listed in FIXED, one that cannot say it in a header, gets that line instead).
+# `--write` regenerates the section, `--check` fails on drift. Not here: the map's prose around the markers, the
+# parameter table (param_table.py), the recipes' code (recipe_snippets.py).
 """Generate or check the code map of docs/HACKING.md.
 
     python3 docs/tools/code_map.py --write   # regenerate the section between the markers
@@ -62,9 +63,10 @@ FIXED = [
 
 
 def repo_files():
-    """Every file of the work tree: tracked or untracked-but-not-ignored (git), that exists."""
+    """Every file git tracks (staged included) that exists; outside a clone, every file but build folders. Untracked
+    files are left out, so a scratch file does not fail the check: `git add` a new file before --write."""
     try:
-        out = subprocess.run(["git", "-C", ROOT, "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        out = subprocess.run(["git", "-C", ROOT, "ls-files", "-z", "--cached"],
                              check=True, capture_output=True).stdout.decode()
         names = {n for n in out.split("\0") if n}
     except (OSError, subprocess.CalledProcessError):
