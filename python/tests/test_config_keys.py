@@ -5,6 +5,7 @@ the ones the parser enforces."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import tomllib
 
@@ -49,3 +50,25 @@ def test_text_listing():
     assert len(out) == 1 + len(keys_json())
     row = next(line for line in out if line.startswith("silo.orifice_width "))
     assert "14" in row and "[0, 100000]" in row and "orifice" in row
+
+
+def test_markdown_table():
+    """--markdown (docs/MODEL.md's parameter table): one row per key in the table's order, six cells each (a "|"
+    in a meaning is escaped, so it does not split its cell), the JSON listing's defaults, units and meanings."""
+    lines = run_silodem("config", "keys", "--markdown").stdout.splitlines()
+    assert lines[:2] == ["| key | type | default | unit | range | meaning |", "|---|---|---|---|---|---|"]
+    keys = keys_json()
+    assert len(lines) == 2 + len(keys)
+    for line, k in zip(lines[2:], keys):
+        cells = [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", line)[1:-1]]
+        assert len(cells) == 6, line
+        name, type_, default, unit, range_, meaning = cells
+        assert (name, type_, unit, meaning) == (f"`{k['name']}`", k["type"], k["unit"], k["meaning"])
+        if k["type"] in ("float", "integer"):
+            assert float(default) == k["default"], k["name"]
+            assert range_ == "[%g, %g]" % (k["min"], k["max"]), k["name"]
+        elif k["type"] == "bool":
+            assert default == ("true" if k["default"] else "false") and range_ == "-"
+        else:
+            assert default == f"`{k['default']}`" and range_ == "-"
+    assert any("\\|x\\|" in line for line in lines), "silo.orifice_width's |x| is escaped"
