@@ -69,12 +69,28 @@ def repo_files():
         out = subprocess.run(["git", "-C", ROOT, "ls-files", "-z", "--cached"],
                              check=True, capture_output=True).stdout.decode()
         names = {n for n in out.split("\0") if n}
-    except (OSError, subprocess.CalledProcessError):
+    except (OSError, subprocess.CalledProcessError):  # not a clone, or no git: walk, skipping what .gitignore says
         names = set()
         for d, subdirs, files in os.walk(ROOT):
-            subdirs[:] = [s for s in subdirs if s != ".git" and not s.startswith("build") and s != "__pycache__"]
-            names.update(os.path.relpath(os.path.join(d, f), ROOT) for f in files)
+            ignored = ignore_patterns(d)
+            subdirs[:] = [s for s in subdirs if s != ".git" and not any(
+                fnmatch.fnmatchcase(s + "/", p) or fnmatch.fnmatchcase(s, p) for p in ignored)]
+            names.update(os.path.relpath(os.path.join(d, f), ROOT) for f in files
+                         if f != ".git" and not any(fnmatch.fnmatchcase(f, p) for p in ignored))
     return sorted(n for n in names if os.path.isfile(os.path.join(ROOT, n)))
+
+
+def ignore_patterns(folder):
+    """The patterns of every .gitignore from the root down to `folder` (each line a name pattern, "dir/" a folder;
+    enough for this repository's .gitignore files, not git's whole syntax)."""
+    patterns, rel = [], os.path.relpath(folder, ROOT)
+    parts = [] if rel == "." else rel.split(os.sep)
+    for depth in range(len(parts) + 1):
+        path = os.path.join(ROOT, *parts[:depth], ".gitignore")
+        if os.path.isfile(path):
+            with open(path, encoding="utf-8") as f:
+                patterns += [l.strip().lstrip("/") for l in f if l.strip() and not l.startswith("#")]
+    return patterns
 
 
 def read_text(path):
