@@ -25,7 +25,8 @@ COUNT_TOLERANCE = 5   # [lines] --check accepts a listed count this far from the
 DESC_COLUMN = 47      # [characters] where descriptions start
 WIDTH = 118           # [characters] descriptions wrap before this column
 ROOT_NAME = "silodem/"
-HEADLINE_WORDS = 5    # a description runs at least this many words before it stops at a ":", ";" or "."
+HEADLINE_WORDS = 5    # a description runs at least this many words before it stops at a ":", ";", "." or "?"
+ABBREVIATIONS = {"Fig", "Figs", "e.g", "i.e", "vs", "cf", "Eq", "Sec"}  # a "." after these ends no sentence
 
 # Files that cannot say what they own in a header (binary, data read verbatim, Markdown pages): their description
 # here, by path or glob, first match wins. --check names a pattern that matches no file.
@@ -124,6 +125,8 @@ def headline(text):
         elif ch in ")]}":
             depth = max(0, depth - 1)
         elif depth == 0 and ch in ":;.?" and text[i + 1 : i + 2] == " " and len(text[:i].split()) >= HEADLINE_WORDS:
+            if ch == "." and text[:i].split()[-1] in ABBREVIATIONS:
+                continue
             return text[:i]
     return text.rstrip(".")
 
