@@ -26,7 +26,7 @@ import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import BinaryIO, Callable
 
 import numpy as np
 
@@ -79,14 +79,23 @@ def _cell(v: float) -> str:
     return "%.10g" % v if math.isfinite(v) else "NaN"
 
 
-def write_atomic(path: Path, text: str | bytes) -> None:
+def write_atomic(path: Path, content: str | bytes | Callable[[BinaryIO], None]) -> None:
+    """Writes `content` (text, bytes, or a function that writes into the open binary file) to a temporary file
+    beside `path`, fsyncs it and renames it over `path`: a reader sees the old file or the whole new one. A
+    failed write (a full disk, an exception in the function) removes the temporary file and re-raises."""
     tmp = path.with_name(f"{path.name}.tmp.{os.getpid()}")
-    mode = "wb" if isinstance(text, bytes) else "w"
-    with open(tmp, mode) as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w" if isinstance(content, str) else "wb") as f:
+            if callable(content):
+                content(f)
+            else:
+                f.write(content)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 @dataclass
@@ -772,9 +781,7 @@ def render(study_dir: os.PathLike | str, only: list[str] | None = None, log=None
         fig = f.draw(plt, f.data())
         for ext in ("png", "pdf"):
             target = out_dir / f"{f.name}.{ext}"
-            tmp = target.with_name(f"{target.name}.tmp.{os.getpid()}.{ext}")
-            fig.savefig(tmp, dpi=DPI, format=ext)
-            os.replace(tmp, target)
+            write_atomic(target, lambda out: fig.savefig(out, dpi=DPI, format=ext))
             fig.set_layout_engine("none")  # the PDF keeps the PNG's layout (same size in inches): half the work
             result[ext].append(str(target))
         plt.close(fig)
