@@ -117,6 +117,47 @@ class Figure:
         return {c: a[:, i] for i, c in enumerate(self.columns)}
 
 
+# ---------------------------------------------------------------- a sweep's rows
+
+
+@dataclass
+class SweepRows:
+    """A sweep's points in long form: columns (the swept quantity, then the table's columns), rows (each case's
+    table rows, led by the case's value) and values (the value of every case that has the table, in sweep
+    order: one series each)."""
+
+    columns: list[str]
+    rows: list[list[float]]
+    values: list[float]
+
+
+def _numbers(t, name: str) -> np.ndarray:
+    return t[name].to_numpy(dtype=float)
+
+
+def sweep_rows(cases: list[Case], key: str, table: str, columns, *, keep: Callable | None = None,
+               optional=(), needs=(), value: Callable[[Case], float] | None = None) -> SweepRows:
+    """merged/tables/<table>.csv of every case of a sweep, gathered: each kept row as [value, *columns].
+    key names the swept quantity's column ("D", "H"); a case's value is getattr(case, key) unless `value` gives
+    it (a sweep over another config key). keep(t): the mask of the table's rows to keep. A column of
+    `optional` that a table lacks is NaN; a case without the table, or whose table lacks a column of `needs`,
+    is left out."""
+    value = value or (lambda c: getattr(c, key))
+    rows, values = [], []
+    for c in cases:
+        t = c.table(table)
+        if t is None or any(n not in t for n in needs):
+            continue
+        if keep is not None:
+            with np.errstate(invalid="ignore"):
+                t = t[keep(t)]
+        v = value(c)
+        values.append(v)
+        cols = [np.full(len(t), np.nan) if n in optional and n not in t else _numbers(t, n) for n in columns]
+        rows += [[v, *r] for r in np.column_stack(cols)]
+    return SweepRows([key, *columns], rows, values)
+
+
 # ---------------------------------------------------------------- drawing helpers
 
 
@@ -163,6 +204,27 @@ def _series(ax, x, y, err=None, *, colour, marker, label, logx=False, logy=False
             ax.errorbar(x[good], y[good], yerr=e[good], fmt="none", ecolor=colour, elinewidth=1.0, capsize=2.5,
                         capthick=1.0, alpha=0.9)
     return True
+
+
+def each_value(values) -> list[tuple[float, tuple, str]]:
+    """(value, colour, marker) of each series of a sweep, in sweep order: where every figure's values get
+    their colours and markers."""
+    return [(v, c, MARKERS[i % len(MARKERS)]) for i, (v, c) in enumerate(zip(values, _colours(len(values))))]
+
+
+def per_value(ax, d: dict, key: str, values, x: str, y: str, err: str | None = None, *, where=None,
+              tol: float | None = None, label: Callable[[float], str] | None = None, **style) -> bool:
+    """One series per value of column `key` (one per D, per H, per height): d[y] against d[x] (+- d[err]) over
+    the rows with d[key] == value (within `tol` when given) and `where`, labelled label(value); style: _series's
+    keywords. Returns whether any series drew a point."""
+    drawn = False
+    for v, colour, marker in each_value(values):
+        m = np.abs(d[key] - v) < tol if tol is not None else d[key] == v
+        if where is not None:
+            m = m & where
+        drawn |= _series(ax, d[x][m], d[y][m], d[err][m] if err else None, colour=colour, marker=marker,
+                         label=label(v) if label else None, **style)
+    return drawn
 
 
 def _log_minor_labels(axis) -> None:
@@ -234,23 +296,13 @@ def fig1(st: Study, fits: dict) -> Figure | None:
 
 
 def fig2(st: Study, fits: dict) -> Figure | None:
-    rows, hs = [], []
-    for c in st.h_sweep():
-        t = c.table("outlet_velocity")
-        if t is None:
-            continue
-        hs.append(c.H)
-        rows += [[c.H, a, b, e] for a, b, e in t[["x_bar", "v_o", "v_o_se"]].to_numpy(dtype=float)]
-    if not hs:
+    sw = sweep_rows(st.h_sweep(), "H", "outlet_velocity", ["x_bar", "v_o", "v_o_se"])
+    if not sw.values:
         return None
 
     def draw(plt, d):
         fig, ax = plt.subplots(figsize=(6, 4.4))
-        drawn = False
-        for i, (H, col) in enumerate(zip(hs, _colours(len(hs)))):
-            m = d["H"] == H
-            drawn |= _series(ax, d["x_bar"][m], d["v_o"][m], d["v_o_se"][m], colour=col, marker=MARKERS[i % 10],
-                             label=hlabel(H))
+        drawn = per_value(ax, d, "H", sw.values, "x_bar", "v_o", "v_o_se", label=hlabel)
         if not drawn:
             _no_data(ax)
         ax.set_xlim(-1.1, 1.1)
@@ -261,7 +313,7 @@ def fig2(st: Study, fits: dict) -> Figure | None:
             ax.legend(loc="lower center")
         return fig
 
-    return Figure("fig2", ["H", "x_bar", "v_o", "v_o_se"], rows, draw)
+    return Figure("fig2", sw.columns, sw.rows, draw)
 
 
 def _grid_of(x: np.ndarray, y: np.ndarray):
@@ -363,14 +415,8 @@ def fig3(st: Study, fits: dict) -> Figure | None:
 
 
 def fig4(st: Study, fits: dict) -> Figure | None:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("outlet_velocity")
-        if t is None:
-            continue
-        ds.append(c.D)
-        rows += [[c.D, *r] for r in t[["x_bar", "v_o", "v_o_se", "v_bar_o", "v_bar_o_se"]].to_numpy(dtype=float)]
-    if not ds:
+    sw = sweep_rows(st.d_sweep(), "D", "outlet_velocity", ["x_bar", "v_o", "v_o_se", "v_bar_o", "v_bar_o_se"])
+    if not sw.values:
         return None
     prof = (fits.get("outlet_profile") or {}).get("cases", {})
     g = 1.0
@@ -384,9 +430,8 @@ def fig4(st: Study, fits: dict) -> Figure | None:
         fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
         drawn = False
         xf = np.linspace(-1, 1, 201)
-        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
+        for D, col, mk in each_value(sw.values):  # per D: its points in (a) and (b), then its fitted line
             m = d["D"] == D
-            mk = MARKERS[i % 10]
             drawn |= _series(a, d["x_bar"][m], d["v_o"][m], d["v_o_se"][m], colour=col, marker=mk, label=None, lw=0)
             _series(b, d["x_bar"][m], d["v_bar_o"][m], d["v_bar_o_se"][m], colour=col, marker=mk, label=dlabel(D))
             f = prof.get(cases[D].name) if D in cases else None
@@ -413,30 +458,19 @@ def fig4(st: Study, fits: dict) -> Figure | None:
             b.legend(loc="lower center")
         return fig
 
-    return Figure("fig4", ["D", "x_bar", "v_o", "v_o_se", "v_bar_o", "v_bar_o_se"], rows, draw)
+    return Figure("fig4", sw.columns, sw.rows, draw)
 
 
 def fig5(st: Study, fits: dict) -> Figure | None:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("centreline")
-        if t is None:
-            continue
-        ds.append(c.D)
-        t = t[t["y"] >= 0]
-        rows += [[c.D, *r] for r in t[["y", "v_bar", "v", "v_se"]].to_numpy(dtype=float)]
-    if not ds:
+    sw = sweep_rows(st.d_sweep(), "D", "centreline", ["y", "v_bar", "v", "v_se"], keep=lambda t: t["y"] >= 0)
+    if not sw.values:
         return None
 
     def draw(plt, d):
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         inset = ax.inset_axes([0.47, 0.42, 0.5, 0.5])
-        drawn = False
-        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
-            m = d["D"] == D
-            drawn |= _series(ax, d["y"][m], d["v_bar"][m], colour=col, marker=MARKERS[i % 10], label=dlabel(D), ms=3.5)
-            mi = m & (d["y"] <= INSET_TOP + 1e-9)
-            _series(inset, d["y"][mi], d["v_bar"][mi], colour=col, marker=MARKERS[i % 10], label=None, ms=3.5)
+        drawn = per_value(ax, d, "D", sw.values, "y", "v_bar", label=dlabel, ms=3.5)
+        per_value(inset, d, "D", sw.values, "y", "v_bar", where=d["y"] <= INSET_TOP + 1e-9, ms=3.5)
         ymax = float(np.nanmax(d["y"])) if len(d["y"]) else CENTRELINE_TOP
         ax.set_xlim(0, min(CENTRELINE_TOP, ymax))
         inset.set_xlim(0, INSET_TOP)
@@ -451,7 +485,7 @@ def fig5(st: Study, fits: dict) -> Figure | None:
             _no_data(ax)
         return fig
 
-    return Figure("fig5", ["D", "y", "v_bar", "v", "v_se"], rows, draw)
+    return Figure("fig5", sw.columns, sw.rows, draw)
 
 
 def fig6(st: Study, fits: dict) -> Figure | None:
@@ -477,11 +511,8 @@ def fig6(st: Study, fits: dict) -> Figure | None:
     def draw(plt, d):
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
         for ax, used, letter in ((axes[0], ya, "(a)"), (axes[1], yb, "(b)")):
-            drawn = False
-            for i, (yy, col) in enumerate(zip(used, _colours(len(used)))):
-                m = np.abs(d["y"] - yy) < MATCH_TOL
-                drawn |= _series(ax, d["x_bar"][m], d["I"][m], colour=col, marker=MARKERS[i % 10],
-                                 label=rf"$y = {_g(yy)}$", logy=True)
+            drawn = per_value(ax, d, "y", used, "x_bar", "I", tol=MATCH_TOL, label=lambda yy: rf"$y = {_g(yy)}$",
+                              logy=True)
             ax.set_yscale("log")
             _log_minor_labels(ax.yaxis)
             ax.set_xlim(-1.1, 1.1)
@@ -497,29 +528,14 @@ def fig6(st: Study, fits: dict) -> Figure | None:
     return Figure("fig6", ["y", "x_bar", "I"], rows, draw)
 
 
-def _equi_rows(st: Study) -> tuple[list[list[float]], list[float]]:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("equi_inertial")
-        if t is None:
-            continue
-        ds.append(c.D)
-        cols = [t[n].to_numpy(dtype=float) if n in t else np.full(len(t), np.nan) for n in EQUI_COLS]
-        base = t[["I_star", "x_bar"]].to_numpy(dtype=float)
-        for k in range(len(t)):
-            rows.append([c.D, base[k, 0], base[k, 1], *(col[k] for col in cols)])
-    return rows, ds
-
-
-EQUI_HEADER = ["D", "I_star", "x_bar", *EQUI_COLS]
+def _equi_rows(st: Study) -> SweepRows:
+    """equi_inertial.csv over the D sweep; a column a table lacks is NaN."""
+    return sweep_rows(st.d_sweep(), "D", "equi_inertial", ["I_star", "x_bar", *EQUI_COLS], optional=EQUI_COLS)
 
 
 def _equi_panel(ax, d, ds, istar, col, err, letter, legend):
-    drawn = False
-    for i, (D, c) in enumerate(zip(ds, _colours(len(ds)))):
-        m = (d["D"] == D) & (np.abs(d["I_star"] - istar) < MATCH_TOL)
-        drawn |= _series(ax, d["x_bar"][m], d[col][m], d[err][m] if err else None, colour=c, marker=MARKERS[i % 10],
-                         label=dlabel(D))
+    drawn = per_value(ax, d, "D", ds, "x_bar", col, err, where=np.abs(d["I_star"] - istar) < MATCH_TOL,
+                      label=dlabel)
     ax.set_xlim(-1.1, 1.1)
     ax.set_xlabel(XBAR)
     ax.set_ylabel(TEX[col])
@@ -548,7 +564,8 @@ def _legend_from(fig, axes, ds, ax_for_legend):
 
 def equi_figure(name, istars, top, top_err, bottom, bottom_err=None):
     def make(st: Study, fits: dict) -> Figure | None:
-        rows, ds = _equi_rows(st)
+        sw = _equi_rows(st)
+        ds = sw.values
         if not ds:
             return None
 
@@ -561,13 +578,14 @@ def equi_figure(name, istars, top, top_err, bottom, bottom_err=None):
             _legend_from(fig, list(axes.flat), ds, axes[0, n - 1])
             return fig
 
-        return Figure(name, EQUI_HEADER, rows, draw)
+        return Figure(name, sw.columns, sw.rows, draw)
 
     return make
 
 
 def fig9(st: Study, fits: dict) -> Figure | None:
-    rows, ds = _equi_rows(st)
+    sw = _equi_rows(st)
+    ds = sw.values
     if not ds:
         return None
 
@@ -585,11 +603,7 @@ def fig9(st: Study, fits: dict) -> Figure | None:
             bottom = min(0.0, float(np.nanmin(np.where(m, d["v_hat_r"], np.nan))))
             ax.set_ylim(bottom, bottom + (top - bottom) * 1.85)
             inset = ax.inset_axes([0.2, 0.6, 0.6, 0.36])
-            ok = False
-            for k, (D, c) in enumerate(zip(ds, _colours(len(ds)))):
-                mm = m & (d["D"] == D)
-                ok |= _series(inset, d["x_bar"][mm], d["v_bar_r"][mm], colour=c, marker=MARKERS[k % 10], label=None,
-                              ms=2.5, lw=0.9)
+            ok = per_value(inset, d, "D", ds, "x_bar", "v_bar_r", where=m, ms=2.5, lw=0.9)
             inset.set_xlim(-1.1, 1.1)
             inset.tick_params(labelsize=7)
             inset.set_ylabel(TEX["v_bar_r"], fontsize=8, labelpad=1)
@@ -599,28 +613,18 @@ def fig9(st: Study, fits: dict) -> Figure | None:
         _legend_from(fig, list(axes), ds, axes[n - 1])
         return fig
 
-    return Figure("fig9", EQUI_HEADER, rows, draw)
+    return Figure("fig9", sw.columns, sw.rows, draw)
 
 
 def fig10(st: Study, fits: dict) -> Figure | None:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("equi_inertial")
-        if t is None:
-            continue
-        ds.append(c.D)
-        t = t[np.abs(t["x_bar"].to_numpy(dtype=float)) < MATCH_TOL]
-        rows += [[c.D, *r] for r in t[["I_star", "v_hat_r", "v_bar_r"]].to_numpy(dtype=float)]
-    if not ds:
+    sw = sweep_rows(st.d_sweep(), "D", "equi_inertial", ["I_star", "v_hat_r", "v_bar_r"],
+                    keep=lambda t: np.abs(_numbers(t, "x_bar")) < MATCH_TOL)
+    if not sw.values:
         return None
 
     def draw(plt, d):
         fig, ax = plt.subplots(figsize=(6, 4.4))
-        drawn = False
-        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
-            m = d["D"] == D
-            drawn |= _series(ax, d["I_star"][m], d["v_hat_r"][m], colour=col, marker=MARKERS[i % 10],
-                             label=dlabel(D), logx=True)
+        drawn = per_value(ax, d, "D", sw.values, "I_star", "v_hat_r", label=dlabel, logx=True)
         ax.set_xscale("log")
         ax.set_xlabel(TEX["I"])
         ax.set_ylabel(TEX["v_hat_r"] + r" at $\bar{x} = 0$")
@@ -630,7 +634,7 @@ def fig10(st: Study, fits: dict) -> Figure | None:
             _no_data(ax)
         return fig
 
-    return Figure("fig10", ["D", "I_star", "v_hat_r", "v_bar_r"], rows, draw)
+    return Figure("fig10", sw.columns, sw.rows, draw)
 
 
 def fig_beverloo(st: Study, fits: dict) -> Figure | None:
@@ -676,22 +680,14 @@ def fig_beverloo(st: Study, fits: dict) -> Figure | None:
 
 
 def fig_mu_i(st: Study, fits: dict) -> Figure | None:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("field")
-        if t is None or "mu" not in t:
-            continue
-        I, mu, y = (t[n].to_numpy(dtype=float) for n in ("I", "mu", "y"))
-        with np.errstate(invalid="ignore"):
-            m = (I > 0) & np.isfinite(mu) & (y >= 0)
-        ds.append(c.D)
-        rows += [[c.D, a, b] for a, b in zip(I[m], mu[m])]
-    if not rows:
+    sw = sweep_rows(st.d_sweep(), "D", "field", ["I", "mu"], needs=("mu",),
+                    keep=lambda t: (_numbers(t, "I") > 0) & np.isfinite(_numbers(t, "mu")) & (_numbers(t, "y") >= 0))
+    if not sw.rows:
         return None
 
     def draw(plt, d):
         fig, ax = plt.subplots(figsize=(6, 4.4))
-        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
+        for D, col, _ in each_value(sw.values):
             m = d["D"] == D
             if m.any():
                 ax.scatter(d["I"][m], d["mu"][m], s=6, color=col, alpha=0.6, lw=0, label=dlabel(D))
@@ -704,7 +700,7 @@ def fig_mu_i(st: Study, fits: dict) -> Figure | None:
         ax.legend(loc="upper left", markerscale=2.5)
         return fig
 
-    return Figure("fig_mu_I", ["D", "I", "mu"], rows, draw)
+    return Figure("fig_mu_I", sw.columns, sw.rows, draw)
 
 
 MAKERS: list[tuple[str, Callable]] = [
