@@ -1,21 +1,12 @@
 """The study's figures in matplotlib: `python3 -m silodem.figures DIR` (what `silodem figures DIR` runs).
 
-For each figure it writes DIR/figures/figX.csv (the points drawn, in long form; the columns `silodem
-figures` has always written), figX.png and figX.pdf, and DIR/figures/fits.json (silodem.fits: the 2-D
+For each figure it writes DIR/figures/<name>.csv (the points drawn, in long form; the columns `silodem
+figures` has always written), <name>.png and <name>.pdf, and DIR/figures/fits.json (silodem.fits: the 2-D
 Beverloo law over the D sweep, the outlet profile per D). Without matplotlib it writes the CSVs and
 fits.json, says on stderr what is missing and exits with status 1; a folder it cannot read exits with 2.
 
-  fig1          snapshot of the base case's member 0: disks to scale, reinserted grains green, walls, g
-  fig2          v_o(x_bar) for each H at the H sweep's D, +- s.e.
-  fig3          (a) |v| map with streamlines, (b) log I map with the regimes, central domain dashed; y <= 50
-  fig4          (a) v_o(x_bar) with the fitted v_max (1 - x_bar^2)^nu, (b) v_bar_o(x_bar), each D, +- s.e.
-  fig5          v_bar(y) at x_bar = 0 for each D, inset y <= 5
-  fig6          I(x_bar) in the central domain at y = 0..5 (a) and y = 6..30 (b), base case
-  fig7, fig8    h_e (+- s.e.) and v_e; v_hat_e and v_bar_e, for I* = 0.0015, 0.1, 0.3
-  fig9, fig10   v_hat_r(x_bar) with v_bar_r insets; v_hat_r at x_bar = 0 against I*
-  figS1, figS2  v_hat_r and v_bar_r for I* = 0.0025, 0.005, 0.01 and 0.05, 0.15, 0.2, 0.25
-  fig_beverloo  mass discharge rate W(D) +- s.e. with the weighted 2-D Beverloo fit
-  fig_mu_I      stress ratio mu = tau/P against I, every trusted bin of the D sweep
+Each figure is declared once, in FIGURES (its name, its caption in report.html, its function); the list
+that ends this docstring is made from it.
 """
 
 from __future__ import annotations
@@ -100,9 +91,9 @@ def write_atomic(path: Path, content: str | bytes | Callable[[BinaryIO], None]) 
 
 @dataclass
 class Figure:
-    """One figure: its CSV (columns, rows) and how to draw it from those rows."""
+    """What a figure's function makes: its CSV (columns, rows) and how to draw it from those rows. Its name and
+    caption are in its declaration (FIGURES)."""
 
-    name: str
     columns: list[str]
     rows: list[list[float]]
     draw: Callable  # draw(plt, data) -> matplotlib Figure; data: {column: np.ndarray}
@@ -173,13 +164,6 @@ MARKERS = "osD^vP<>Xh"
 
 def _no_data(ax) -> None:
     ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center", color="0.4", fontsize=12)
-
-
-def _finite(*arrays) -> np.ndarray:
-    m = np.ones(len(arrays[0]), dtype=bool)
-    for a in arrays:
-        m &= np.isfinite(a)
-    return m
 
 
 def _series(ax, x, y, err=None, *, colour, marker, label, logx=False, logy=False, ms=4.5, lw=1.3, ls="-"):
@@ -292,7 +276,7 @@ def fig1(st: Study, fits: dict) -> Figure | None:
         ax.set_title(f"snapshot, {case.name} (reinserted grains green)")
         return fig
 
-    return Figure("fig1", ["x", "y", "r", "reinserted"], rows, draw)
+    return Figure(["x", "y", "r", "reinserted"], rows, draw)
 
 
 def fig2(st: Study, fits: dict) -> Figure | None:
@@ -313,7 +297,7 @@ def fig2(st: Study, fits: dict) -> Figure | None:
             ax.legend(loc="lower center")
         return fig
 
-    return Figure("fig2", sw.columns, sw.rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def _grid_of(x: np.ndarray, y: np.ndarray):
@@ -343,8 +327,6 @@ def fig3(st: Study, fits: dict) -> Figure | None:
         arrow = ((np.fmod(np.abs(np.round(x)), 2.0) == 0) & (np.fmod(np.abs(np.round(y)), 2.0) == 0)
                  & np.isfinite(v) & (v > 0))
     rows = np.column_stack([t[["x", "y", "v", "vx", "vy", "I"]].to_numpy(dtype=float), arrow.astype(float)]).tolist()
-    attrs = base.merged.fields.attrs
-    W = float(attrs.get("width", 40.0))
     D = base.D
 
     def draw(plt, d):
@@ -411,7 +393,7 @@ def fig3(st: Study, fits: dict) -> Figure | None:
             ax.plot([D / 2, xe[-1]], [0, 0], color="black", lw=2.5, solid_capstyle="butt")
         return fig
 
-    return Figure("fig3", ["x", "y", "v", "vx", "vy", "I", "arrow"], rows, draw)
+    return Figure(["x", "y", "v", "vx", "vy", "I", "arrow"], rows, draw)
 
 
 def fig4(st: Study, fits: dict) -> Figure | None:
@@ -458,7 +440,7 @@ def fig4(st: Study, fits: dict) -> Figure | None:
             b.legend(loc="lower center")
         return fig
 
-    return Figure("fig4", sw.columns, sw.rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def fig5(st: Study, fits: dict) -> Figure | None:
@@ -485,7 +467,7 @@ def fig5(st: Study, fits: dict) -> Figure | None:
             _no_data(ax)
         return fig
 
-    return Figure("fig5", sw.columns, sw.rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def fig6(st: Study, fits: dict) -> Figure | None:
@@ -525,7 +507,7 @@ def fig6(st: Study, fits: dict) -> Figure | None:
                 _no_data(ax)
         return fig
 
-    return Figure("fig6", ["y", "x_bar", "I"], rows, draw)
+    return Figure(["y", "x_bar", "I"], rows, draw)
 
 
 def _equi_rows(st: Study) -> SweepRows:
@@ -562,7 +544,9 @@ def _legend_from(fig, axes, ds, ax_for_legend):
         ax_for_legend.legend(handles, labels, loc="center left", bbox_to_anchor=(1.02, 0.5))
 
 
-def equi_figure(name, istars, top, top_err, bottom, bottom_err=None):
+def equi_figure(istars, top, top_err, bottom, bottom_err=None):
+    """The function of a 2-row figure of equi_inertial.csv: `top` (+- top_err) over `bottom`, at each I* of istars."""
+
     def make(st: Study, fits: dict) -> Figure | None:
         sw = _equi_rows(st)
         ds = sw.values
@@ -578,7 +562,7 @@ def equi_figure(name, istars, top, top_err, bottom, bottom_err=None):
             _legend_from(fig, list(axes.flat), ds, axes[0, n - 1])
             return fig
 
-        return Figure(name, sw.columns, sw.rows, draw)
+        return Figure(sw.columns, sw.rows, draw)
 
     return make
 
@@ -613,7 +597,7 @@ def fig9(st: Study, fits: dict) -> Figure | None:
         _legend_from(fig, list(axes), ds, axes[n - 1])
         return fig
 
-    return Figure("fig9", sw.columns, sw.rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def fig10(st: Study, fits: dict) -> Figure | None:
@@ -634,7 +618,7 @@ def fig10(st: Study, fits: dict) -> Figure | None:
             _no_data(ax)
         return fig
 
-    return Figure("fig10", sw.columns, sw.rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def fig_beverloo(st: Study, fits: dict) -> Figure | None:
@@ -676,7 +660,7 @@ def fig_beverloo(st: Study, fits: dict) -> Figure | None:
         ax.legend(loc="upper left")
         return fig
 
-    return Figure("fig_beverloo", ["D", "W", "W_se", "W_fit"], rows, draw)
+    return Figure(["D", "W", "W_se", "W_fit"], rows, draw)
 
 
 def fig_mu_i(st: Study, fits: dict) -> Figure | None:
@@ -700,19 +684,79 @@ def fig_mu_i(st: Study, fits: dict) -> Figure | None:
         ax.legend(loc="upper left", markerscale=2.5)
         return fig
 
-    return Figure("fig_mu_I", sw.columns, sw.rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
-MAKERS: list[tuple[str, Callable]] = [
-    ("fig1", fig1), ("fig2", fig2), ("fig3", fig3), ("fig4", fig4), ("fig5", fig5), ("fig6", fig6),
-    ("fig7", equi_figure("fig7", MAIN_I, "h_e", "h_e_se", "v_e")),
-    ("fig8", equi_figure("fig8", MAIN_I, "v_hat_e", None, "v_bar_e")),
-    ("fig9", fig9), ("fig10", fig10),
-    ("figS1", equi_figure("figS1", S1_I, "v_hat_r", None, "v_bar_r")),
-    ("figS2", equi_figure("figS2", S2_I, "v_hat_r", None, "v_bar_r")),
-    ("fig_beverloo", fig_beverloo), ("fig_mu_I", fig_mu_i),
+# ---------------------------------------------------------------- the declarations: one per figure
+
+
+@dataclass(frozen=True)
+class Declared:
+    """One figure, declared once. name: its files DIR/figures/<name>.csv, .png and .pdf, and its --only
+    choice; caption: its caption in report.html; make(st, fits): its Figure, or None when the study lacks the
+    tables it draws. family: the PerSweep it was expanded from (else its own name)."""
+
+    name: str
+    caption: str
+    make: Callable[[Study, dict], Figure | None]
+    family: str = ""
+
+    def file(self, out_dir: Path, ext: str) -> Path:
+        return out_dir / f"{self.name}.{ext}"
+
+    def expand(self, st: Study) -> list[Declared]:
+        return [self]
+
+    def listing(self) -> tuple[str, str]:
+        return self.name, self.caption
+
+
+@dataclass(frozen=True)
+class PerSweep:
+    """A family of figures, one per sweep that sweeps(st) lists (e.g. the study's sweeps over a config key, each
+    by a name safe in a file name): sweep s's figure is Declared(f"{name}_{s}", caption.format(sweep=s),
+    make(st, fits, s)). --only takes the family's name: every sweep's figure."""
+
+    name: str
+    caption: str
+    make: Callable[[Study, dict, str], Figure | None]
+    sweeps: Callable[[Study], list[str]]
+
+    def expand(self, st: Study) -> list[Declared]:
+        return [Declared(f"{self.name}_{s}", self.caption.format(sweep=s),
+                         lambda st_, fits, s=s: self.make(st_, fits, s), family=self.name) for s in self.sweeps(st)]
+
+    def listing(self) -> tuple[str, str]:
+        return f"{self.name}_<sweep>", self.caption
+
+
+# In report.html's order. Adding a figure: its function above, one line here (docs/ANALYSIS.md, "Figures").
+FIGURES: list[Declared | PerSweep] = [
+    Declared("fig1", "Fig. 1: snapshot of the base case's first member (reinserted grains green).", fig1),
+    Declared("fig2", "Fig. 2: outlet velocity profiles v_o(x̄) for each fill height H.", fig2),
+    Declared("fig3", "Fig. 3: (a) |v| with streamlines, (b) inertial number I, base case, y ≤ 50.", fig3),
+    Declared("fig4", "Fig. 4: v_o(x̄) with the fitted self-similar profile, and v̄_o(x̄) = v_o/√(gD), each D.", fig4),
+    Declared("fig5", "Fig. 5: v̄(y) at x̄ = 0 for each D, inset y ≤ 5.", fig5),
+    Declared("fig6", "Fig. 6: I(x̄) in the central domain at several heights.", fig6),
+    Declared("fig7", "Fig. 7: h_e (± s.e.) and v_e for I = 0.0015, 0.1, 0.3.",
+             equi_figure(MAIN_I, "h_e", "h_e_se", "v_e")),
+    Declared("fig8", "Fig. 8: v̂_e = v_e/√(g h_e) and v̄_e = v_e/√(gD).",
+             equi_figure(MAIN_I, "v_hat_e", None, "v_bar_e")),
+    Declared("fig9", "Fig. 9: v̂_r(x̄) with v̄_r insets.", fig9),
+    Declared("fig10", "Fig. 10: v̂_r at x̄ = 0 against I.", fig10),
+    Declared("figS1", "Fig. S1: v̂_r and v̄_r for I = 0.0025, 0.005, 0.01.",
+             equi_figure(S1_I, "v_hat_r", None, "v_bar_r")),
+    Declared("figS2", "Fig. S2: v̂_r and v̄_r for I = 0.05, 0.15, 0.2, 0.25.",
+             equi_figure(S2_I, "v_hat_r", None, "v_bar_r")),
+    Declared("fig_beverloo", "Discharge rate W(D) ± s.e. with the weighted 2-D Beverloo fit.", fig_beverloo),
+    Declared("fig_mu_I", "Stress ratio μ = τ/P against I, every trusted bin of the D sweep.", fig_mu_i),
 ]
-NAMES = [n for n, _ in MAKERS]
+NAMES = [f.name for f in FIGURES]  # the declarations' names: --only's choices
+
+
+def figures_of(st: Study) -> list[Declared]:
+    """The study's figures in FIGURES's order, each PerSweep expanded over the study's sweeps."""
+    return [f for decl in FIGURES for f in decl.expand(st)]
 
 
 # ---------------------------------------------------------------- driver
@@ -730,16 +774,21 @@ def _pyplot():
     return plt, ""
 
 
-def render(study_dir: os.PathLike | str, only: list[str] | None = None, log=None) -> dict:
-    """Writes DIR/figures/: every figure's CSV, PNG and PDF, and fits.json. Returns {"csv": [...], "png": [...],
-    "pdf": [...], "skipped": [...], "missing": "" or why nothing was drawn}. Raises SilodemDataError for a
-    folder it cannot read."""
+def load_quietly(study_dir: os.PathLike | str) -> Study:
+    """load_study without its warning for cases not merged yet (the callers report Study.skipped)."""
     import warnings
 
-    log = log or sys.stderr
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # cases not merged yet: reported below via study.skipped
-        st = load_study(study_dir)
+        warnings.simplefilter("ignore")
+        return load_study(study_dir)
+
+
+def render(study_dir: os.PathLike | str, only: list[str] | None = None, log=None, study: Study | None = None) -> dict:
+    """Writes DIR/figures/: every figure's CSV, PNG and PDF (only: just the figures, or families, of these
+    names), and fits.json. Returns {"csv": [...], "png": [...], "pdf": [...], "skipped": [...], "missing": ""
+    or why nothing was drawn}. study: DIR already loaded. Raises SilodemDataError for a folder it cannot read."""
+    log = log or sys.stderr
+    st = study or load_quietly(study_dir)
     if st.skipped:
         print(f"figures: cases not merged yet, left out: {', '.join(st.skipped)}", file=log)
     out_dir = Path(study_dir) / "figures"
@@ -756,27 +805,27 @@ def render(study_dir: os.PathLike | str, only: list[str] | None = None, log=None
         result["missing"] = f"scipy is not importable ({e}); on Debian: apt-get install python3-scipy. "
         print(f"figures: no fits.json: {result['missing']}", file=log)
     figs = []
-    for name, make in MAKERS:
-        if only and name not in only:
+    for decl in figures_of(st):
+        if only and decl.name not in only and decl.family not in only:
             continue
-        f = make(st, fits)
+        f = decl.make(st, fits)
         if f is None:
-            print(f"figures: {name} skipped (its tables are missing in {study_dir})", file=log)
-            result["skipped"].append(name)
+            print(f"figures: {decl.name} skipped (its tables are missing in {study_dir})", file=log)
+            result["skipped"].append(decl.name)
             continue
-        write_atomic(out_dir / f"{name}.csv", f.csv())
-        result["csv"].append(str(out_dir / f"{name}.csv"))
-        figs.append(f)
+        write_atomic(decl.file(out_dir, "csv"), f.csv())
+        result["csv"].append(str(decl.file(out_dir, "csv")))
+        figs.append((decl, f))
     plt, why = _pyplot()
     if plt is None:
         result["missing"] += why
         print(f"figures: {why}: wrote only the CSVs (and fits.json) in {out_dir}", file=log)
         return result
     _style(plt)
-    for f in figs:
+    for decl, f in figs:
         fig = f.draw(plt, f.data())
         for ext in ("png", "pdf"):
-            target = out_dir / f"{f.name}.{ext}"
+            target = decl.file(out_dir, ext)
             write_atomic(target, lambda out: fig.savefig(out, dpi=DPI, format=ext))
             fig.set_layout_engine("none")  # the PDF keeps the PNG's layout (same size in inches): half the work
             result[ext].append(str(target))
@@ -803,6 +852,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"figures: {len(r['png'])} PNGs (and PDFs) in {Path(a.dir) / 'figures'}")
     return 0
 
+
+__doc__ += "\n" + "".join(f"  {name:<14}{caption}\n" for name, caption in (f.listing() for f in FIGURES))
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -18,30 +18,14 @@ import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
-from . import __version__
-from .data import Study, load_study
+from . import __version__, figures
+from .data import Study
 from .errors import SilodemDataError
 
 # summary.json's provenance keys (`silodem --version` and the run's machine); the report groups members by the
 # build-and-machine part and shows the per-run part (host, threads, start, command line) of the first member.
 PROVENANCE_KEYS = ("version", "git_commit", "compiler", "compiler_flags", "cpu_model", "kernel", "threads", "host",
                    "started_utc", "command_line")
-CAPTIONS = {
-    "fig1": "Fig. 1: snapshot of the base case's first member (reinserted grains green).",
-    "fig2": "Fig. 2: outlet velocity profiles v_o(x̄) for each fill height H.",
-    "fig3": "Fig. 3: (a) |v| with streamlines, (b) inertial number I, base case, y ≤ 50.",
-    "fig4": "Fig. 4: v_o(x̄) with the fitted self-similar profile, and v̄_o(x̄) = v_o/√(gD), each D.",
-    "fig5": "Fig. 5: v̄(y) at x̄ = 0 for each D, inset y ≤ 5.",
-    "fig6": "Fig. 6: I(x̄) in the central domain at several heights.",
-    "fig7": "Fig. 7: h_e (± s.e.) and v_e for I = 0.0015, 0.1, 0.3.",
-    "fig8": "Fig. 8: v̂_e = v_e/√(g h_e) and v̄_e = v_e/√(gD).",
-    "fig9": "Fig. 9: v̂_r(x̄) with v̄_r insets.",
-    "fig10": "Fig. 10: v̂_r at x̄ = 0 against I.",
-    "figS1": "Fig. S1: v̂_r and v̄_r for I = 0.0025, 0.005, 0.01.",
-    "figS2": "Fig. S2: v̂_r and v̄_r for I = 0.05, 0.15, 0.2, 0.25.",
-    "fig_beverloo": "Discharge rate W(D) ± s.e. with the weighted 2-D Beverloo fit.",
-    "fig_mu_I": "Stress ratio μ = τ/P against I, every trusted bin of the D sweep.",
-}
 
 CSS = """
 body { font-family: DejaVu Sans, Helvetica, Arial, sans-serif; max-width: 1200px; margin: 2em auto; padding: 0 1em;
@@ -151,17 +135,15 @@ def build_html(st: Study, fig_dir: Path) -> str:
     fits = {}
     if (fig_dir / "fits.json").exists():
         fits = json.loads((fig_dir / "fits.json").read_text())
-    from .figures import NAMES
-
     figs = []
-    for name in NAMES:
-        png = fig_dir / f"{name}.png"
+    for f in figures.figures_of(st):  # each figure's name and caption: its declaration in figures.FIGURES
+        png = f.file(fig_dir, "png")
         if not png.exists():
             continue
         b64 = base64.b64encode(png.read_bytes()).decode("ascii")
-        figs.append(f'<figure id="{name}"><img alt="{name}" src="data:image/png;base64,{b64}">'
-                    f"<figcaption>{html.escape(CAPTIONS.get(name, name))} Data: <code>figures/{name}.csv</code>."
-                    "</figcaption></figure>")
+        csv = f.file(Path("figures"), "csv").as_posix()
+        figs.append(f'<figure id="{f.name}"><img alt="{f.name}" src="data:image/png;base64,{b64}">'
+                    f"<figcaption>{html.escape(f.caption)} Data: <code>{csv}</code>.</figcaption></figure>")
     m = st.manifest or {}
     total = (m.get("wall_seconds") or {}).get("total")
     now = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
@@ -185,19 +167,12 @@ def build_html(st: Study, fig_dir: Path) -> str:
 
 def write_report(study_dir: os.PathLike | str, out: os.PathLike | str | None = None, log=None) -> Path:
     """Draws the missing figures, then writes the report (default DIR/report.html). Returns its path."""
-    import warnings
-
-    from . import figures
-
     log = log or sys.stderr
     study_dir = Path(study_dir)
     fig_dir = study_dir / "figures"
-    need = not (fig_dir / "fits.json").exists() or any(not (fig_dir / f"{n}.png").exists() for n in figures.NAMES)
-    if need:
-        figures.render(study_dir, log=log)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        st = load_study(study_dir)
+    st = figures.load_quietly(study_dir)
+    if not (fig_dir / "fits.json").exists() or any(not f.file(fig_dir, "png").exists() for f in figures.figures_of(st)):
+        figures.render(study_dir, log=log, study=st)
     target = Path(out) if out else study_dir / "report.html"
     figures.write_atomic(target, build_html(st, fig_dir))
     return target
