@@ -5,6 +5,7 @@ the CSVs are still written and stderr says what is missing."""
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -110,3 +111,103 @@ def test_missing_table_skips_that_figure(rendered, tmp_path, capsys):
     assert r["skipped"] == ["fig7", "fig10"]
     assert "fig7 skipped" in capsys.readouterr().err
     assert (s / "figures" / "fig2.png").exists() and not (s / "figures" / "fig7.png").exists()
+
+
+def test_sweep_rows_gathers_each_case(rendered):
+    """sweep_rows: [value, *columns] for each kept row of each case's table, NaN for an optional column a table
+    lacks; a case without the table or a needed column is left out; value= sets a case's value."""
+    study, _ = rendered
+    st = silodem.load_study(study)
+    sw = figures.sweep_rows(st.d_sweep(), "D", "centreline", ["y", "v_bar", "absent"], keep=lambda t: t["y"] >= 0,
+                            optional=("absent",))
+    assert sw.columns == ["D", "y", "v_bar", "absent"] and sw.values == [6.0, 8.0]
+    rows = np.asarray(sw.rows)
+    for c in st.d_sweep():
+        t = c.table("centreline")
+        t = t[t["y"] >= 0]
+        mine = rows[rows[:, 0] == c.D]
+        np.testing.assert_array_equal(mine[:, 1:3], t[["y", "v_bar"]].to_numpy(dtype=float))
+        assert np.isnan(mine[:, 3]).all()
+    assert figures.sweep_rows(st.d_sweep(), "D", "centreline", ["y"], needs=("absent",)).values == []
+    assert figures.sweep_rows(st.d_sweep(), "D", "no_such_table", ["y"]).rows == []
+    by_n = figures.sweep_rows(st.h_sweep(), "N", "centreline", ["y"], value=lambda c: float(c.N))
+    assert by_n.columns == ["N", "y"] and by_n.values == [200.0, 400.0]
+
+
+def test_per_value_draws_one_series_per_value():
+    """per_value: one line per value, over exactly that value's rows (and `where`; within `tol` when given), in
+    each_value's colour and marker, labelled label(value); a value without a finite point draws nothing."""
+    plt = pytest.importorskip("matplotlib.pyplot")
+    d = {"k": np.array([1.0, 1.0, 2.0, 2.0, 2.0, 3.0]), "x": np.arange(6.0), "y": np.array([1, 2, 3, 4, 5, np.nan])}
+    fig, ax = plt.subplots()
+    assert figures.per_value(ax, d, "k", [1.0, 2.0, 3.0], "x", "y", label=lambda v: f"k={v:g}")
+    styles = figures.each_value([1.0, 2.0, 3.0])
+    assert [ln.get_label() for ln in ax.lines] == ["k=1", "k=2"]
+    for ln, (v, colour, marker) in zip(ax.lines, styles):
+        np.testing.assert_array_equal(ln.get_xdata(), d["x"][d["k"] == v])
+        assert ln.get_color() == colour and ln.get_marker() == marker
+    fig2, ax2 = plt.subplots()
+    figures.per_value(ax2, d, "k", [2.0 + 1e-9], "x", "y", where=d["x"] > 2.5, tol=1e-6)
+    np.testing.assert_array_equal(ax2.lines[0].get_xdata(), [3.0, 4.0])
+    assert not figures.per_value(ax2, d, "k", [7.0], "x", "y")
+    plt.close(fig)
+    plt.close(fig2)
+
+
+def test_per_sweep_family_expands_to_named_files(rendered, tmp_path, monkeypatch):
+    """A PerSweep declaration: one figure per sweep, files <name>_<sweep>.{csv,png,pdf}, its caption in
+    report.html; --only takes the family's name."""
+    from silodem import report
+
+    study, _ = rendered
+    s = tmp_path / "s"
+    shutil.copytree(study, s, ignore=shutil.ignore_patterns("figures"))
+
+    def rate_against(st, fits, sweep):
+        sw = figures.sweep_rows(st.d_sweep(), "D", "outlet_velocity", ["x_bar", "v_o"])
+
+        def draw(plt, d):
+            fig, ax = plt.subplots()
+            figures.per_value(ax, d, "D", sw.values, "x_bar", "v_o", label=figures.dlabel)
+            ax.set_title(sweep)
+            return fig
+
+        return figures.Figure(sw.columns, sw.rows, draw)
+
+    family = figures.PerSweep("fig_sweep", "Outlet profile for sweep {sweep}.", rate_against,
+                              sweeps=lambda st: ["mu_p", "e_n"])
+    monkeypatch.setattr(figures, "FIGURES", [*figures.FIGURES, family])
+    st = silodem.load_study(s)
+    assert [f.name for f in figures.figures_of(st)][-2:] == ["fig_sweep_mu_p", "fig_sweep_e_n"]
+    r = figures.render(s, only=["fig_sweep"])
+    assert sorted(Path(p).name for p in r["png"]) == ["fig_sweep_e_n.png", "fig_sweep_mu_p.png"]
+    assert (s / "figures" / "fig_sweep_mu_p.csv").read_text() == (s / "figures" / "fig_sweep_e_n.csv").read_text()
+    assert (s / "figures" / "fig_sweep_mu_p.csv").read_text().startswith("D,x_bar,v_o\n")
+    assert not (s / "figures" / "fig2.png").exists()
+    text = report.build_html(st, s / "figures")
+    assert "Outlet profile for sweep mu_p. Data: <code>figures/fig_sweep_mu_p.csv</code>" in text
+
+
+def test_every_save_goes_through_the_atomic_writer(rendered, tmp_path, monkeypatch):
+    """Each file render writes (CSV, PNG, PDF, fits.json) is fsynced; a save that fails leaves the previous
+    file and no temporary file."""
+    study, _ = rendered
+    s = tmp_path / "s"
+    shutil.copytree(study, s, ignore=shutil.ignore_patterns("figures"))
+    synced = []
+    real_fsync = os.fsync
+    monkeypatch.setattr(figures.os, "fsync", lambda fd: (synced.append(os.readlink(f"/proc/self/fd/{fd}")),
+                                                         real_fsync(fd)))
+    figures.render(s, only=["fig2"])
+    assert sorted(Path(p).name.split(".tmp.")[0] for p in synced) == ["fig2.csv", "fig2.pdf", "fig2.png", "fits.json"]
+    target = s / "figures" / "fig2.png"
+    before = target.read_bytes()
+
+    def fails(out):
+        out.write(b"half a picture")
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(OSError, match="No space left"):
+        figures.write_atomic(target, fails)
+    assert target.read_bytes() == before
+    assert sorted(p.name for p in (s / "figures").iterdir() if ".tmp." in p.name) == []

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import re
 
 import silodem
@@ -14,6 +15,11 @@ def test_report_is_self_contained(rendered, tmp_path):
     text = out.read_text()
     assert text.startswith("<!DOCTYPE html>")
     assert len(re.findall(r'src="data:image/png;base64,', text)) == len(figures.NAMES)
+    # Each figure under its declared caption (figures.FIGURES), in the declared order.
+    captions = [f"<figcaption>{html.escape(f.caption)} Data: <code>figures/{f.name}.csv</code>"
+                for f in figures.FIGURES]
+    assert all(c in text for c in captions)
+    assert sorted(captions, key=text.index) == captions
     # Nothing fetched from elsewhere: no external src/href.
     assert not re.search(r'(src|href)="(?!data:)', text)
     st = silodem.load_study(study)
