@@ -1,6 +1,7 @@
 """Every figure renders from a tiny study: a PNG, a PDF and the CSV of the plotted points with the columns
 `silodem figures` has always written; the CSVs hold the tables' numbers; fits.json; without matplotlib
-the CSVs are still written and stderr says what is missing."""
+the CSVs are still written and stderr says what is missing. The shared pieces: sweep_rows, per_value, a
+PerSweep family of figures, and every save through the one atomic writer."""
 
 from __future__ import annotations
 
