@@ -1,21 +1,12 @@
 """The study's figures in matplotlib: `python3 -m silodem.figures DIR` (what `silodem figures DIR` runs).
 
-For each figure it writes DIR/figures/figX.csv (the points drawn, in long form; the columns `silodem
-figures` has always written), figX.png and figX.pdf, and DIR/figures/fits.json (silodem.fits: the 2-D
+For each figure it writes DIR/figures/<name>.csv (the points drawn, in long form; the columns `silodem
+figures` has always written), <name>.png and <name>.pdf, and DIR/figures/fits.json (silodem.fits: the 2-D
 Beverloo law over the D sweep, the outlet profile per D). Without matplotlib it writes the CSVs and
 fits.json, says on stderr what is missing and exits with status 1; a folder it cannot read exits with 2.
 
-  fig1          snapshot of the base case's member 0: disks to scale, reinserted grains green, walls, g
-  fig2          v_o(x_bar) for each H at the H sweep's D, +- s.e.
-  fig3          (a) |v| map with streamlines, (b) log I map with the regimes, central domain dashed; y <= 50
-  fig4          (a) v_o(x_bar) with the fitted v_max (1 - x_bar^2)^nu, (b) v_bar_o(x_bar), each D, +- s.e.
-  fig5          v_bar(y) at x_bar = 0 for each D, inset y <= 5
-  fig6          I(x_bar) in the central domain at y = 0..5 (a) and y = 6..30 (b), base case
-  fig7, fig8    h_e (+- s.e.) and v_e; v_hat_e and v_bar_e, for I* = 0.0015, 0.1, 0.3
-  fig9, fig10   v_hat_r(x_bar) with v_bar_r insets; v_hat_r at x_bar = 0 against I*
-  figS1, figS2  v_hat_r and v_bar_r for I* = 0.0025, 0.005, 0.01 and 0.05, 0.15, 0.2, 0.25
-  fig_beverloo  mass discharge rate W(D) +- s.e. with the weighted 2-D Beverloo fit
-  fig_mu_I      stress ratio mu = tau/P against I, every trusted bin of the D sweep
+Each figure is declared once, in FIGURES (its name, its caption in report.html, its function); the list
+that ends this docstring is made from it.
 """
 
 from __future__ import annotations
@@ -26,7 +17,7 @@ import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import BinaryIO, Callable
 
 import numpy as np
 
@@ -79,21 +70,30 @@ def _cell(v: float) -> str:
     return "%.10g" % v if math.isfinite(v) else "NaN"
 
 
-def write_atomic(path: Path, text: str | bytes) -> None:
+def write_atomic(path: Path, content: str | bytes | Callable[[BinaryIO], None]) -> None:
+    """Writes `content` (text, bytes, or a function that writes into the open binary file) to a temporary file
+    beside `path`, fsyncs it and renames it over `path`: a reader sees the old file or the whole new one. A
+    failed write (a full disk, an exception in the function) removes the temporary file and re-raises."""
     tmp = path.with_name(f"{path.name}.tmp.{os.getpid()}")
-    mode = "wb" if isinstance(text, bytes) else "w"
-    with open(tmp, mode) as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w" if isinstance(content, str) else "wb") as f:
+            if callable(content):
+                content(f)
+            else:
+                f.write(content)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 @dataclass
 class Figure:
-    """One figure: its CSV (columns, rows) and how to draw it from those rows."""
+    """What a figure's function makes: its CSV (columns, rows) and how to draw it from those rows. Its name and
+    caption are in its declaration (FIGURES)."""
 
-    name: str
     columns: list[str]
     rows: list[list[float]]
     draw: Callable  # draw(plt, data) -> matplotlib Figure; data: {column: np.ndarray}
@@ -106,6 +106,47 @@ class Figure:
     def data(self) -> dict[str, np.ndarray]:
         a = np.asarray(self.rows, dtype=float).reshape(len(self.rows), len(self.columns))
         return {c: a[:, i] for i, c in enumerate(self.columns)}
+
+
+# ---------------------------------------------------------------- a sweep's rows
+
+
+@dataclass
+class SweepRows:
+    """A sweep's points in long form: columns (the swept quantity, then the table's columns), rows (each case's
+    table rows, led by the case's value) and values (the value of every case that has the table, in sweep
+    order: one series each)."""
+
+    columns: list[str]
+    rows: list[list[float]]
+    values: list[float]
+
+
+def _numbers(t, name: str) -> np.ndarray:
+    return t[name].to_numpy(dtype=float)
+
+
+def sweep_rows(cases: list[Case], key: str, table: str, columns, *, keep: Callable | None = None,
+               optional=(), needs=(), value: Callable[[Case], float] | None = None) -> SweepRows:
+    """merged/tables/<table>.csv of every case of a sweep, gathered: each kept row as [value, *columns].
+    key names the swept quantity's column ("D", "H"); a case's value is getattr(case, key) unless `value` gives
+    it (a sweep over another config key). keep(t): the mask of the table's rows to keep. A column of
+    `optional` that a table lacks is NaN; a case without the table, or whose table lacks a column of `needs`,
+    is left out."""
+    value = value or (lambda c: getattr(c, key))
+    rows, values = [], []
+    for c in cases:
+        t = c.table(table)
+        if t is None or any(n not in t for n in needs):
+            continue
+        if keep is not None:
+            with np.errstate(invalid="ignore"):
+                t = t[keep(t)]
+        v = value(c)
+        values.append(v)
+        cols = [np.full(len(t), np.nan) if n in optional and n not in t else _numbers(t, n) for n in columns]
+        rows += [[v, *r] for r in np.column_stack(cols)]
+    return SweepRows([key, *columns], rows, values)
 
 
 # ---------------------------------------------------------------- drawing helpers
@@ -123,13 +164,6 @@ MARKERS = "osD^vP<>Xh"
 
 def _no_data(ax) -> None:
     ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center", color="0.4", fontsize=12)
-
-
-def _finite(*arrays) -> np.ndarray:
-    m = np.ones(len(arrays[0]), dtype=bool)
-    for a in arrays:
-        m &= np.isfinite(a)
-    return m
 
 
 def _series(ax, x, y, err=None, *, colour, marker, label, logx=False, logy=False, ms=4.5, lw=1.3, ls="-"):
@@ -154,6 +188,27 @@ def _series(ax, x, y, err=None, *, colour, marker, label, logx=False, logy=False
             ax.errorbar(x[good], y[good], yerr=e[good], fmt="none", ecolor=colour, elinewidth=1.0, capsize=2.5,
                         capthick=1.0, alpha=0.9)
     return True
+
+
+def each_value(values) -> list[tuple[float, tuple, str]]:
+    """(value, colour, marker) of each series of a sweep, in sweep order: where every figure's values get
+    their colours and markers."""
+    return [(v, c, MARKERS[i % len(MARKERS)]) for i, (v, c) in enumerate(zip(values, _colours(len(values))))]
+
+
+def per_value(ax, d: dict, key: str, values, x: str, y: str, err: str | None = None, *, where=None,
+              tol: float | None = None, label: Callable[[float], str] | None = None, **style) -> bool:
+    """One series per value of column `key` (one per D, per H, per height): d[y] against d[x] (+- d[err]) over
+    the rows with d[key] == value (within `tol` when given) and `where`, labelled label(value); style: _series's
+    keywords. Returns whether any series drew a point."""
+    drawn = False
+    for v, colour, marker in each_value(values):
+        m = np.abs(d[key] - v) < tol if tol is not None else d[key] == v
+        if where is not None:
+            m = m & where
+        drawn |= _series(ax, d[x][m], d[y][m], d[err][m] if err else None, colour=colour, marker=marker,
+                         label=label(v) if label else None, **style)
+    return drawn
 
 
 def _log_minor_labels(axis) -> None:
@@ -221,27 +276,17 @@ def fig1(st: Study, fits: dict) -> Figure | None:
         ax.set_title(f"snapshot, {case.name} (reinserted grains green)")
         return fig
 
-    return Figure("fig1", ["x", "y", "r", "reinserted"], rows, draw)
+    return Figure(["x", "y", "r", "reinserted"], rows, draw)
 
 
 def fig2(st: Study, fits: dict) -> Figure | None:
-    rows, hs = [], []
-    for c in st.h_sweep():
-        t = c.table("outlet_velocity")
-        if t is None:
-            continue
-        hs.append(c.H)
-        rows += [[c.H, a, b, e] for a, b, e in t[["x_bar", "v_o", "v_o_se"]].to_numpy(dtype=float)]
-    if not hs:
+    sw = sweep_rows(st.h_sweep(), "H", "outlet_velocity", ["x_bar", "v_o", "v_o_se"])
+    if not sw.values:
         return None
 
     def draw(plt, d):
         fig, ax = plt.subplots(figsize=(6, 4.4))
-        drawn = False
-        for i, (H, col) in enumerate(zip(hs, _colours(len(hs)))):
-            m = d["H"] == H
-            drawn |= _series(ax, d["x_bar"][m], d["v_o"][m], d["v_o_se"][m], colour=col, marker=MARKERS[i % 10],
-                             label=hlabel(H))
+        drawn = per_value(ax, d, "H", sw.values, "x_bar", "v_o", "v_o_se", label=hlabel)
         if not drawn:
             _no_data(ax)
         ax.set_xlim(-1.1, 1.1)
@@ -252,7 +297,7 @@ def fig2(st: Study, fits: dict) -> Figure | None:
             ax.legend(loc="lower center")
         return fig
 
-    return Figure("fig2", ["H", "x_bar", "v_o", "v_o_se"], rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def _grid_of(x: np.ndarray, y: np.ndarray):
@@ -282,8 +327,6 @@ def fig3(st: Study, fits: dict) -> Figure | None:
         arrow = ((np.fmod(np.abs(np.round(x)), 2.0) == 0) & (np.fmod(np.abs(np.round(y)), 2.0) == 0)
                  & np.isfinite(v) & (v > 0))
     rows = np.column_stack([t[["x", "y", "v", "vx", "vy", "I"]].to_numpy(dtype=float), arrow.astype(float)]).tolist()
-    attrs = base.merged.fields.attrs
-    W = float(attrs.get("width", 40.0))
     D = base.D
 
     def draw(plt, d):
@@ -350,18 +393,12 @@ def fig3(st: Study, fits: dict) -> Figure | None:
             ax.plot([D / 2, xe[-1]], [0, 0], color="black", lw=2.5, solid_capstyle="butt")
         return fig
 
-    return Figure("fig3", ["x", "y", "v", "vx", "vy", "I", "arrow"], rows, draw)
+    return Figure(["x", "y", "v", "vx", "vy", "I", "arrow"], rows, draw)
 
 
 def fig4(st: Study, fits: dict) -> Figure | None:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("outlet_velocity")
-        if t is None:
-            continue
-        ds.append(c.D)
-        rows += [[c.D, *r] for r in t[["x_bar", "v_o", "v_o_se", "v_bar_o", "v_bar_o_se"]].to_numpy(dtype=float)]
-    if not ds:
+    sw = sweep_rows(st.d_sweep(), "D", "outlet_velocity", ["x_bar", "v_o", "v_o_se", "v_bar_o", "v_bar_o_se"])
+    if not sw.values:
         return None
     prof = (fits.get("outlet_profile") or {}).get("cases", {})
     g = 1.0
@@ -375,9 +412,8 @@ def fig4(st: Study, fits: dict) -> Figure | None:
         fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
         drawn = False
         xf = np.linspace(-1, 1, 201)
-        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
+        for D, col, mk in each_value(sw.values):  # per D: its points in (a) and (b), then its fitted line
             m = d["D"] == D
-            mk = MARKERS[i % 10]
             drawn |= _series(a, d["x_bar"][m], d["v_o"][m], d["v_o_se"][m], colour=col, marker=mk, label=None, lw=0)
             _series(b, d["x_bar"][m], d["v_bar_o"][m], d["v_bar_o_se"][m], colour=col, marker=mk, label=dlabel(D))
             f = prof.get(cases[D].name) if D in cases else None
@@ -404,30 +440,19 @@ def fig4(st: Study, fits: dict) -> Figure | None:
             b.legend(loc="lower center")
         return fig
 
-    return Figure("fig4", ["D", "x_bar", "v_o", "v_o_se", "v_bar_o", "v_bar_o_se"], rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def fig5(st: Study, fits: dict) -> Figure | None:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("centreline")
-        if t is None:
-            continue
-        ds.append(c.D)
-        t = t[t["y"] >= 0]
-        rows += [[c.D, *r] for r in t[["y", "v_bar", "v", "v_se"]].to_numpy(dtype=float)]
-    if not ds:
+    sw = sweep_rows(st.d_sweep(), "D", "centreline", ["y", "v_bar", "v", "v_se"], keep=lambda t: t["y"] >= 0)
+    if not sw.values:
         return None
 
     def draw(plt, d):
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         inset = ax.inset_axes([0.47, 0.42, 0.5, 0.5])
-        drawn = False
-        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
-            m = d["D"] == D
-            drawn |= _series(ax, d["y"][m], d["v_bar"][m], colour=col, marker=MARKERS[i % 10], label=dlabel(D), ms=3.5)
-            mi = m & (d["y"] <= INSET_TOP + 1e-9)
-            _series(inset, d["y"][mi], d["v_bar"][mi], colour=col, marker=MARKERS[i % 10], label=None, ms=3.5)
+        drawn = per_value(ax, d, "D", sw.values, "y", "v_bar", label=dlabel, ms=3.5)
+        per_value(inset, d, "D", sw.values, "y", "v_bar", where=d["y"] <= INSET_TOP + 1e-9, ms=3.5)
         ymax = float(np.nanmax(d["y"])) if len(d["y"]) else CENTRELINE_TOP
         ax.set_xlim(0, min(CENTRELINE_TOP, ymax))
         inset.set_xlim(0, INSET_TOP)
@@ -442,7 +467,7 @@ def fig5(st: Study, fits: dict) -> Figure | None:
             _no_data(ax)
         return fig
 
-    return Figure("fig5", ["D", "y", "v_bar", "v", "v_se"], rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def fig6(st: Study, fits: dict) -> Figure | None:
@@ -468,11 +493,8 @@ def fig6(st: Study, fits: dict) -> Figure | None:
     def draw(plt, d):
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
         for ax, used, letter in ((axes[0], ya, "(a)"), (axes[1], yb, "(b)")):
-            drawn = False
-            for i, (yy, col) in enumerate(zip(used, _colours(len(used)))):
-                m = np.abs(d["y"] - yy) < MATCH_TOL
-                drawn |= _series(ax, d["x_bar"][m], d["I"][m], colour=col, marker=MARKERS[i % 10],
-                                 label=rf"$y = {_g(yy)}$", logy=True)
+            drawn = per_value(ax, d, "y", used, "x_bar", "I", tol=MATCH_TOL, label=lambda yy: rf"$y = {_g(yy)}$",
+                              logy=True)
             ax.set_yscale("log")
             _log_minor_labels(ax.yaxis)
             ax.set_xlim(-1.1, 1.1)
@@ -485,32 +507,17 @@ def fig6(st: Study, fits: dict) -> Figure | None:
                 _no_data(ax)
         return fig
 
-    return Figure("fig6", ["y", "x_bar", "I"], rows, draw)
+    return Figure(["y", "x_bar", "I"], rows, draw)
 
 
-def _equi_rows(st: Study) -> tuple[list[list[float]], list[float]]:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("equi_inertial")
-        if t is None:
-            continue
-        ds.append(c.D)
-        cols = [t[n].to_numpy(dtype=float) if n in t else np.full(len(t), np.nan) for n in EQUI_COLS]
-        base = t[["I_star", "x_bar"]].to_numpy(dtype=float)
-        for k in range(len(t)):
-            rows.append([c.D, base[k, 0], base[k, 1], *(col[k] for col in cols)])
-    return rows, ds
-
-
-EQUI_HEADER = ["D", "I_star", "x_bar", *EQUI_COLS]
+def _equi_rows(st: Study) -> SweepRows:
+    """equi_inertial.csv over the D sweep; a column a table lacks is NaN."""
+    return sweep_rows(st.d_sweep(), "D", "equi_inertial", ["I_star", "x_bar", *EQUI_COLS], optional=EQUI_COLS)
 
 
 def _equi_panel(ax, d, ds, istar, col, err, letter, legend):
-    drawn = False
-    for i, (D, c) in enumerate(zip(ds, _colours(len(ds)))):
-        m = (d["D"] == D) & (np.abs(d["I_star"] - istar) < MATCH_TOL)
-        drawn |= _series(ax, d["x_bar"][m], d[col][m], d[err][m] if err else None, colour=c, marker=MARKERS[i % 10],
-                         label=dlabel(D))
+    drawn = per_value(ax, d, "D", ds, "x_bar", col, err, where=np.abs(d["I_star"] - istar) < MATCH_TOL,
+                      label=dlabel)
     ax.set_xlim(-1.1, 1.1)
     ax.set_xlabel(XBAR)
     ax.set_ylabel(TEX[col])
@@ -537,9 +544,12 @@ def _legend_from(fig, axes, ds, ax_for_legend):
         ax_for_legend.legend(handles, labels, loc="center left", bbox_to_anchor=(1.02, 0.5))
 
 
-def equi_figure(name, istars, top, top_err, bottom, bottom_err=None):
+def equi_figure(istars, top, top_err, bottom, bottom_err=None):
+    """The function of a 2-row figure of equi_inertial.csv: `top` (+- top_err) over `bottom`, at each I* of istars."""
+
     def make(st: Study, fits: dict) -> Figure | None:
-        rows, ds = _equi_rows(st)
+        sw = _equi_rows(st)
+        ds = sw.values
         if not ds:
             return None
 
@@ -552,13 +562,14 @@ def equi_figure(name, istars, top, top_err, bottom, bottom_err=None):
             _legend_from(fig, list(axes.flat), ds, axes[0, n - 1])
             return fig
 
-        return Figure(name, EQUI_HEADER, rows, draw)
+        return Figure(sw.columns, sw.rows, draw)
 
     return make
 
 
 def fig9(st: Study, fits: dict) -> Figure | None:
-    rows, ds = _equi_rows(st)
+    sw = _equi_rows(st)
+    ds = sw.values
     if not ds:
         return None
 
@@ -576,11 +587,7 @@ def fig9(st: Study, fits: dict) -> Figure | None:
             bottom = min(0.0, float(np.nanmin(np.where(m, d["v_hat_r"], np.nan))))
             ax.set_ylim(bottom, bottom + (top - bottom) * 1.85)
             inset = ax.inset_axes([0.2, 0.6, 0.6, 0.36])
-            ok = False
-            for k, (D, c) in enumerate(zip(ds, _colours(len(ds)))):
-                mm = m & (d["D"] == D)
-                ok |= _series(inset, d["x_bar"][mm], d["v_bar_r"][mm], colour=c, marker=MARKERS[k % 10], label=None,
-                              ms=2.5, lw=0.9)
+            ok = per_value(inset, d, "D", ds, "x_bar", "v_bar_r", where=m, ms=2.5, lw=0.9)
             inset.set_xlim(-1.1, 1.1)
             inset.tick_params(labelsize=7)
             inset.set_ylabel(TEX["v_bar_r"], fontsize=8, labelpad=1)
@@ -590,28 +597,18 @@ def fig9(st: Study, fits: dict) -> Figure | None:
         _legend_from(fig, list(axes), ds, axes[n - 1])
         return fig
 
-    return Figure("fig9", EQUI_HEADER, rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def fig10(st: Study, fits: dict) -> Figure | None:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("equi_inertial")
-        if t is None:
-            continue
-        ds.append(c.D)
-        t = t[np.abs(t["x_bar"].to_numpy(dtype=float)) < MATCH_TOL]
-        rows += [[c.D, *r] for r in t[["I_star", "v_hat_r", "v_bar_r"]].to_numpy(dtype=float)]
-    if not ds:
+    sw = sweep_rows(st.d_sweep(), "D", "equi_inertial", ["I_star", "v_hat_r", "v_bar_r"],
+                    keep=lambda t: np.abs(_numbers(t, "x_bar")) < MATCH_TOL)
+    if not sw.values:
         return None
 
     def draw(plt, d):
         fig, ax = plt.subplots(figsize=(6, 4.4))
-        drawn = False
-        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
-            m = d["D"] == D
-            drawn |= _series(ax, d["I_star"][m], d["v_hat_r"][m], colour=col, marker=MARKERS[i % 10],
-                             label=dlabel(D), logx=True)
+        drawn = per_value(ax, d, "D", sw.values, "I_star", "v_hat_r", label=dlabel, logx=True)
         ax.set_xscale("log")
         ax.set_xlabel(TEX["I"])
         ax.set_ylabel(TEX["v_hat_r"] + r" at $\bar{x} = 0$")
@@ -621,7 +618,7 @@ def fig10(st: Study, fits: dict) -> Figure | None:
             _no_data(ax)
         return fig
 
-    return Figure("fig10", ["D", "I_star", "v_hat_r", "v_bar_r"], rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
 def fig_beverloo(st: Study, fits: dict) -> Figure | None:
@@ -663,26 +660,18 @@ def fig_beverloo(st: Study, fits: dict) -> Figure | None:
         ax.legend(loc="upper left")
         return fig
 
-    return Figure("fig_beverloo", ["D", "W", "W_se", "W_fit"], rows, draw)
+    return Figure(["D", "W", "W_se", "W_fit"], rows, draw)
 
 
 def fig_mu_i(st: Study, fits: dict) -> Figure | None:
-    rows, ds = [], []
-    for c in st.d_sweep():
-        t = c.table("field")
-        if t is None or "mu" not in t:
-            continue
-        I, mu, y = (t[n].to_numpy(dtype=float) for n in ("I", "mu", "y"))
-        with np.errstate(invalid="ignore"):
-            m = (I > 0) & np.isfinite(mu) & (y >= 0)
-        ds.append(c.D)
-        rows += [[c.D, a, b] for a, b in zip(I[m], mu[m])]
-    if not rows:
+    sw = sweep_rows(st.d_sweep(), "D", "field", ["I", "mu"], needs=("mu",),
+                    keep=lambda t: (_numbers(t, "I") > 0) & np.isfinite(_numbers(t, "mu")) & (_numbers(t, "y") >= 0))
+    if not sw.rows:
         return None
 
     def draw(plt, d):
         fig, ax = plt.subplots(figsize=(6, 4.4))
-        for i, (D, col) in enumerate(zip(ds, _colours(len(ds)))):
+        for D, col, _ in each_value(sw.values):
             m = d["D"] == D
             if m.any():
                 ax.scatter(d["I"][m], d["mu"][m], s=6, color=col, alpha=0.6, lw=0, label=dlabel(D))
@@ -695,19 +684,79 @@ def fig_mu_i(st: Study, fits: dict) -> Figure | None:
         ax.legend(loc="upper left", markerscale=2.5)
         return fig
 
-    return Figure("fig_mu_I", ["D", "I", "mu"], rows, draw)
+    return Figure(sw.columns, sw.rows, draw)
 
 
-MAKERS: list[tuple[str, Callable]] = [
-    ("fig1", fig1), ("fig2", fig2), ("fig3", fig3), ("fig4", fig4), ("fig5", fig5), ("fig6", fig6),
-    ("fig7", equi_figure("fig7", MAIN_I, "h_e", "h_e_se", "v_e")),
-    ("fig8", equi_figure("fig8", MAIN_I, "v_hat_e", None, "v_bar_e")),
-    ("fig9", fig9), ("fig10", fig10),
-    ("figS1", equi_figure("figS1", S1_I, "v_hat_r", None, "v_bar_r")),
-    ("figS2", equi_figure("figS2", S2_I, "v_hat_r", None, "v_bar_r")),
-    ("fig_beverloo", fig_beverloo), ("fig_mu_I", fig_mu_i),
+# ---------------------------------------------------------------- the declarations: one per figure
+
+
+@dataclass(frozen=True)
+class Declared:
+    """One figure, declared once. name: its files DIR/figures/<name>.csv, .png and .pdf, and its --only
+    choice; caption: its caption in report.html; make(st, fits): its Figure, or None when the study lacks the
+    tables it draws. family: the PerSweep it was expanded from (else its own name)."""
+
+    name: str
+    caption: str
+    make: Callable[[Study, dict], Figure | None]
+    family: str = ""
+
+    def file(self, out_dir: Path, ext: str) -> Path:
+        return out_dir / f"{self.name}.{ext}"
+
+    def expand(self, st: Study) -> list[Declared]:
+        return [self]
+
+    def listing(self) -> tuple[str, str]:
+        return self.name, self.caption
+
+
+@dataclass(frozen=True)
+class PerSweep:
+    """A family of figures, one per sweep that sweeps(st) lists (e.g. the study's sweeps over a config key, each
+    by a name safe in a file name): sweep s's figure is Declared(f"{name}_{s}", caption.format(sweep=s),
+    make(st, fits, s)). --only takes the family's name: every sweep's figure."""
+
+    name: str
+    caption: str
+    make: Callable[[Study, dict, str], Figure | None]
+    sweeps: Callable[[Study], list[str]]
+
+    def expand(self, st: Study) -> list[Declared]:
+        return [Declared(f"{self.name}_{s}", self.caption.format(sweep=s),
+                         lambda st_, fits, s=s: self.make(st_, fits, s), family=self.name) for s in self.sweeps(st)]
+
+    def listing(self) -> tuple[str, str]:
+        return f"{self.name}_<sweep>", self.caption
+
+
+# In report.html's order. Adding a figure: its function above, one line here (docs/ANALYSIS.md, "Figures").
+FIGURES: list[Declared | PerSweep] = [
+    Declared("fig1", "Fig. 1: snapshot of the base case's first member (reinserted grains green).", fig1),
+    Declared("fig2", "Fig. 2: outlet velocity profiles v_o(x̄) for each fill height H.", fig2),
+    Declared("fig3", "Fig. 3: (a) |v| with streamlines, (b) inertial number I, base case, y ≤ 50.", fig3),
+    Declared("fig4", "Fig. 4: v_o(x̄) with the fitted self-similar profile, and v̄_o(x̄) = v_o/√(gD), each D.", fig4),
+    Declared("fig5", "Fig. 5: v̄(y) at x̄ = 0 for each D, inset y ≤ 5.", fig5),
+    Declared("fig6", "Fig. 6: I(x̄) in the central domain at several heights.", fig6),
+    Declared("fig7", "Fig. 7: h_e (± s.e.) and v_e for I = 0.0015, 0.1, 0.3.",
+             equi_figure(MAIN_I, "h_e", "h_e_se", "v_e")),
+    Declared("fig8", "Fig. 8: v̂_e = v_e/√(g h_e) and v̄_e = v_e/√(gD).",
+             equi_figure(MAIN_I, "v_hat_e", None, "v_bar_e")),
+    Declared("fig9", "Fig. 9: v̂_r(x̄) with v̄_r insets.", fig9),
+    Declared("fig10", "Fig. 10: v̂_r at x̄ = 0 against I.", fig10),
+    Declared("figS1", "Fig. S1: v̂_r and v̄_r for I = 0.0025, 0.005, 0.01.",
+             equi_figure(S1_I, "v_hat_r", None, "v_bar_r")),
+    Declared("figS2", "Fig. S2: v̂_r and v̄_r for I = 0.05, 0.15, 0.2, 0.25.",
+             equi_figure(S2_I, "v_hat_r", None, "v_bar_r")),
+    Declared("fig_beverloo", "Discharge rate W(D) ± s.e. with the weighted 2-D Beverloo fit.", fig_beverloo),
+    Declared("fig_mu_I", "Stress ratio μ = τ/P against I, every trusted bin of the D sweep.", fig_mu_i),
 ]
-NAMES = [n for n, _ in MAKERS]
+NAMES = [f.name for f in FIGURES]  # the declarations' names: --only's choices
+
+
+def figures_of(st: Study) -> list[Declared]:
+    """The study's figures in FIGURES's order, each PerSweep expanded over the study's sweeps."""
+    return [f for decl in FIGURES for f in decl.expand(st)]
 
 
 # ---------------------------------------------------------------- driver
@@ -725,16 +774,21 @@ def _pyplot():
     return plt, ""
 
 
-def render(study_dir: os.PathLike | str, only: list[str] | None = None, log=None) -> dict:
-    """Writes DIR/figures/: every figure's CSV, PNG and PDF, and fits.json. Returns {"csv": [...], "png": [...],
-    "pdf": [...], "skipped": [...], "missing": "" or why nothing was drawn}. Raises SilodemDataError for a
-    folder it cannot read."""
+def load_quietly(study_dir: os.PathLike | str) -> Study:
+    """load_study without its warning for cases not merged yet (the callers report Study.skipped)."""
     import warnings
 
-    log = log or sys.stderr
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # cases not merged yet: reported below via study.skipped
-        st = load_study(study_dir)
+        warnings.simplefilter("ignore")
+        return load_study(study_dir)
+
+
+def render(study_dir: os.PathLike | str, only: list[str] | None = None, log=None, study: Study | None = None) -> dict:
+    """Writes DIR/figures/: every figure's CSV, PNG and PDF (only: just the figures, or families, of these
+    names), and fits.json. Returns {"csv": [...], "png": [...], "pdf": [...], "skipped": [...], "missing": ""
+    or why nothing was drawn}. study: DIR already loaded. Raises SilodemDataError for a folder it cannot read."""
+    log = log or sys.stderr
+    st = study or load_quietly(study_dir)
     if st.skipped:
         print(f"figures: cases not merged yet, left out: {', '.join(st.skipped)}", file=log)
     out_dir = Path(study_dir) / "figures"
@@ -751,30 +805,28 @@ def render(study_dir: os.PathLike | str, only: list[str] | None = None, log=None
         result["missing"] = f"scipy is not importable ({e}); on Debian: apt-get install python3-scipy. "
         print(f"figures: no fits.json: {result['missing']}", file=log)
     figs = []
-    for name, make in MAKERS:
-        if only and name not in only:
+    for decl in figures_of(st):
+        if only and decl.name not in only and decl.family not in only:
             continue
-        f = make(st, fits)
+        f = decl.make(st, fits)
         if f is None:
-            print(f"figures: {name} skipped (its tables are missing in {study_dir})", file=log)
-            result["skipped"].append(name)
+            print(f"figures: {decl.name} skipped (its tables are missing in {study_dir})", file=log)
+            result["skipped"].append(decl.name)
             continue
-        write_atomic(out_dir / f"{name}.csv", f.csv())
-        result["csv"].append(str(out_dir / f"{name}.csv"))
-        figs.append(f)
+        write_atomic(decl.file(out_dir, "csv"), f.csv())
+        result["csv"].append(str(decl.file(out_dir, "csv")))
+        figs.append((decl, f))
     plt, why = _pyplot()
     if plt is None:
         result["missing"] += why
         print(f"figures: {why}: wrote only the CSVs (and fits.json) in {out_dir}", file=log)
         return result
     _style(plt)
-    for f in figs:
+    for decl, f in figs:
         fig = f.draw(plt, f.data())
         for ext in ("png", "pdf"):
-            target = out_dir / f"{f.name}.{ext}"
-            tmp = target.with_name(f"{target.name}.tmp.{os.getpid()}.{ext}")
-            fig.savefig(tmp, dpi=DPI, format=ext)
-            os.replace(tmp, target)
+            target = decl.file(out_dir, ext)
+            write_atomic(target, lambda out: fig.savefig(out, dpi=DPI, format=ext))
             fig.set_layout_engine("none")  # the PDF keeps the PNG's layout (same size in inches): half the work
             result[ext].append(str(target))
         plt.close(fig)
@@ -800,6 +852,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"figures: {len(r['png'])} PNGs (and PDFs) in {Path(a.dir) / 'figures'}")
     return 0
 
+
+__doc__ += "\n" + "".join(f"  {name:<14}{caption}\n" for name, caption in (f.listing() for f in FIGURES))
 
 if __name__ == "__main__":
     sys.exit(main())
