@@ -32,7 +32,10 @@ HEADERS = {
 def test_every_figure_renders(rendered):
     study, result = rendered
     figs = study / "figures"
-    assert sorted(HEADERS) == sorted(figures.NAMES)
+    # Every declaration but the per-sweep families (the tiny study has no [study.sweeps]: test_sweeps.py draws them).
+    declared = [d.name for d in figures.FIGURES if isinstance(d, figures.Declared)]
+    assert sorted(HEADERS) == sorted(declared)
+    assert [d.name for d in figures.figures_of(figures.load_quietly(study))] == declared
     assert result["skipped"] == [] and result["missing"] == ""
     for name, header in HEADERS.items():
         png, pdf, csv = (figs / f"{name}.{e}" for e in ("png", "pdf", "csv"))

@@ -14,10 +14,10 @@ def test_report_is_self_contained(rendered, tmp_path):
     out = report.write_report(study, tmp_path / "r.html")
     text = out.read_text()
     assert text.startswith("<!DOCTYPE html>")
-    assert len(re.findall(r'src="data:image/png;base64,', text)) == len(figures.NAMES)
+    drawn = figures.figures_of(figures.load_quietly(study))  # no sweeps here: no PerSweep family's figure
+    assert len(re.findall(r'src="data:image/png;base64,', text)) == len(drawn)
     # Each figure under its declared caption (figures.FIGURES), in the declared order.
-    captions = [f"<figcaption>{html.escape(f.caption)} Data: <code>figures/{f.name}.csv</code>"
-                for f in figures.FIGURES]
+    captions = [f"<figcaption>{html.escape(f.caption)} Data: <code>figures/{f.name}.csv</code>" for f in drawn]
     assert all(c in text for c in captions)
     assert sorted(captions, key=text.index) == captions
     # Nothing fetched from elsewhere: no external src/href.
@@ -39,4 +39,4 @@ def test_silodem_report_command(rendered, tmp_path):
     out = tmp_path / "via-binary.html"
     run_silodem("report", str(study), "--out", str(out))
     text = out.read_text()
-    assert len(re.findall(r'src="data:image/png;base64,', text)) == len(figures.NAMES)
+    assert len(re.findall(r'src="data:image/png;base64,', text)) == len(figures.figures_of(figures.load_quietly(study)))

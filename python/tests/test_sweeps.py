@@ -1,5 +1,6 @@
 # Owns: tests of silodem.sweeps on a real tiny sweep study (a mu_p sweep made by the silodem binary once per module):
-# the swept key as a dimension, every variable equal to its case's files, the fallback without study.json, skips.
+# the swept key as a dimension, every variable equal to its case's files, the fallback without study.json, skips; the
+# sweep figures (figures.py's PerSweep declarations) against the loader, and in the report.
 # Not here: the study's D and H cases (test_load.py), the C++ side of the sweeps (tests/ensemble/test_sweeps.cpp).
 from __future__ import annotations
 
@@ -124,26 +125,41 @@ def test_unmerged_values_are_skipped_and_unknown_keys_refused(sweep_study, tmp_p
 
 
 def test_sweep_figures_write_csv_png_pdf_of_the_loaded_sweep(sweep_study, tmp_path):
-    from silodem import sweep_figures
+    from silodem import figures
 
     copy = tmp_path / "copy"
     shutil.copytree(sweep_study, copy, ignore=shutil.ignore_patterns("piles", "member-*.tmp"))
-    r = sweep_figures.render(copy)
-    names = [f"sweep_{KEY}_{n}" for n in ("rate", "outlet", "centreline")]
+    families = ["sweep_rate", "sweep_outlet", "sweep_centreline"]
+    r = figures.render(copy, only=families)
+    names = [f"{f}_{KEY}" for f in families]
     for ext in ("csv", "png", "pdf"):
         assert sorted(Path(p).name for p in r[ext]) == sorted(f"{n}.{ext}" for n in names), ext
         for n in names:
             assert (copy / "figures" / f"{n}.{ext}").stat().st_size > 0
     ds = silodem.load_sweep(copy, KEY)
-    rate = silodem.read_csv(copy / "figures" / f"sweep_{KEY}_rate.csv")
+    rate = silodem.read_csv(copy / "figures" / f"sweep_rate_{KEY}.csv")
     assert rate["value"].tolist() == [0.1, 0.4, 0.8]
     np.testing.assert_allclose(rate["discharge_rate"], ds["discharge_rate"].values, rtol=1e-9)
     np.testing.assert_allclose(rate["discharge_rate_se"], ds["discharge_rate_se"].values, rtol=1e-9)
-    outlet = silodem.read_csv(copy / "figures" / f"sweep_{KEY}_outlet.csv")
+    outlet = silodem.read_csv(copy / "figures" / f"sweep_outlet_{KEY}.csv")
     centre = outlet[outlet["x_bar"] == 0.0]
     assert len(centre) == 3
     np.testing.assert_allclose(centre["v_o_scaled"], 1.0, rtol=1e-12)  # v_o / v_o(0) at x_bar = 0
     one = outlet[outlet["value"] == 0.8]
     np.testing.assert_allclose(one["v_o"], ds["v_o"].sel({KEY: 0.8}).values, rtol=1e-9)
-    cl = silodem.read_csv(copy / "figures" / f"sweep_{KEY}_centreline.csv")
-    assert set(cl["value"]) == {0.1, 0.4, 0.8} and cl["y"].max() <= sweep_figures.CENTRELINE_TOP
+    cl = silodem.read_csv(copy / "figures" / f"sweep_centreline_{KEY}.csv")
+    assert set(cl["value"]) == {0.1, 0.4, 0.8} and cl["y"].max() <= figures.CENTRELINE_TOP
+    # The report shows each, with its caption naming the key.
+    from silodem import report
+
+    page = report.build_html(figures.load_quietly(copy), copy / "figures")
+    for n in names:
+        assert f'id="{n}"' in page
+    assert "against contact.mu_p" in page
+
+
+def test_a_study_without_sweeps_draws_no_sweep_figure(tiny_study):
+    from silodem import figures
+
+    st = figures.load_quietly(tiny_study)
+    assert [d.name for d in figures.figures_of(st) if d.family.startswith("sweep_")] == []
