@@ -84,7 +84,8 @@ void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
 }  // namespace
 
 void register_study(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("study", "Run the paper's D and H sweeps and any [study.sweeps] (one ensemble per case), then the figures");
+  auto* cmd = app.add_subcommand(
+      "study", "Run the paper's D and H sweeps and any [study.sweeps] (one ensemble per case), then the figures");
   auto config_path = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>("study");
   auto sets = std::make_shared<std::vector<std::string>>();
