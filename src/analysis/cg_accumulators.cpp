@@ -1,10 +1,9 @@
 // Owns: the sampling loops (grain membership, bilinear weights, branch-segment splitting), merging and
-// serialisation of the sums. Not here: the mean fields and stresses computed from them (derived_fields).
+// saving the sums (their walk). Not here: the mean fields and stresses computed from them (derived_fields).
 #include "analysis/cg_accumulators.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <numbers>
 #include <stdexcept>
 #if defined(__SSE2__)
@@ -446,74 +445,35 @@ void CgAccumulators::merge(const CgAccumulators& o) {
   samples += o.samples;
 }
 
-namespace {
-
-constexpr char kMagic[8] = {'S', 'D', 'C', 'G', 'A', 'C', 'C', '2'};  // 2: bin-interleaved sums
-
-template <class T>
-void put(std::string& out, const T& v) {
-  out.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-template <class T>
-T get(std::string_view blob, std::size_t& pos) {
-  if (pos + sizeof(T) > blob.size()) throw std::runtime_error("analysis state: truncated");
-  T v;
-  std::memcpy(&v, blob.data() + pos, sizeof v);
-  pos += sizeof v;
-  return v;
-}
-
-}  // namespace
-
-std::string CgAccumulators::serialize() const {
-  std::string out(kMagic, sizeof kMagic);
-  put(out, grid.w);
-  put(out, static_cast<int64_t>(grid.k_min));
-  put(out, static_cast<int64_t>(grid.nx));
-  put(out, static_cast<int64_t>(grid.l_min));
-  put(out, static_cast<int64_t>(grid.ny));
-  put(out, grid.width);
-  put(out, grid.orifice_width);
-  put(out, grid.exit_depth);
-  put(out, samples);
-  // Bin by bin, each bin's kStride sums in Scalar order then its quadrants (the format of SDCGACC2 blobs).
-  std::vector<double> bin(kStride);
-  for (std::size_t b = 0; b < grid.size(); ++b) {
-    for (int k = 0; k < kNumScalar; ++k) bin[k] = sum(k, b);
-    std::copy_n(quad_of(b), kQuadPerBin, bin.begin() + kNumScalar);
-    out.append(reinterpret_cast<const char*>(bin.data()), bin.size() * sizeof(double));
+// Saved block by block (the bins' sums in memory order; the contact block's sink bins are never read, so not
+// saved). A grid the file cannot hold is refused before anything is allocated.
+template <class V>
+void CgAccumulators::walk(V& v) {
+  v.value("bin width", grid.w);
+  v.value("first column", grid.k_min);
+  v.value("columns", grid.nx);
+  v.value("first row", grid.l_min);
+  v.value("rows", grid.ny);
+  v.value("silo width", grid.width);
+  v.value("orifice width", grid.orifice_width);
+  v.value("exit depth", grid.exit_depth);
+  v.value("samples", samples);
+  if constexpr (V::kLoading) {
+    constexpr int kMaxSide = 1 << 20;  // [bins] far beyond any silo's grid
+    if (!(grid.w > 0.0) || !std::isfinite(grid.w) || grid.nx <= 0 || grid.ny <= 0 || grid.nx > kMaxSide ||
+        grid.ny > kMaxSide || std::abs(grid.k_min) > kMaxSide || std::abs(grid.l_min) > kMaxSide)
+      v.fail("implausible grid (" + std::to_string(grid.nx) + " x " + std::to_string(grid.ny) + " bins)");
+    if (samples < 0) v.fail("negative sample count");
+    v.need("bin sums", grid.size(), kStride * sizeof(double));
+    const int64_t n = samples;
+    reset(grid);
+    samples = n;
   }
-  return out;
+  v.span("grain sums", grain_.data(), grid.size() * kGrainScalars);
+  v.span("contact sums", contact_.data(), grid.size() * kContactScalars);
+  v.span("quadrant sums", quad_.data(), grid.size() * kQuadPerBin);
 }
-
-CgAccumulators CgAccumulators::deserialize(std::string_view blob) {
-  if (blob.size() < sizeof kMagic || std::memcmp(blob.data(), kMagic, sizeof kMagic) != 0)
-    throw std::runtime_error("analysis state: not a silodem accumulator blob");
-  std::size_t pos = sizeof kMagic;
-  BinGrid g;
-  g.w = get<double>(blob, pos);
-  g.k_min = static_cast<int>(get<int64_t>(blob, pos));
-  g.nx = static_cast<int>(get<int64_t>(blob, pos));
-  g.l_min = static_cast<int>(get<int64_t>(blob, pos));
-  g.ny = static_cast<int>(get<int64_t>(blob, pos));
-  g.width = get<double>(blob, pos);
-  g.orifice_width = get<double>(blob, pos);
-  g.exit_depth = get<double>(blob, pos);
-  if (g.nx < 0 || g.ny < 0 || g.nx > (1 << 20) || g.ny > (1 << 20))
-    throw std::runtime_error("analysis state: implausible grid size");
-  CgAccumulators acc;
-  acc.reset(g);
-  acc.samples = get<int64_t>(blob, pos);
-  const std::size_t need = g.size() * kStride * sizeof(double);
-  if (blob.size() - pos != need) throw std::runtime_error("analysis state: size does not match its grid");
-  std::vector<double> bin(kStride);
-  for (std::size_t b = 0; b < g.size(); ++b, pos += kStride * sizeof(double)) {
-    std::memcpy(bin.data(), blob.data() + pos, kStride * sizeof(double));
-    std::copy_n(bin.begin(), kGrainScalars, acc.grain_.begin() + b * kGrainScalars);
-    std::copy_n(bin.begin() + kGrainScalars, kContactScalars, acc.contact_.begin() + b * kContactScalars);
-    std::copy_n(bin.begin() + kNumScalar, kQuadPerBin, acc.quad_.begin() + b * kQuadPerBin);
-  }
-  return acc;
-}
+template void CgAccumulators::walk(StateWriter&);
+template void CgAccumulators::walk(StateReader&);
 
 }  // namespace dem::analysis

@@ -1,14 +1,13 @@
 // Owns: CgAccumulators, the per-bin sums over samples (counts, area, velocity, mass-weighted velocity
 // moments, collisional stress, the bilinear-weight sums that make the streaming stress exact at the end),
-// exact merging and byte serialisation. Not here: anything divided or differentiated (derived_fields).
+// exact merging and saving (walk). Not here: anything divided or differentiated (derived_fields).
 #pragma once
 #include <array>
 #include <cstdint>
-#include <string>
-#include <string_view>
 #include <vector>
 
 #include "analysis/cg_grid.hpp"
+#include "core/state_io.hpp"
 #include "kernels/contact_kernel.hpp"
 #include "engine/particles.hpp"
 #include "engine/silo_geometry.hpp"
@@ -54,7 +53,7 @@ struct CgAccumulators {
   static constexpr int kContactScalars = kNumScalar - kCxx;
   static constexpr int kSinkBins = 12;  // after the grid's bins in the contact block, never read
   static constexpr std::size_t kPrefetchAhead = 16;  // [grains] add_sample's prefetch distance
-  static constexpr int kStride = kNumScalar + kQuadPerBin;  // sums of one bin (the serialised layout)
+  static constexpr int kStride = kNumScalar + kQuadPerBin;  // sums of one bin
 
   BinGrid grid;
   int64_t samples = 0;  // snapshots accumulated
@@ -82,8 +81,9 @@ struct CgAccumulators {
   // The same sums on a taller grid (same layout below); new rows are zero.
   void grow_to(const BinGrid& taller);
 
-  std::string serialize() const;
-  static CgAccumulators deserialize(std::string_view blob);  // throws std::runtime_error when malformed
+  // Saves / loads every sum (core/state_io.hpp): a reader refuses a grid its bytes cannot hold.
+  template <class V>
+  void walk(V& v);
 
  private:
   // One grain into bin b of the grid: u, v its position in bin units (x / w + 1/2), fu, fv their floors.

@@ -1,12 +1,10 @@
-// Owns: the observer's life cycle (grid at recording start, timed sampling, outputs, checkpoint blob).
+// Owns: the observer's life cycle (grid at recording start, timed sampling, outputs, checkpointed state).
 // Not here: accumulation or derivation arithmetic.
 #include "analysis/cg_observer.hpp"
 
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <limits>
-#include <stdexcept>
 
 #include "analysis/paper_quantities.hpp"
 #include "analysis/run_outputs.hpp"
@@ -88,35 +86,26 @@ void CoarseGrainObserver::on_finish(const Simulation& sim, const std::filesystem
                                                           " equal spans of the recorded steps"}};
 }
 
-namespace {
-constexpr char kStateMagic[8] = {'S', 'D', 'C', 'G', 'O', 'B', 'S', '1'};
+// The checkpointed state (core/state_io.hpp); the sums only once the recording has started. A loaded grid must
+// be the one this config builds (same bin width, columns, geometry and lowest row; rows follow the pile).
+template <class V>
+void CoarseGrainObserver::walk(V& v) {
+  v.flag("recording started", started_);
+  v.value("recording start step", start_step_);
+  v.value("sampling seconds", sample_seconds_);
+  if (started_) v.piece("accumulators", acc_);
+  if constexpr (V::kLoading) {
+    if (!started_) acc_ = CgAccumulators{};
+    if (start_step_ < 0 || !(sample_seconds_ >= 0.0) || !std::isfinite(sample_seconds_))
+      v.fail("negative or non-finite counters");
+    if (started_ && !BinGrid::make(cfg_.analysis_bin_width, cfg_.silo_width, cfg_.silo_orifice_width,
+                                   cfg_.silo_exit_depth, 0.0)
+                         .compatible(acc_.grid))  // compatible() ignores the rows (y_top 0 here)
+      v.fail("its grid is not the one this config builds");
+  }
 }
 
-std::string CoarseGrainObserver::save_state() const {
-  std::string out(kStateMagic, sizeof kStateMagic);
-  const int64_t started = started_ ? 1 : 0;
-  out.append(reinterpret_cast<const char*>(&started), sizeof started);
-  out.append(reinterpret_cast<const char*>(&start_step_), sizeof start_step_);
-  out.append(reinterpret_cast<const char*>(&sample_seconds_), sizeof sample_seconds_);
-  if (started_) out += acc_.serialize();
-  return out;
-}
-
-void CoarseGrainObserver::load_state(std::string_view blob) {
-  constexpr std::size_t kHead = sizeof kStateMagic + 2 * sizeof(int64_t) + sizeof(double);
-  if (blob.size() < kHead || std::memcmp(blob.data(), kStateMagic, sizeof kStateMagic) != 0)
-    throw std::runtime_error("analysis observer state: not a silodem analysis checkpoint blob");
-  int64_t started = 0;
-  std::size_t pos = sizeof kStateMagic;
-  std::memcpy(&started, blob.data() + pos, sizeof started);
-  pos += sizeof started;
-  std::memcpy(&start_step_, blob.data() + pos, sizeof start_step_);
-  pos += sizeof start_step_;
-  std::memcpy(&sample_seconds_, blob.data() + pos, sizeof sample_seconds_);
-  pos += sizeof sample_seconds_;
-  started_ = started != 0;
-  if (started_) acc_ = CgAccumulators::deserialize(blob.substr(pos));
-  else acc_ = CgAccumulators{};
-}
+void CoarseGrainObserver::save_state(StateWriter& w) const { w.piece("analysis", *this); }
+void CoarseGrainObserver::load_state(StateReader& r) { walk(r); }
 
 }  // namespace dem::analysis

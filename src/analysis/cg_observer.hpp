@@ -4,7 +4,6 @@
 #pragma once
 #include <cstdint>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "analysis/cg_accumulators.hpp"
@@ -29,8 +28,11 @@ class CoarseGrainObserver final : public RunObserver {
   void on_recording_start(const Simulation& sim) override;
   void on_sample(const SampleView& view) override;
   void on_finish(const Simulation& sim, const std::filesystem::path& out_dir, nlohmann::json& summary) override;
-  std::string save_state() const override;
-  void load_state(std::string_view blob) override;
+  void save_state(StateWriter& w) const override;
+  void load_state(StateReader& r) override;
+  std::string state_name() const override { return "analysis observer state"; }
+  template <class V>
+  void walk(V& v);
 
   const CgAccumulators& accumulators() const { return acc_; }
   double sample_seconds() const { return sample_seconds_; }

@@ -19,7 +19,8 @@ struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A checkpoint that cannot be used (corrupt, truncated, another config or version). Exit status 2.
+// Saved state that cannot be used: a checkpoint (corrupt, truncated, another config or version) or any piece
+// inside it (the run's progress, the grains, an observer's state), all read by core/state_io.hpp. Exit status 2.
 struct CheckpointError : ConfigError {
   using ConfigError::ConfigError;
 };

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -11,24 +12,48 @@
 #include "core/errors.hpp"
 #include "core/config.hpp"
 #include "core/fnv1a.hpp"
+#include "core/state_io.hpp"
 #include "engine/particles.hpp"
+#include "run/run_observer.hpp"
 #include "sim/simulation.hpp"
 
 namespace dem {
 
-// A checkpoint that cannot be used (missing, truncated, corrupt, other version, other config). It is bad
-// input, so it derives from ConfigError (exit status 2); the message names the file and the reason.
+// A checkpoint that cannot be used (missing, truncated, corrupt, other version, other config) is a
+// CheckpointError (exit status 2); the message names the file and the reason.
 
-// Layout (little-endian): "SDEMCKPT" | u32 format version | u32 0 | u64 payload bytes | payload |
-// u64 FNV-1a-64 of everything before it. Bump the version whenever the payload changes; other versions are
+// Layout (little-endian): CheckpointHeader | payload | u64 FNV-1a-64 of everything before it. The payload is
+// CheckpointData's walk (core/state_io.hpp). Bump the version whenever the payload changes; other versions are
 // refused (a run is finished by the silodem that started it, or started again).
 // 2: the list of steps resumed from (RunProgressState::resumes); the snapshot observer's state (frames on disk).
 // 3: where the member's pile came from (RunProgressState::fill_source); a settled pile (a study's shared fill).
-constexpr uint32_t kCheckpointFormatVersion = 3;
+// 4: one serialization: every piece, the observers' states included, walks over StateWriter/StateReader (the
+//    observers' own magic bytes and layouts are gone; the accumulators are saved block by block).
+constexpr uint32_t kCheckpointFormatVersion = 4;
 constexpr std::string_view kCheckpointMagic = "SDEMCKPT";
-constexpr std::size_t kCheckpointHeaderBytes = 24;   // magic + version + reserved + payload size
-constexpr std::size_t kCheckpointTrailerBytes = 8;   // checksum
 constexpr const char* kCheckpointFileName = "checkpoint.bin";
+
+// The fixed-size head of a checkpoint file, read and written by its walk (the one place its offsets live).
+struct CheckpointHeader {
+  std::array<char, 8> magic{};
+  uint32_t version = kCheckpointFormatVersion;
+  uint32_t reserved = 0;
+  uint64_t payload_bytes = 0;
+  static constexpr std::size_t kBytes = sizeof(magic) + sizeof(version) + sizeof(reserved) + sizeof(payload_bytes);
+  template <class V>
+  void walk(V& v) {
+    v.value("magic", magic);
+    v.value("format version", version);
+    v.value("reserved", reserved);
+    v.value("payload size", payload_bytes);
+  }
+};
+static_assert(kCheckpointMagic.size() == sizeof(CheckpointHeader::magic));
+constexpr std::size_t kCheckpointHeaderBytes = CheckpointHeader::kBytes;  // magic + version + reserved + payload size
+constexpr std::size_t kCheckpointTrailerBytes = 8;                       // checksum
+
+// A whole checkpoint file around `payload`: the header (this version) before it, the checksum after.
+std::string checkpoint_file_bytes(std::string_view payload);
 
 enum class RunPhase : uint8_t { kFill = 0, kTransient = 1, kRecorded = 2 };
 const char* phase_name(RunPhase p);
@@ -44,6 +69,8 @@ struct RunProgressState {
   int64_t neighbor_builds = 0;    // builds in earlier sessions (the resumed Simulation counts from 0)
   std::vector<int64_t> resumes;   // the step each earlier session resumed from (summary.json "resumes")
   std::string fill_source;        // "": the member filled its own pile; else the shared pile's id (summary.json)
+  template <class V>
+  void walk(V& v);
 };
 
 // A settled pile: the fill is done and the orifice not yet opened (phase fill, fill_steps = phase_steps > 0). A
@@ -67,7 +94,10 @@ struct CheckpointData {
   std::array<uint64_t, 4> rng{};
   ParticleArrays particles;       // every array, in memory order
   std::vector<ExitEvent> exits;
-  std::vector<std::string> observer_states;  // one per observer, recorded phase only
+  std::vector<std::string> observer_states;  // one per observer, recorded phase only: its walk's bytes
+  std::string source;             // not saved: the file it was read from (names it in later refusals)
+  template <class V>
+  void walk(V& v);
 };
 
 uint64_t config_hash(const SimConfig& cfg);  // FNV-1a-64 of cfg.to_toml() (every key, round-trip exact)
@@ -82,6 +112,11 @@ std::filesystem::path checkpoint_path(const std::filesystem::path& dir_or_file);
 // Atomic (tmp, fsync, rename): the previous checkpoint stays whole if this one fails (OutputError).
 void write_checkpoint(const std::filesystem::path& file, const CheckpointData& c);
 CheckpointData read_checkpoint(const std::filesystem::path& file);  // CheckpointError
+
+// The observers' states into c (save_state, in the recorded phase), and back (load_state): CheckpointError
+// naming c.source when the count differs or a state is malformed.
+void save_observer_states(CheckpointData& c, const std::vector<std::unique_ptr<RunObserver>>& observers);
+void load_observer_states(const CheckpointData& c, const std::vector<std::unique_ptr<RunObserver>>& observers);
 
 // Refuses a checkpoint written for another config, naming the keys that differ.
 void check_checkpoint_config(const CheckpointData& c, const SimConfig& cfg, const std::string& source);

@@ -97,8 +97,7 @@ class StepHooks {
                    : st_.phase == RunPhase::kTransient ? &c.progress.wall_transient
                                                        : &c.progress.wall_recorded;
     *wall += phase_seconds_this_session;
-    if (st_.phase == RunPhase::kRecorded)
-      for (const auto& o : observers_) c.observer_states.push_back(o->save_state());
+    if (st_.phase == RunPhase::kRecorded) save_observer_states(c, observers_);
     write_checkpoint(out_dir_ / kCheckpointFileName, c);
     last_checkpoint_ = Clock::now();
   }
@@ -187,6 +186,7 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
     st = opts.resume->progress;
     // A start from a shared pile (ensemble/piles.hpp) is not a resume: the member has done nothing yet.
     if (!settled_pile(st)) st.resumes.push_back(sim_slot->step_count());
+    if (st.phase == RunPhase::kRecorded) load_observer_states(*opts.resume, observers);
   } else {
     sim_slot.emplace(cfg);
     st.domain_top = sim_slot->pile_top();
@@ -242,13 +242,7 @@ nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out
       for (auto& o : observers) o->on_recording_start(sim);
       st.phase = RunPhase::kRecorded;
       st.phase_steps = 0;
-    } else {  // resumed inside the recorded phase: the observers continue from their saved state
-      const auto& blobs = opts.resume->observer_states;
-      if (blobs.size() != observers.size())
-        throw CheckpointError("checkpoint holds " + std::to_string(blobs.size()) + " observer states, this run has " +
-                              std::to_string(observers.size()) + " observers (another silodem version?)");
-      for (std::size_t k = 0; k < observers.size(); ++k) observers[k]->load_state(blobs[k]);
-    }
+    }  // else resumed inside the recorded phase: the observers continue from their saved state (loaded above)
     start_recording();
     run_phase(sim, st, cfg.run_steps, st.wall_recorded, hooks, opts.quiet);
     const double recorded_time = static_cast<double>(cfg.run_steps) * cfg.time_dt;

@@ -5,11 +5,11 @@
 #include <functional>
 #include <memory>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "core/state_io.hpp"
 #include "sim/simulation.hpp"
 
 namespace dem {
@@ -25,9 +25,12 @@ class RunObserver {
   // Writes this observer's outputs into out_dir (atomically) and adds its keys to summary.json.
   virtual void on_finish(const Simulation&, const std::filesystem::path& /*out_dir*/, nlohmann::json& /*summary*/) {}
   // Checkpoint support: everything needed to continue exactly, including what it has already written (a
-  // resumed run rewrites anything written after the checkpoint, byte for byte, from the same state).
-  virtual std::string save_state() const { return {}; }
-  virtual void load_state(std::string_view /*blob*/) {}
+  // resumed run rewrites anything written after the checkpoint, byte for byte, from the same state). Each is
+  // one line calling the observer's walk (core/state_io.hpp); load_state refuses with r.fail (CheckpointError).
+  // state_name names the state in refusals ("<file>: corrupt checkpoint: <state_name>: <reason>").
+  virtual void save_state(StateWriter&) const {}
+  virtual void load_state(StateReader&) {}
+  virtual std::string state_name() const { return "observer state"; }
 };
 
 // Makes the observers of one run from its config; the command line supplies the default list

@@ -1,15 +1,14 @@
 // Owns: writing a .vtp frame at the sample steps as they come, walls.vtp when the recording starts, the frame
-// list's checkpoint blob, and snapshots.pvd and snapshot.csv at the end. Not here: the .vtp layout (vtp.cpp),
+// list's checkpointed state, and snapshots.pvd and snapshot.csv at the end. Not here: the .vtp layout (vtp.cpp),
 // the sampling cadence (Simulation::set_sampler), Fig. 1's picture (python/silodem/figures.py).
 #include "run/snapshot.hpp"
 
+#include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <sstream>
 
 #include "core/csv.hpp"
 #include "core/io.hpp"
-#include "run/checkpoint.hpp"
 #include "run/vtp.hpp"
 
 namespace dem {
@@ -61,42 +60,26 @@ void SnapshotObserver::on_sample(const SampleView& v) {
   while (next_at_ <= recorded) next_at_ += every_;
 }
 
-// Blob: magic | start step | open step | next_at | frame count | (step, time) per frame, little-endian.
-namespace {
-constexpr char kSnapMagic[8] = {'S', 'D', 'S', 'N', 'A', 'P', 'S', '1'};
+// The checkpointed state (core/state_io.hpp): the cadence and the frames already on disk.
+template <class V>
+void SnapshotObserver::walk(V& v) {
+  v.value("start step", start_step_);
+  v.value("open step", open_step_);
+  v.value("next snapshot", next_at_);
+  v.list("frame", frames_, sizeof(int64_t) + sizeof(double), [&v](Frame& f) {
+    v.value("frame step", f.step);
+    v.value("frame time", f.time);
+  });
+  if constexpr (V::kLoading) {
+    if (start_step_ < 0 || open_step_ < 0 || open_step_ > start_step_ || next_at_ < 0)
+      v.fail("negative or inconsistent steps");
+    for (const Frame& f : frames_)
+      if (f.step < start_step_ || !std::isfinite(f.time)) v.fail("a frame is out of range");
+  }
 }
 
-std::string SnapshotObserver::save_state() const {
-  std::string out(kSnapMagic, sizeof kSnapMagic);
-  auto put = [&out](const auto& v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
-  put(start_step_);
-  put(open_step_);
-  put(next_at_);
-  put(static_cast<uint64_t>(frames_.size()));
-  for (const Frame& f : frames_) put(f.step), put(f.time);
-  return out;
-}
-
-void SnapshotObserver::load_state(std::string_view blob) {
-  std::size_t pos = sizeof kSnapMagic;
-  auto bad = [](const char* why) { throw CheckpointError(std::string("snapshot observer state: ") + why); };
-  if (blob.size() < pos || std::memcmp(blob.data(), kSnapMagic, sizeof kSnapMagic) != 0)
-    bad("not a silodem snapshot checkpoint blob");
-  auto get = [&](auto& v) {
-    if (blob.size() - pos < sizeof v) bad("truncated");
-    std::memcpy(&v, blob.data() + pos, sizeof v);
-    pos += sizeof v;
-  };
-  get(start_step_);
-  get(open_step_);
-  get(next_at_);
-  uint64_t n = 0;
-  get(n);
-  if (n > (blob.size() - pos) / (sizeof(int64_t) + sizeof(double))) bad("frame count exceeds the blob");
-  frames_.resize(n);
-  for (Frame& f : frames_) get(f.step), get(f.time);
-  if (pos != blob.size()) bad("trailing bytes");
-}
+void SnapshotObserver::save_state(StateWriter& w) const { w.piece("snapshots", *this); }
+void SnapshotObserver::load_state(StateReader& r) { walk(r); }
 
 void SnapshotObserver::on_finish(const Simulation& sim, const fs::path& out_dir, nlohmann::json& summary) {
   if (every_ <= 0) return;

@@ -20,8 +20,11 @@ class SnapshotObserver : public RunObserver {
   void on_recording_start(const Simulation& sim) override;
   void on_sample(const SampleView& v) override;
   void on_finish(const Simulation& sim, const std::filesystem::path& out_dir, nlohmann::json& summary) override;
-  std::string save_state() const override;
-  void load_state(std::string_view blob) override;  // CheckpointError on a malformed blob
+  void save_state(StateWriter& w) const override;
+  void load_state(StateReader& r) override;
+  std::string state_name() const override { return "snapshot observer state"; }
+  template <class V>
+  void walk(V& v);
 
  private:
   struct Frame {   // one frame on disk

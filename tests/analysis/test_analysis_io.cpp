@@ -1,9 +1,8 @@
 // Owns: checks of the analysis files: fields.h5 round trip, `silodem analyze` recomputing the tables and
 // refusing a missing or truncated fields.h5 (exit 2, file named, nothing written), merging member folders
-// on disk, the observer's checkpoint blob. Not here: the arithmetic (test_analysis_fields.cpp).
+// on disk, the observer's checkpointed state. Not here: the arithmetic (test_analysis_fields.cpp).
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -57,7 +56,7 @@ TEST(AnalysisIo, FieldsRoundTripAndAnalyzeRecomputesTheSameTables) {
   write_analysis_outputs(dir, stored_of(acc));
   const StoredFields back = read_fields_h5(dir / "fields.h5");
   EXPECT_EQ(back.acc.samples, acc.samples);
-  EXPECT_EQ(back.acc.serialize(), acc.serialize());  // every sum bit for bit
+  EXPECT_EQ(state_bytes(back.acc), state_bytes(acc));  // every sum bit for bit
   EXPECT_EQ(back.params.min_samples, 2);
   const std::string field_csv = slurp(dir / "tables" / "field.csv");
   EXPECT_NE(field_csv.find("x,y,n_samples,phi,vx,vy,v,P,gammadot,I,mu"), std::string::npos);
@@ -105,7 +104,7 @@ TEST(AnalysisIo, MergingMemberFoldersOnDiskEqualsSummedAccumulators) {
   CgAccumulators want = a;
   want.merge(b);
   EXPECT_EQ(merged.members, 2);
-  EXPECT_EQ(merged.acc.serialize(), want.serialize());
+  EXPECT_EQ(state_bytes(merged.acc), state_bytes(want));
   ASSERT_EQ(merged.member_fields.size(), 2u);
   const auto summary = nlohmann::json::parse(slurp(dir / "merged" / "summary.json"));
   EXPECT_DOUBLE_EQ(summary["discharge_rate"].get<double>(), 72.0);
@@ -120,26 +119,51 @@ TEST(AnalysisIo, MergingMemberFoldersOnDiskEqualsSummedAccumulators) {
   fs::remove_all(dir);
 }
 
-TEST(AnalysisIo, ObserverCheckpointBlobRestoresEverySum) {
-  SimConfig cfg;
+// The observer's checkpointed state through its walk: a known set of sums restores bit for bit; a truncated or
+// corrupted state, or a grid this config does not build, is a CheckpointError (exit status 2).
+TEST(AnalysisIo, ObserverStateRestoresEverySumAndRefusesABadOne) {
+  SimConfig cfg;  // random_sums' grid: W = 12, D = 4, exit depth 1, bins of 1
+  cfg.silo_width = 12.0;
+  cfg.silo_orifice_width = 4.0;
+  cfg.silo_exit_depth = 1.0;
+  cfg.analysis_bin_width = 1.0;
   CoarseGrainObserver a(cfg), b(cfg);
-  EXPECT_NO_THROW(b.load_state(a.save_state()));  // before recording starts
-  // Fill a's accumulators through the blob route: deserialize a known set into it.
+  auto load = [](CoarseGrainObserver& o, std::string_view bytes) {
+    StateReader r(bytes, "ck.bin", "analysis observer state");
+    o.load_state(r);
+    r.expect_end();
+  };
+  auto save = [](const CoarseGrainObserver& o) {
+    StateWriter w;
+    o.save_state(w);
+    return w.bytes();
+  };
+  EXPECT_NO_THROW(load(b, save(a)));  // before recording starts
+  // A recorded state, field by field as the walk reads it: started, start step, sampling seconds, the sums.
   const CgAccumulators acc = random_sums(5, 10, 6.0);
-  std::string blob = a.save_state();
-  // Header: magic, started, start_step, sample_seconds; then the accumulator blob.
-  const int64_t started = 1, step = 12345;
-  const double seconds = 0.25;
-  std::memcpy(blob.data() + 8, &started, 8);
-  std::memcpy(blob.data() + 16, &step, 8);
-  std::memcpy(blob.data() + 24, &seconds, 8);
-  blob += acc.serialize();
-  b.load_state(blob);
-  EXPECT_EQ(b.accumulators().serialize(), acc.serialize());
-  EXPECT_EQ(b.save_state(), blob);
-  EXPECT_DOUBLE_EQ(b.sample_seconds(), seconds);
-  EXPECT_THROW(b.load_state(blob.substr(0, blob.size() - 8)), std::runtime_error);
-  EXPECT_THROW(b.load_state("garbage"), std::runtime_error);
+  StateWriter w;
+  w.flag("started", true);
+  w.value("start step", int64_t{12345});
+  w.value("sampling seconds", 0.25);
+  w.piece("accumulators", acc);
+  const std::string bytes = w.bytes();
+  load(b, bytes);
+  EXPECT_EQ(state_bytes(b.accumulators()), state_bytes(acc));  // every sum bit for bit
+  EXPECT_EQ(save(b), bytes);
+  EXPECT_DOUBLE_EQ(b.sample_seconds(), 0.25);
+  for (std::size_t keep : {std::size_t{0}, std::size_t{5}, std::size_t{40}, bytes.size() - 8})
+    EXPECT_THROW(load(b, bytes.substr(0, keep)), CheckpointError) << keep;
+  EXPECT_THROW(load(b, "garbage"), CheckpointError);
+  EXPECT_THROW(load(b, bytes + "x"), CheckpointError);  // trailing bytes
+  SimConfig other = cfg;
+  other.silo_width = 14.0;
+  CoarseGrainObserver c(other);
+  try {
+    load(c, bytes);
+    ADD_FAILURE() << "accepted the sums of another grid";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("ck.bin: analysis observer state: its grid"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

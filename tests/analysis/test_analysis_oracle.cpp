@@ -328,8 +328,9 @@ TEST(AnalysisOracle, MergeAndBlobKeepEverySumOfRealSamples) {
   EXPECT_EQ(merged.grid.ny, tall.grid.ny);
   EXPECT_EQ(merged.samples, 4);
   EXPECT_LE(worst_error(merged, o), kTol);
-  const CgAccumulators back = CgAccumulators::deserialize(merged.serialize());
-  EXPECT_EQ(back.serialize(), merged.serialize());
+  CgAccumulators back;
+  load_state_bytes(back, state_bytes(merged), "mem", "accumulators");
+  EXPECT_EQ(state_bytes(back), state_bytes(merged));
   EXPECT_EQ(worst_error(back, o), worst_error(merged, o));
 }
 

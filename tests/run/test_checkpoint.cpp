@@ -1,5 +1,5 @@
-// Owns: tests of the checkpoint format (round trip, every refusal), bitwise resume at every phase for every
-// kernel and 1-2 threads, SIGTERM/SIGKILL crash safety, and a full disk leaving the old checkpoint whole.
+// Owns: tests of the checkpoint format (round trip, every refusal, old formats, the observers' states inside),
+// bitwise resume at every phase for every kernel and 1-2 threads, SIGTERM/SIGKILL crash safety, and a full disk leaving the old checkpoint whole.
 // Not here: the bad-input table of the CLI (test_bad_input.cpp), physics guards (test_guards.cpp).
 #include <fcntl.h>
 #include <signal.h>
@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <thread>
 
@@ -113,8 +114,8 @@ class CheckpointRefusal : public ::testing::Test {
     return "(accepted)";
   }
   static void fix_checksum(std::string& b) {
-    const uint64_t sum = fnv1a64(std::string_view(b).substr(0, b.size() - 8));
-    std::memcpy(b.data() + b.size() - 8, &sum, 8);
+    const uint64_t sum = fnv1a64(std::string_view(b).substr(0, b.size() - kCheckpointTrailerBytes));
+    std::memcpy(b.data() + b.size() - kCheckpointTrailerBytes, &sum, kCheckpointTrailerBytes);
   }
   std::string good_;
 };
@@ -125,14 +126,22 @@ TEST_F(CheckpointRefusal, TruncatedAtAnyLength) {
     const std::string msg = refusal(good_.substr(0, len));
     EXPECT_NE(msg, "(accepted)") << len;
     EXPECT_NE(msg.find("ck.bin"), std::string::npos) << msg;
-    if (len >= 24) EXPECT_NE(msg.find("truncated"), std::string::npos) << len << ": " << msg;
+    if (len >= kCheckpointHeaderBytes) EXPECT_NE(msg.find("truncated"), std::string::npos) << len << ": " << msg;
   }
 }
 
+// The checkpoint file `b` with its header's format version set to `version` (through the header's walk).
+std::string with_version(std::string b, uint32_t version) {
+  CheckpointHeader h;
+  load_state_bytes(h, std::string_view(b).substr(0, kCheckpointHeaderBytes), "mem", "header");
+  h.version = version;
+  b.replace(0, kCheckpointHeaderBytes, state_bytes(h));
+  return b;
+}
+
 TEST_F(CheckpointRefusal, OtherVersionBadChecksumBadMagicTrailingBytes) {
-  std::string v = good_;
   const uint32_t other = kCheckpointFormatVersion + 1;
-  std::memcpy(v.data() + 8, &other, 4);
+  const std::string v = with_version(good_, other);
   EXPECT_NE(refusal(v).find("format version " + std::to_string(other)), std::string::npos) << refusal(v);
   std::string flipped = good_;
   flipped[good_.size() / 2] ^= 0x40;
@@ -161,6 +170,152 @@ TEST_F(CheckpointRefusal, ConsistentChecksumButBrokenFieldsAreCaught) {
   std::memcpy(b.data() + kCheckpointHeaderBytes, &huge, 8);  // config text length
   fix_checksum(b);
   EXPECT_NE(refusal(b).find("length exceeds the file"), std::string::npos) << refusal(b);
+}
+
+// Format 4 replaced the observers' own blobs: a checkpoint of format 2 or 3 (an older silodem) is refused,
+// naming the file and both versions, by the decoder and by `silodem run --resume` (exit 2, nothing written).
+TEST_F(CheckpointRefusal, Format2And3CheckpointsAreRefusedNamingTheFileAndBothVersions) {
+  ASSERT_EQ(kCheckpointFormatVersion, 4u);
+  for (uint32_t old : {2u, 3u}) {
+    const std::string msg = refusal(with_version(good_, old));
+    EXPECT_NE(msg.find("ck.bin: checkpoint format version " + std::to_string(old) +
+                       ", this silodem reads version 4 only (written by an older silodem)"),
+              std::string::npos)
+        << msg;
+  }
+  const fs::path dir = test::fresh_dir("format3");
+  fs::create_directories(dir);
+  write_file_atomic(dir / kCheckpointFileName, with_version(good_, 3));
+  const auto r = test::run_silodem("run --resume " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find((dir / kCheckpointFileName).string() + ": checkpoint format version 3, this silodem reads "
+                          "version 4 only"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "config.toml")) << "a refused resume writes nothing";
+  fs::remove_all(dir);
+}
+
+// The header is written in one place: encode_checkpoint is checkpoint_file_bytes around the payload's walk.
+TEST_F(CheckpointRefusal, TheFileIsTheHeaderThePayloadAndTheChecksum) {
+  EXPECT_EQ(checkpoint_file_bytes("").size(), kCheckpointHeaderBytes + kCheckpointTrailerBytes);
+  const CheckpointData c = decode_checkpoint(good_, "x");
+  EXPECT_EQ(checkpoint_file_bytes(state_bytes(c)), good_);
+  EXPECT_EQ(good_.substr(0, kCheckpointMagic.size()), kCheckpointMagic);
+}
+
+// A checkpoint of the recorded phase holds the observers' states (the analysis observer's sums, the snapshot
+// observer's frames); made once for the tests below: the small silo stopped half way through its recording.
+class ObserverStateInCheckpoint : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    base_ = new fs::path(test::fresh_dir("observer_state"));
+    cfg_ = new SimConfig(small_silo());
+    cfg_->output_snapshot_every = 4000;
+    const nlohmann::json full = run_quiet(*cfg_, *base_ / "full");
+    const int64_t fill = full["fill_steps"].get<int64_t>();
+    EXPECT_THROW(run_quiet(*cfg_, *base_ / "stopped", nullptr, fill + cfg_->run_transient_steps + cfg_->run_steps / 2),
+                 Interrupted);
+    good_ = new std::string(read_file(*base_ / "stopped" / kCheckpointFileName));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*base_);
+    delete base_;
+    delete cfg_;
+    delete good_;
+  }
+  // A resumable copy of the stopped run whose checkpoint has observer state k changed by `edit` (the
+  // checksum is valid: only the observer's own walk can refuse it).
+  template <class Edit>
+  static fs::path edited_run(const std::string& name, std::size_t k, Edit edit) {
+    const fs::path dir = *base_ / name;
+    fs::remove_all(dir);
+    fs::copy(*base_ / "stopped", dir, fs::copy_options::recursive);
+    CheckpointData c = decode_checkpoint(*good_, "x");
+    edit(c.observer_states.at(k));
+    write_checkpoint(dir / kCheckpointFileName, c);
+    return dir;
+  }
+  // What resuming `dir` in process refuses with (the one error type), or "(accepted)".
+  static std::string resume_refusal(const fs::path& dir) {
+    const CheckpointData c = read_checkpoint(dir / kCheckpointFileName);
+    try {
+      run_quiet(*cfg_, dir, &c);
+    } catch (const CheckpointError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  }
+  static fs::path* base_;
+  static SimConfig* cfg_;
+  static std::string* good_;
+};
+fs::path* ObserverStateInCheckpoint::base_ = nullptr;
+SimConfig* ObserverStateInCheckpoint::cfg_ = nullptr;
+std::string* ObserverStateInCheckpoint::good_ = nullptr;
+
+TEST_F(ObserverStateInCheckpoint, HoldsBothObserversAndResumesFromThem) {
+  const CheckpointData c = decode_checkpoint(*good_, "x");
+  ASSERT_EQ(c.progress.phase, RunPhase::kRecorded);
+  ASSERT_EQ(c.observer_states.size(), 2u);  // analysis, snapshots (default_observers' order)
+  const auto observers = default_observers(*cfg_);
+  EXPECT_NO_THROW(load_observer_states(c, observers));
+  CheckpointData again;
+  save_observer_states(again, observers);
+  EXPECT_EQ(again.observer_states, c.observer_states) << "a loaded state saves to the same bytes";
+  const fs::path dir = edited_run("unchanged", 0, [](std::string&) {});
+  EXPECT_EQ(resume_refusal(dir), "(accepted)");
+  EXPECT_EQ(read_json(dir / "summary.json")["state_hash"], read_json(*base_ / "full" / "summary.json")["state_hash"]);
+}
+
+// Truncated or corrupted observer states inside a checkpoint whose checksum is valid: each is a CheckpointError
+// naming the checkpoint file and the observer's state, before anything is written.
+TEST_F(ObserverStateInCheckpoint, TruncatedOrCorruptedStateIsACheckpointErrorNamingTheFile) {
+  // Where the analysis state's walk puts the grid's column and row counts: after the started flag (1 byte),
+  // start step and sampling seconds (8 each), then bin width (8), first column (4) | first row (4).
+  constexpr std::size_t kColumnsAt = 1 + 8 + 8 + 8 + 4, kRowsAt = kColumnsAt + 4 + 4;
+  // The snapshot state's frame count: after start step, open step and next snapshot (8 each).
+  constexpr std::size_t kFrameCountAt = 24;
+  struct Case {
+    const char* name;
+    std::size_t observer;
+    std::function<void(std::string&)> edit;
+    const char* says;
+  };
+  const Case cases[] = {
+      {"analysis_truncated", 0, [](std::string& s) { s.resize(s.size() - 8); },
+       "analysis observer state: quadrant sums count exceeds the file"},
+      {"analysis_empty", 0, [](std::string& s) { s.clear(); }, "analysis observer state: ends inside recording started"},
+      {"analysis_flag", 0, [](std::string& s) { s[0] = 7; }, "recording started is 7, neither 0 nor 1"},
+      {"analysis_grid", 0, [](std::string& s) { const int32_t nx = 1 << 30; std::memcpy(s.data() + kColumnsAt, &nx, 4); },
+       "analysis observer state: implausible grid"},
+      {"analysis_rows", 0, [](std::string& s) { int32_t ny; std::memcpy(&ny, s.data() + kRowsAt, 4); ++ny;
+                                                  std::memcpy(s.data() + kRowsAt, &ny, 4); },
+       "analysis observer state: bin sums count exceeds the file"},
+      {"analysis_trailing", 0, [](std::string& s) { s += "xy"; }, "analysis observer state: unread bytes"},
+      {"snapshot_truncated", 1, [](std::string& s) { s.resize(s.size() - 1); }, "snapshot observer state: ends inside"},
+      {"snapshot_frames", 1, [](std::string& s) { const uint64_t n = 1u << 30; std::memcpy(s.data() + kFrameCountAt, &n, 8); },
+       "snapshot observer state: frame count exceeds the file"},
+  };
+  for (const Case& k : cases) {
+    const fs::path dir = edited_run(k.name, k.observer, k.edit);
+    const std::string file = (dir / kCheckpointFileName).string();
+    const std::string msg = resume_refusal(dir);
+    EXPECT_NE(msg.find(file + ": corrupt checkpoint: "), std::string::npos) << k.name << ": " << msg;
+    EXPECT_NE(msg.find(k.says), std::string::npos) << k.name << ": " << msg;
+    EXPECT_FALSE(fs::exists(dir / "summary.json")) << k.name;
+  }
+}
+
+// The same through the command line: exit status 2 (bad input, as any bad checkpoint), the file named.
+TEST_F(ObserverStateInCheckpoint, CliResumeOfACorruptObserverStateExitsTwoNamingTheFile) {
+  const fs::path dir = edited_run("cli_truncated", 0, [](std::string& s) { s.resize(s.size() / 2); });
+  const auto r = test::run_silodem("run --resume " + dir.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find((dir / kCheckpointFileName).string() + ": corrupt checkpoint: analysis observer state"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
 }
 
 TEST(Checkpoint, OtherConfigIsRefusedNamingTheKeys) {
