@@ -98,6 +98,16 @@ TEST(Checkpoint, EncodeDecodeRoundTripKeepsEveryByte) {
   EXPECT_EQ(config_hash(cfg), d.config_hash);
 }
 
+// What decode_checkpoint refuses `bytes` with, or "(accepted)".
+std::string refusal_of(const std::string& bytes) {
+  try {
+    decode_checkpoint(bytes, "ck.bin");
+  } catch (const CheckpointError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
 class CheckpointRefusal : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -105,14 +115,7 @@ class CheckpointRefusal : public ::testing::Test {
     for (int k = 0; k < 10; ++k) sim.step();
     good_ = encode_checkpoint(capture_checkpoint(sim));
   }
-  static std::string refusal(const std::string& bytes) {
-    try {
-      decode_checkpoint(bytes, "ck.bin");
-    } catch (const CheckpointError& e) {
-      return e.what();
-    }
-    return "(accepted)";
-  }
+  static std::string refusal(const std::string& bytes) { return refusal_of(bytes); }
   static void fix_checksum(std::string& b) {
     const uint64_t sum = fnv1a64(std::string_view(b).substr(0, b.size() - kCheckpointTrailerBytes));
     std::memcpy(b.data() + b.size() - kCheckpointTrailerBytes, &sum, kCheckpointTrailerBytes);
@@ -284,7 +287,7 @@ TEST_F(ObserverStateInCheckpoint, TruncatedOrCorruptedStateIsACheckpointErrorNam
   };
   const Case cases[] = {
       {"analysis_truncated", 0, [](std::string& s) { s.resize(s.size() - 8); },
-       "analysis observer state: quadrant sums count exceeds the file"},
+       "analysis observer state: bin sums count exceeds the file"},  // refused before allocating
       {"analysis_empty", 0, [](std::string& s) { s.clear(); }, "analysis observer state: ends inside recording started"},
       {"analysis_flag", 0, [](std::string& s) { s[0] = 7; }, "recording started is 7, neither 0 nor 1"},
       {"analysis_grid", 0, [](std::string& s) { const int32_t nx = 1 << 30; std::memcpy(s.data() + kColumnsAt, &nx, 4); },
@@ -293,7 +296,8 @@ TEST_F(ObserverStateInCheckpoint, TruncatedOrCorruptedStateIsACheckpointErrorNam
                                                   std::memcpy(s.data() + kRowsAt, &ny, 4); },
        "analysis observer state: bin sums count exceeds the file"},
       {"analysis_trailing", 0, [](std::string& s) { s += "xy"; }, "analysis observer state: unread bytes"},
-      {"snapshot_truncated", 1, [](std::string& s) { s.resize(s.size() - 1); }, "snapshot observer state: ends inside"},
+      {"snapshot_truncated", 1, [](std::string& s) { s.resize(s.size() - 1); },
+       "snapshot observer state: frame count exceeds the file"},
       {"snapshot_frames", 1, [](std::string& s) { const uint64_t n = 1u << 30; std::memcpy(s.data() + kFrameCountAt, &n, 8); },
        "snapshot observer state: frame count exceeds the file"},
   };
@@ -316,6 +320,27 @@ TEST_F(ObserverStateInCheckpoint, CliResumeOfACorruptObserverStateExitsTwoNaming
             std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "summary.json"));
+}
+
+// The fuzz seeds (tests/fuzz/make_corpus_checkpoint.sh) are checkpoints of this format: the fill one decodes,
+// its payload seed decodes once wrapped as the fuzz target wraps it, and the recorded one carries both observers'
+// states, which load (so the fuzz target's mutations start inside the observers' parsers).
+TEST(FuzzCorpus, SeedsAreCheckpointsOfTheCurrentFormat) {
+  const fs::path dir = test::source_path("tests/fuzz/corpus_checkpoint");
+  const CheckpointData fill = read_checkpoint(dir / "n3_fill.bin");
+  EXPECT_EQ(fill.progress.phase, RunPhase::kFill);
+  const std::string payload = read_file(dir / "n3_fill_payload.bin");
+  ASSERT_FALSE(payload.empty());
+  EXPECT_EQ(payload[0] & 1, 1) << "the payload seed's first byte must be odd";
+  EXPECT_EQ(encode_checkpoint(decode_checkpoint(checkpoint_file_bytes(std::string_view(payload).substr(1)), "p")),
+            read_file(dir / "n3_fill.bin"));
+  const CheckpointData rec = read_checkpoint(dir / "n3_recorded.bin");
+  ASSERT_EQ(rec.progress.phase, RunPhase::kRecorded);
+  const SimConfig cfg = parse_config(rec.config_toml, "n3_recorded.bin");
+  const auto observers = default_observers(cfg);
+  ASSERT_EQ(observers.size(), 2u) << "the analysis and the snapshot observer";
+  EXPECT_NO_THROW(load_observer_states(rec, observers));
+  EXPECT_NE(refusal_of(read_file(dir / "truncated.bin")).find("truncated"), std::string::npos);
 }
 
 TEST(Checkpoint, OtherConfigIsRefusedNamingTheKeys) {
