@@ -461,7 +461,8 @@ void CgAccumulators::walk(V& v) {
   if constexpr (V::kLoading) {
     constexpr int kMaxSide = 1 << 20;  // [bins] far beyond any silo's grid
     if (!(grid.w > 0.0) || !std::isfinite(grid.w) || grid.nx <= 0 || grid.ny <= 0 || grid.nx > kMaxSide ||
-        grid.ny > kMaxSide || std::abs(grid.k_min) > kMaxSide || std::abs(grid.l_min) > kMaxSide)
+        grid.ny > kMaxSide || grid.k_min < -kMaxSide || grid.k_min > kMaxSide || grid.l_min < -kMaxSide ||
+        grid.l_min > kMaxSide)
       v.fail("implausible grid (" + std::to_string(grid.nx) + " x " + std::to_string(grid.ny) + " bins)");
     if (samples < 0) v.fail("negative sample count");
     v.need("bin sums", grid.size(), kStride * sizeof(double));
