@@ -62,24 +62,22 @@ void CoarseGrainObserver::on_sample(const SampleView& view) {
 }
 
 void CoarseGrainObserver::on_finish(const Simulation& sim, const std::filesystem::path& out_dir,
-                                    nlohmann::json& summary) {
+                                    const RunSummary& run, nlohmann::json& added) {
   if (!started_) return;
   StoredFields st;
   st.acc = acc_;
   st.params = field_params(cfg_);
   st.config_toml = cfg_.to_toml();
-  st.kernel = summary.contains("kernel") && summary["kernel"].is_string() ? summary["kernel"].get<std::string>() : "";
+  st.kernel = run.kernel;
   st.members = 1;
   write_analysis_outputs(out_dir, st);
   std::vector<int64_t> steps;
   for (const ExitEvent& e : sim.exits()) steps.push_back(e.step);
   const double se = discharge_rate_batch_se(steps, start_step_, sim.step_count(), cfg_.time_dt, kDischargeBatches);
-  summary["discharge_rate_se"] = std::isfinite(se) ? nlohmann::json(se) : nlohmann::json(nullptr);
-  double recorded = 0.0;
-  if (summary.contains("wall_seconds") && summary["wall_seconds"].contains("recorded"))
-    recorded = summary["wall_seconds"]["recorded"].get<double>();
-  summary["sampling_overhead"] = recorded > 0 ? nlohmann::json(sample_seconds_ / recorded) : nlohmann::json(nullptr);
-  summary["analysis"] = {{"samples", acc_.samples},
+  added["discharge_rate_se"] = std::isfinite(se) ? nlohmann::json(se) : nlohmann::json(nullptr);
+  const double recorded = run.wall_seconds.recorded;
+  added["sampling_overhead"] = recorded > 0 ? nlohmann::json(sample_seconds_ / recorded) : nlohmann::json(nullptr);
+  added["analysis"] = {{"samples", acc_.samples},
                          {"sample_seconds", sample_seconds_},
                          {"bin_width", acc_.grid.w},
                          {"bins", {{"nx", acc_.grid.nx}, {"ny", acc_.grid.ny}}},

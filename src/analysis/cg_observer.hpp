@@ -28,7 +28,8 @@ class CoarseGrainObserver final : public RunObserver {
   explicit CoarseGrainObserver(const SimConfig& cfg) : cfg_(cfg) {}
   void on_recording_start(const Simulation& sim) override;
   void on_sample(const SampleView& view) override;
-  void on_finish(const Simulation& sim, const std::filesystem::path& out_dir, nlohmann::json& summary) override;
+  void on_finish(const Simulation& sim, const std::filesystem::path& out_dir, const RunSummary& run,
+                 nlohmann::json& added) override;
   std::string save_state() const override;
   void load_state(std::string_view blob) override;
 

@@ -114,7 +114,7 @@ void analyze_directory(const std::filesystem::path& dir) {
     if (e.is_directory() && is_member(e.path().filename().string())) member_dirs.push_back(e.path());
   std::sort(member_dirs.begin(), member_dirs.end());
   if (!member_dirs.empty()) {
-    merge_members(member_dirs, dir / "merged");
+    merge_members(member_dirs, dir / kMergedDirName);
     return;
   }
   const StoredFields stored = read_fields_h5(dir / "fields.h5");

@@ -6,6 +6,8 @@
 
 namespace dem::analysis {
 
+inline constexpr const char* kMergedDirName = "merged";  // an ensemble's merged results: DIR/merged
+
 // Merges the accumulators stored in each member folder (fields.h5, summary.json) into merged_dir:
 // fields.h5, tables/*.csv, summary.json with `members`, `discharge_rate`, `discharge_rate_se`.
 // Per-member quantities (h_e, v_e, ...) get their mean and standard error across members.

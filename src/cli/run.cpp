@@ -1,6 +1,6 @@
 // Owns: `silodem run [CONFIG] [--out DIR] [--resume DIR] [--set k=v]... [--seed S] [--threads N] [--kernel K]
 // [--stop-at-step S]`: resolving and checking the config (and the checkpoint) before anything is written.
-// Not here: the run itself (run_driver.cpp), the checkpoint format (checkpoint.cpp).
+// One process per run folder (core/folder_lock.hpp). Not here: the run itself (run_driver.cpp), the checkpoint format.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -18,6 +18,8 @@
 #include "run/checkpoint.hpp"
 #include "cli/cli.hpp"
 #include "core/config.hpp"
+#include "core/folder_lock.hpp"
+#include "core/io.hpp"
 #include "kernels/contact_kernel.hpp"
 #include "cli/default_observers.hpp"
 #include "run/run_driver.hpp"
@@ -68,9 +70,9 @@ void register_run(CLI::App& app, Action& action) {
         const fs::path file = checkpoint_path(*resume);
         ck_name = file.string();
         std::error_code ec;
-        if (!fs::exists(file, ec) && fs::exists(fs::path(*resume) / "summary.json", ec))
-          throw ConfigError(*resume + ": the run has finished (summary.json is there, its checkpoint is removed); "
-                            "nothing to resume");
+        if (!fs::exists(file, ec) && fs::exists(fs::path(*resume) / kSummaryFileName, ec))
+          throw ConfigError(*resume + ": the run has finished (" + kSummaryFileName +
+                            " is there, its checkpoint is removed); nothing to resume");
         ck = read_checkpoint(file);
         const fs::path run_dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
         if (out_opt->count() > 0 && !fs::equivalent(fs::path(*out_dir), run_dir, ec))
@@ -94,8 +96,11 @@ void register_run(CLI::App& app, Action& action) {
                        "silodem: warning: the checkpoint ran kernel %s, this run uses %s: the result will not be "
                        "bitwise identical to an uninterrupted run\n",
                        ck->kernel.c_str(), std::string(k.name).c_str());
-        remove_stale_temporaries(out);
       }
+      // One process per run folder: a second run (or resume) there would interleave its files with this one's.
+      ensure_directory(out);
+      lock_folder(out, "run is writing");
+      if (ck) remove_stale_temporaries(out);
       RunOptions opts;
       opts.resume = ck ? &*ck : nullptr;
       opts.stop_at_step = *stop_at;

@@ -1,6 +1,7 @@
-// Owns: an ensemble of independent members of one config: seeds, scheduling (local processes or MPI ranks),
-// atomic member folders, resume, progress, and the final merge call. Not here: one member's run
-// (run_driver.cpp), the merge itself (analysis/ensemble_merge.hpp).
+// Owns: the ensemble's API: an ensemble of independent members of one config (seeds, scheduling on local processes
+// or MPI ranks, atomic member folders, resume, the final merge call). Not here: its parts (ensemble.cpp's run_ensemble,
+// member_folder.*, ensemble_identity.*, member_process.*, ensemble_progress.*, local_scheduler.cpp,
+// rank_scheduler.cpp), one member's run (run_driver.cpp), the merge itself (analysis/ensemble_merge.hpp).
 #pragma once
 #include <cstdint>
 #include <filesystem>

@@ -3,7 +3,6 @@
 #include "ensemble/piles.hpp"
 
 #include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -20,6 +19,7 @@
 #include <toml++/toml.h>
 
 #include "core/fnv1a.hpp"
+#include "core/folder_lock.hpp"
 #include "core/io.hpp"
 #include "kernels/contact_kernel.hpp"
 #include "run/run_driver.hpp"
@@ -34,22 +34,6 @@ constexpr const char* kKeyFileName = "pile.toml";      // the pile's key, as tex
 constexpr const char* kConfigFileName = "config.toml";  // the member config it was filled with (its D is one of many)
 
 fs::path pile_tmp(const fs::path& piles_dir, const std::string& id) { return piles_dir / (id + ".tmp"); }
-
-// Exclusive lock on piles_dir/.lock for the process's lifetime: two studies filling one folder would race.
-void lock_piles(const fs::path& piles_dir) {
-  static std::mutex m;
-  static std::vector<std::string> locked;  // once per folder per process (a study runs make_piles per case)
-  const std::lock_guard<std::mutex> g(m);
-  const std::string key = fs::absolute(piles_dir).lexically_normal().string();
-  for (const auto& l : locked)
-    if (l == key) return;
-  const fs::path lock = piles_dir / ".lock";
-  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw OutputError(lock.string() + ": cannot create lock file");
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
-    throw ConfigError(piles_dir.string() + ": another silodem study is filling piles in this folder");
-  locked.push_back(key);  // fd stays open (and locked) until exit
-}
 
 // Temporary files a killed process left behind (write_file_atomic's NAME.tmp.PID); never a result.
 void remove_stale_temporaries(const fs::path& dir) {
@@ -165,7 +149,7 @@ int make_piles(const std::vector<PileJob>& jobs, const fs::path& piles_dir, cons
     failure = e.what();
   }
   if (!mpi_all_ok(failure.empty())) throw OutputError(failure.empty() ? piles_dir.string() + ": refused by rank 0" : failure);
-  if (!world.active) lock_piles(piles_dir);  // ConfigError: another study fills them
+  if (!world.active) lock_folder(piles_dir / kLockFileName, "study is filling piles");  // ConfigError: another does
   try {
     for (std::size_t j = world.rank; j < jobs.size(); j += world.size)
       if (!pile_finished(piles_dir, jobs[j].id)) todo.push_back(&jobs[j]);

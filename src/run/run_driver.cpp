@@ -17,6 +17,7 @@
 #include "core/io.hpp"
 #include "core/provenance.hpp"
 #include "run/progress.hpp"
+#include "run/run_summary.hpp"
 #include "run/signals.hpp"
 #include "sim/state_hash.hpp"
 
@@ -178,120 +179,178 @@ int64_t settle_fill(Simulation& sim, bool quiet) {
   return fill_loop(sim, 0, quiet, [](int64_t) {});
 }
 
+namespace {
+
+// The one place a phase begins: its counter of steps starts again at 0.
+void begin_phase(RunProgressState& st, RunPhase phase) {
+  st.phase = phase;
+  st.phase_steps = 0;
+}
+
+// The fill phase from st.phase_steps on (fill_loop), under the hooks' guards and checkpoints: sets fill_steps,
+// adds the wall time. Written once for a member (MemberRun::fill) and a shared pile (fill_pile).
+void fill_with_hooks(Simulation& sim, RunProgressState& st, StepHooks& hooks, bool quiet) {
+  const auto t0 = Clock::now();
+  st.fill_steps = fill_loop(sim, st.phase_steps, quiet, [&](int64_t k) {
+    st.phase_steps = k;
+    hooks.after_step(t0);
+  });
+  st.wall_fill += seconds_since(t0);
+  st.phase_steps = st.fill_steps;
+}
+
+// One member's run, phase by phase (run_member calls them in order): restore_or_create, announce, fill,
+// transient (or resume_observers when resumed in the recorded phase), recorded, finish.
+class MemberRun {
+ public:
+  MemberRun(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
+            std::vector<std::unique_ptr<RunObserver>> observers)
+      : cfg_(cfg), out_dir_(out_dir), opts_(opts), observers_(std::move(observers)), sim_(restore_or_create()),
+        hooks_(sim_, st_, observers_, out_dir_, opts_) {}
+
+  // The resolved config first: a run dir always says what it is running. Then the observers, the banner.
+  void announce() {
+    ensure_directory(out_dir_);
+    write_file_atomic(out_dir_ / kRunConfigFileName, cfg_.to_toml());
+    for (auto& o : observers_) o->on_start(out_dir_);
+    if (opts_.quiet) return;
+    std::fprintf(stderr, "silodem: N = %zu, W = %g, D = %g, dt = %g, kernel = %s, threads = %lld, seed = %lld\n",
+                 sim_.particles().size(), cfg_.silo_width, cfg_.silo_orifice_width, cfg_.time_dt,
+                 std::string(sim_.kernel().name).c_str(), static_cast<long long>(cfg_.run_threads),
+                 static_cast<long long>(cfg_.run_seed));
+    if (opts_.resume && settled_pile(st_))
+      std::fprintf(stderr, "silodem: starting from the settled pile %s (%lld fill steps)\n",
+                   st_.fill_source.empty() ? "of the checkpoint" : st_.fill_source.c_str(),
+                   static_cast<long long>(st_.fill_steps));
+    else if (opts_.resume)
+      std::fprintf(stderr, "silodem: resuming at step %lld (%s phase, %lld steps into it)\n",
+                   static_cast<long long>(sim_.step_count()), phase_name(st_.phase),
+                   static_cast<long long>(st_.phase_steps));
+  }
+
+  void fill() {
+    if (st_.phase != RunPhase::kFill) return;
+    // A start from a settled pile has its fill done: its fill_steps and wall_fill are the pile's.
+    if (!settled_pile(st_)) fill_with_hooks(sim_, st_, hooks_, opts_.quiet);
+    // Both ways the next step rebuilds the neighbour list (the opening changes the walls; a restored
+    // Simulation rebuilds first), so a member started from a pile steps bitwise as one that filled it.
+    sim_.open_orifice();
+    st_.domain_top = std::max(st_.domain_top, sim_.band_lo() + cfg_.insertion_band_height);
+    begin_phase(st_, RunPhase::kTransient);
+  }
+
+  // The transient steps, then the observers start recording; a run resumed in its recorded phase instead has
+  // its observers continue from their saved state (resume_observers).
+  void transient_or_resume_observers() {
+    if (st_.phase != RunPhase::kTransient) return resume_observers();
+    run_phase(sim_, st_, cfg_.run_transient_steps, st_.wall_transient, hooks_, opts_.quiet);
+    st_.exits_before_recording = sim_.exits().size();
+    for (auto& o : observers_) o->on_recording_start(sim_);
+    begin_phase(st_, RunPhase::kRecorded);
+  }
+
+  void recorded() {
+    if (!observers_.empty())
+      sim_.set_sampler(cfg_.analysis_sample_every, [this](const SampleView& v) {
+        for (auto& o : observers_) o->on_sample(v);
+      });
+    run_phase(sim_, st_, cfg_.run_steps, st_.wall_recorded, hooks_, opts_.quiet);
+  }
+
+  // The observers' outputs, discharge.csv and summary.json; then the checkpoint (up to MBs per member) is of
+  // no further use. Returns summary.json's content.
+  nlohmann::json finish() {
+    const RunSummary run = summarize();
+    nlohmann::json added = nlohmann::json::object();
+    for (auto& o : observers_) o->on_finish(sim_, out_dir_, run, added);
+    const nlohmann::json summary = summary_json(run, added);
+    write_file_atomic(out_dir_ / kDischargeFileName, discharge_csv(sim_));
+    write_file_atomic(out_dir_ / kSummaryFileName, summary.dump(2) + "\n");
+    std::error_code ec;
+    std::filesystem::remove(out_dir_ / kCheckpointFileName, ec);
+    return summary;
+  }
+
+ private:
+  // From the checkpoint (refusing one it cannot step before anything is written) or from the config.
+  Simulation& restore_or_create() {
+    if (opts_.resume) {
+      sim_slot_.emplace(restore_simulation(cfg_, *opts_.resume, (out_dir_ / kCheckpointFileName).string()));
+      st_ = opts_.resume->progress;
+      // A start from a shared pile (ensemble/piles.hpp) is not a resume: the member has done nothing yet.
+      if (!settled_pile(st_)) st_.resumes.push_back(sim_slot_->step_count());
+    } else {
+      sim_slot_.emplace(cfg_);
+      st_.domain_top = sim_slot_->pile_top();
+    }
+    return *sim_slot_;
+  }
+
+  // Resumed inside the recorded phase: the observers continue from their saved state.
+  void resume_observers() {
+    const auto& blobs = opts_.resume->observer_states;
+    if (blobs.size() != observers_.size())
+      throw CheckpointError("checkpoint holds " + std::to_string(blobs.size()) + " observer states, this run has " +
+                            std::to_string(observers_.size()) + " observers (another silodem version?)");
+    for (std::size_t k = 0; k < observers_.size(); ++k) observers_[k]->load_state(blobs[k]);
+  }
+
+  RunSummary summarize() const {
+    RunSummary r;
+    const double recorded_time = static_cast<double>(cfg_.run_steps) * cfg_.time_dt;
+    const std::size_t exits_before = st_.exits_before_recording;
+    r.exits_recorded = sim_.exits().size() - exits_before;
+    double mass_recorded = 0.0;
+    for (std::size_t k = exits_before; k < sim_.exits().size(); ++k) mass_recorded += sim_.exits()[k].mass;
+    const double steps_after_fill = static_cast<double>(cfg_.run_transient_steps + cfg_.run_steps);
+    r.particles = sim_.particles().size();
+    r.steps = cfg_.run_steps;
+    r.transient_steps = cfg_.run_transient_steps;
+    r.fill_steps = st_.fill_steps;
+    r.fill_source = st_.fill_source.empty() ? std::string("own") : st_.fill_source;
+    r.dt = cfg_.time_dt;
+    r.seed = cfg_.run_seed;
+    r.kernel = std::string(sim_.kernel().name);
+    r.threads = cfg_.run_threads;
+    r.orifice_width = cfg_.silo_orifice_width;
+    r.width = cfg_.silo_width;
+    r.discharge_rate = recorded_time > 0 ? static_cast<double>(r.exits_recorded) / recorded_time : 0.0;
+    r.discharge_mass_rate = recorded_time > 0 ? mass_recorded / recorded_time : 0.0;
+    r.particle_steps_per_second =
+        steps_after_fill * static_cast<double>(sim_.particles().size()) / (st_.wall_transient + st_.wall_recorded);
+    r.wall_seconds = {st_.wall_fill, st_.wall_transient, st_.wall_recorded};
+    r.neighbor_builds = st_.neighbor_builds + sim_.neighbor_list().builds;
+    r.insertion_band_lo = sim_.band_lo();
+    r.state_hash = hash_hex(state_hash(sim_.particles()));
+    r.resumes = st_.resumes;
+    r.provenance = provenance_fields();
+    return r;
+  }
+
+  const SimConfig& cfg_;
+  const std::filesystem::path& out_dir_;
+  const RunOptions& opts_;
+  std::vector<std::unique_ptr<RunObserver>> observers_;
+  RunProgressState st_;
+  std::optional<Simulation> sim_slot_;
+  Simulation& sim_;
+  StepHooks hooks_;
+};
+
+}  // namespace
+
 nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
                           std::vector<std::unique_ptr<RunObserver>> observers) {
-  RunProgressState st;
-  std::optional<Simulation> sim_slot;
-  if (opts.resume) {  // refuses a checkpoint it cannot step before anything is written
-    sim_slot.emplace(restore_simulation(cfg, *opts.resume, (out_dir / kCheckpointFileName).string()));
-    st = opts.resume->progress;
-    // A start from a shared pile (ensemble/piles.hpp) is not a resume: the member has done nothing yet.
-    if (!settled_pile(st)) st.resumes.push_back(sim_slot->step_count());
-  } else {
-    sim_slot.emplace(cfg);
-    st.domain_top = sim_slot->pile_top();
-  }
-  Simulation& sim = *sim_slot;
-  ensure_directory(out_dir);
-  // The resolved config first: a run dir always says what it is running.
-  write_file_atomic(out_dir / "config.toml", cfg.to_toml());
-  for (auto& o : observers) o->on_start(out_dir);
-  if (!opts.quiet) {
-    std::fprintf(stderr, "silodem: N = %zu, W = %g, D = %g, dt = %g, kernel = %s, threads = %lld, seed = %lld\n",
-                 sim.particles().size(), cfg.silo_width, cfg.silo_orifice_width, cfg.time_dt,
-                 std::string(sim.kernel().name).c_str(), static_cast<long long>(cfg.run_threads),
-                 static_cast<long long>(cfg.run_seed));
-    if (opts.resume && settled_pile(st))
-      std::fprintf(stderr, "silodem: starting from the settled pile %s (%lld fill steps)\n",
-                   st.fill_source.empty() ? "of the checkpoint" : st.fill_source.c_str(),
-                   static_cast<long long>(st.fill_steps));
-    else if (opts.resume)
-      std::fprintf(stderr, "silodem: resuming at step %lld (%s phase, %lld steps into it)\n",
-                   static_cast<long long>(sim.step_count()), phase_name(st.phase),
-                   static_cast<long long>(st.phase_steps));
-  }
-  StepHooks hooks(sim, st, observers, out_dir, opts);
-  auto start_recording = [&] {
-    if (!observers.empty())
-      sim.set_sampler(cfg.analysis_sample_every, [&observers](const SampleView& v) {
-        for (auto& o : observers) o->on_sample(v);
-      });
-  };
-  nlohmann::json summary;
+  MemberRun run(cfg, out_dir, opts, std::move(observers));
+  run.announce();
   try {
-    if (st.phase == RunPhase::kFill) {
-      if (!settled_pile(st)) {  // else it starts from a settled pile: its fill_steps and wall_fill are the pile's
-        const auto t0 = Clock::now();
-        st.fill_steps = fill_loop(sim, st.phase_steps, opts.quiet, [&](int64_t k) {
-          st.phase_steps = k;
-          hooks.after_step(t0);
-        });
-        st.wall_fill += seconds_since(t0);
-        st.phase_steps = st.fill_steps;
-      }
-      // Both ways the next step rebuilds the neighbour list (the opening changes the walls; a restored
-      // Simulation rebuilds first), so a member started from a pile steps bitwise as one that filled it.
-      sim.open_orifice();
-      st.domain_top = std::max(st.domain_top, sim.band_lo() + cfg.insertion_band_height);
-      st.phase = RunPhase::kTransient;
-      st.phase_steps = 0;
-    }
-    if (st.phase == RunPhase::kTransient) {
-      run_phase(sim, st, cfg.run_transient_steps, st.wall_transient, hooks, opts.quiet);
-      st.exits_before_recording = sim.exits().size();
-      for (auto& o : observers) o->on_recording_start(sim);
-      st.phase = RunPhase::kRecorded;
-      st.phase_steps = 0;
-    } else {  // resumed inside the recorded phase: the observers continue from their saved state
-      const auto& blobs = opts.resume->observer_states;
-      if (blobs.size() != observers.size())
-        throw CheckpointError("checkpoint holds " + std::to_string(blobs.size()) + " observer states, this run has " +
-                              std::to_string(observers.size()) + " observers (another silodem version?)");
-      for (std::size_t k = 0; k < observers.size(); ++k) observers[k]->load_state(blobs[k]);
-    }
-    start_recording();
-    run_phase(sim, st, cfg.run_steps, st.wall_recorded, hooks, opts.quiet);
-    const double recorded_time = static_cast<double>(cfg.run_steps) * cfg.time_dt;
-    const std::size_t exits_before = st.exits_before_recording;
-    const std::size_t exits_recorded = sim.exits().size() - exits_before;
-    double mass_recorded = 0.0;
-    for (std::size_t k = exits_before; k < sim.exits().size(); ++k) mass_recorded += sim.exits()[k].mass;
-    const double steps_after_fill = static_cast<double>(cfg.run_transient_steps + cfg.run_steps);
-    summary = {
-        {"particles", sim.particles().size()},
-        {"steps", cfg.run_steps},
-        {"transient_steps", cfg.run_transient_steps},
-        {"fill_steps", st.fill_steps},
-        {"fill_source", st.fill_source.empty() ? std::string("own") : st.fill_source},
-        {"dt", cfg.time_dt},
-        {"seed", cfg.run_seed},
-        {"kernel", std::string(sim.kernel().name)},
-        {"threads", cfg.run_threads},
-        {"orifice_width", cfg.silo_orifice_width},
-        {"width", cfg.silo_width},
-        {"exits_recorded", exits_recorded},
-        {"discharge_rate", recorded_time > 0 ? static_cast<double>(exits_recorded) / recorded_time : 0.0},
-        {"discharge_mass_rate", recorded_time > 0 ? mass_recorded / recorded_time : 0.0},
-        {"particle_steps_per_second", steps_after_fill * static_cast<double>(sim.particles().size()) /
-                                          (st.wall_transient + st.wall_recorded)},
-        {"wall_seconds", {{"fill", st.wall_fill}, {"transient", st.wall_transient}, {"recorded", st.wall_recorded}}},
-        {"neighbor_builds", st.neighbor_builds + sim.neighbor_list().builds},
-        {"insertion_band_lo", sim.band_lo()},
-        {"state_hash", hash_hex(state_hash(sim.particles()))},
-        {"resumes", st.resumes},  // steps this run resumed from a checkpoint at; [] if never interrupted
-    };
+    run.fill();
+    run.transient_or_resume_observers();
+    run.recorded();
   } catch (const InsertionError& e) {
     throw RunError(e.what());
   }
-  // What made this result (`silodem --version`, the machine, the invocation); kernel and threads are above.
-  for (const auto& [key, value] : provenance_fields()) summary[key] = value;
-  for (auto& o : observers) o->on_finish(sim, out_dir, summary);
-  write_file_atomic(out_dir / "discharge.csv", discharge_csv(sim));
-  write_file_atomic(out_dir / "summary.json", summary.dump(2) + "\n");
-  // The results are whole now; the checkpoint (up to MBs per member) is of no further use.
-  std::error_code ec;
-  std::filesystem::remove(out_dir / kCheckpointFileName, ec);
-  return summary;
+  return run.finish();
 }
 
 RunProgressState fill_pile(const SimConfig& cfg, const std::filesystem::path& work_dir,
@@ -313,17 +372,11 @@ RunProgressState fill_pile(const SimConfig& cfg, const std::filesystem::path& wo
   ensure_directory(work_dir);
   const std::vector<std::unique_ptr<RunObserver>> no_observers;
   StepHooks hooks(sim, st, no_observers, work_dir, opts);
-  const auto t0 = Clock::now();
   try {
-    st.fill_steps = fill_loop(sim, st.phase_steps, opts.quiet, [&](int64_t k) {
-      st.phase_steps = k;
-      hooks.after_step(t0);
-    });
+    fill_with_hooks(sim, st, hooks, opts.quiet);
   } catch (const InsertionError& e) {
     throw RunError(e.what());
   }
-  st.wall_fill += seconds_since(t0);
-  st.phase_steps = st.fill_steps;
   if (auto v = check_physics(sim, st.domain_top)) throw RunError("settled pile: " + v->message());
   CheckpointData c = capture_checkpoint(sim);
   c.progress = st;

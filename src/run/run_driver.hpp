@@ -11,6 +11,7 @@
 #include "core/config.hpp"
 #include "core/errors.hpp"
 #include "run/run_observer.hpp"
+#include "run/run_summary.hpp"
 
 namespace dem {
 
@@ -29,6 +30,10 @@ struct RunOptions {
 // the skin rule's (about one per 100-200 steps). Changing it changes every run's trajectory in the last bits.
 constexpr int64_t kCheckpointGridSteps = 1000;  // [steps]
 constexpr double kCheckpointWallSeconds = 600.0;  // [s] interval when run.checkpoint_every = 0
+
+// A run folder's plain outputs (beside checkpoint.hpp's kCheckpointFileName and run_summary.hpp's kSummaryFileName).
+inline constexpr const char* kRunConfigFileName = "config.toml";    // the resolved config, written first
+inline constexpr const char* kDischargeFileName = "discharge.csv";  // one row per exit
 
 // Runs cfg into out_dir (created); returns summary.json's content. Throws RunError / OutputError, and
 // Interrupted after writing a checkpoint on SIGINT/SIGTERM (when a StopSignalScope is alive).

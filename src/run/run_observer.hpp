@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "run/run_summary.hpp"
 #include "sim/simulation.hpp"
 
 namespace dem {
@@ -22,8 +23,10 @@ class RunObserver {
   virtual void on_start(const std::filesystem::path& /*out_dir*/) {}
   virtual void on_recording_start(const Simulation&) {}
   virtual void on_sample(const SampleView&) {}
-  // Writes this observer's outputs into out_dir (atomically) and adds its keys to summary.json.
-  virtual void on_finish(const Simulation&, const std::filesystem::path& /*out_dir*/, nlohmann::json& /*summary*/) {}
+  // Writes this observer's outputs into out_dir (atomically) and puts its own keys for summary.json into `added`;
+  // the run's own values are in `run` (summary.json holds both: run_summary.hpp summary_json).
+  virtual void on_finish(const Simulation&, const std::filesystem::path& /*out_dir*/, const RunSummary& /*run*/,
+                         nlohmann::json& /*added*/) {}
   // Checkpoint support: everything needed to continue exactly, including what it has already written (a
   // resumed run rewrites anything written after the checkpoint, byte for byte, from the same state).
   virtual std::string save_state() const { return {}; }

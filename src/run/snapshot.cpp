@@ -98,7 +98,8 @@ void SnapshotObserver::load_state(std::string_view blob) {
   if (pos != blob.size()) bad("trailing bytes");
 }
 
-void SnapshotObserver::on_finish(const Simulation& sim, const fs::path& out_dir, nlohmann::json& summary) {
+void SnapshotObserver::on_finish(const Simulation& sim, const fs::path& out_dir, const RunSummary& /*run*/,
+                                 nlohmann::json& added) {
   if (every_ <= 0) return;
   ensure_directory(out_dir / "snapshots");
   std::ostringstream pvd;
@@ -116,7 +117,7 @@ void SnapshotObserver::on_finish(const Simulation& sim, const fs::path& out_dir,
   CsvWriter csv({"x", "y", "r", "reinserted"}, kSnapshotCsvDigits);
   for (std::size_t i = 0; i < p.size(); ++i) csv.row({p.x[i], p.y[i], p.radius[i], static_cast<double>(p.reinserted[i])});
   write_file_atomic(out_dir / "snapshot.csv", csv.str());
-  summary["snapshots"] = frames_.size();
+  added["snapshots"] = frames_.size();
 }
 
 std::unique_ptr<RunObserver> make_snapshot_observer(const SimConfig& cfg) {

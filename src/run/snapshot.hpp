@@ -19,7 +19,8 @@ class SnapshotObserver : public RunObserver {
   void on_start(const std::filesystem::path& out_dir) override;
   void on_recording_start(const Simulation& sim) override;
   void on_sample(const SampleView& v) override;
-  void on_finish(const Simulation& sim, const std::filesystem::path& out_dir, nlohmann::json& summary) override;
+  void on_finish(const Simulation& sim, const std::filesystem::path& out_dir, const RunSummary& run,
+                 nlohmann::json& added) override;
   std::string save_state() const override;
   void load_state(std::string_view blob) override;  // CheckpointError on a malformed blob
 

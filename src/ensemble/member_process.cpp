@@ -1,0 +1,49 @@
+// Owns: spawn_member and tail_of_log (member_process.hpp), self_executable (ensemble.hpp).
+// Not here: the child-process mechanics (core/child_process.cpp), scheduling.
+#include "ensemble/member_process.hpp"
+
+#include <vector>
+
+#include "core/child_process.hpp"
+#include "core/errors.hpp"
+#include "core/io.hpp"
+#include "ensemble/ensemble.hpp"
+#include "ensemble/member_folder.hpp"
+
+namespace dem {
+namespace fs = std::filesystem;
+
+fs::path self_executable() { return fs::read_symlink("/proc/self/exe"); }
+
+namespace ensemble_detail {
+
+constexpr std::size_t kLogTailChars = 600;  // of a failed member's log, in the ensemble's error message
+
+pid_t spawn_member(const fs::path& exe, const fs::path& dir, int k, bool resume) {
+  const fs::path tmp = member_tmp(dir, k);
+  ChildSpec spec;
+  spec.exe = exe;
+  spec.args = resume ? std::vector<std::string>{"run", "--resume", tmp.string()}
+                     : std::vector<std::string>{"run", (tmp / kMemberInputFileName).string(), "--out", tmp.string()};
+  spec.log = member_log(dir, k);
+  spec.append_log = resume;
+  // Its own process group: a Ctrl-C at the terminal reaches the scheduler alone, which forwards it once (a
+  // member getting it twice, from the terminal and the scheduler, would die at once without a checkpoint).
+  spec.own_process_group = true;
+  const pid_t pid = spawn_child(spec);
+  if (pid < 0) throw RunError("cannot fork a member process");
+  return pid;
+}
+
+std::string tail_of_log(const fs::path& log) {
+  try {
+    std::string s = read_file(log);
+    if (s.size() > kLogTailChars) s = "..." + s.substr(s.size() - kLogTailChars);
+    return s;
+  } catch (const std::exception&) {
+    return "(no log)";
+  }
+}
+
+}  // namespace ensemble_detail
+}  // namespace dem
