@@ -12,6 +12,7 @@
 #include "core/config.hpp"
 #include "core/io.hpp"
 #include "core/provenance.hpp"
+#include "run/run_summary.hpp"
 
 namespace dem::analysis {
 
@@ -46,7 +47,7 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
     members.push_back(read_fields_h5(dir / "fields.h5"));
     if (members.back().members != 1)
       throw ConfigError((dir / "fields.h5").string() + ": holds a merged ensemble, not one member");
-    const auto summary_path = dir / "summary.json";
+    const auto summary_path = dir / kSummaryFileName;
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(read_file(summary_path));
@@ -99,7 +100,7 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
   summary["kernel"] = merged.kernel;
   for (const auto& [key, value] : provenance_fields()) summary[key] = value;  // the merging process's
   summary["resumes"] = resumes;
-  write_file_atomic(merged_dir / "summary.json", summary.dump(2) + "\n");
+  write_file_atomic(merged_dir / kSummaryFileName, summary.dump(2) + "\n");
 }
 
 void analyze_directory(const std::filesystem::path& dir) {

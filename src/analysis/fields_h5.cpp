@@ -7,6 +7,7 @@
 #include <hdf5_hl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <utility>
@@ -138,8 +139,9 @@ void fsync_path(const std::filesystem::path& p) {
   const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw OutputError(p.string() + ": cannot reopen to flush");
   const int st = ::fsync(fd);
+  const int err = errno;
   ::close(fd);
-  if (st != 0) throw OutputError(p.string() + ": cannot flush");
+  if (st != 0) throw OutputError(p.string() + ": cannot flush: " + std::strerror(err));
 }
 
 }  // namespace
@@ -226,7 +228,12 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
     std::filesystem::remove(tmp);
     throw;
   }
-  fsync_path(tmp);
+  try {
+    fsync_path(tmp);
+  } catch (...) {
+    std::filesystem::remove(tmp);  // never a half-written temporary beside the results
+    throw;
+  }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     std::filesystem::remove(tmp);
     throw OutputError(path.string() + ": cannot rename into place");

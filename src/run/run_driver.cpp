@@ -173,14 +173,6 @@ int64_t fill_loop(Simulation& sim, int64_t done, bool quiet, AfterStep after_ste
   throw RunError(fill_failure(sim));
 }
 
-}  // namespace
-
-int64_t settle_fill(Simulation& sim, bool quiet) {
-  return fill_loop(sim, 0, quiet, [](int64_t) {});
-}
-
-namespace {
-
 // The one place a phase begins: its counter of steps starts again at 0.
 void begin_phase(RunProgressState& st, RunPhase phase) {
   st.phase = phase;
@@ -338,6 +330,10 @@ class MemberRun {
 };
 
 }  // namespace
+
+int64_t settle_fill(Simulation& sim, bool quiet) {
+  return fill_loop(sim, 0, quiet, [](int64_t) {});
+}
 
 nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
                           std::vector<std::unique_ptr<RunObserver>> observers) {
