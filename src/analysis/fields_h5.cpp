@@ -35,7 +35,15 @@ struct Id {  // closes an HDF5 handle with the matching H5*close
 struct QuietHdf5 {
   H5E_auto2_t func = nullptr;
   void* data = nullptr;
-  QuietHdf5() { H5Eget_auto2(H5E_DEFAULT, &func, &data); H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+  QuietHdf5() {
+    // No HDF5 clean-up at exit: after a failed write (a full disk) the file cannot be closed, and the library's
+    // exit handler crashes closing it again (SIGSEGV in H5F__close_cb, exit 139 instead of the error's exit 1).
+    // Every file here is closed explicitly, so the handler has nothing else to do.
+    static const herr_t no_atexit = H5dont_atexit();
+    (void)no_atexit;
+    H5Eget_auto2(H5E_DEFAULT, &func, &data);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
   ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func, data); }
 };
 

@@ -1,11 +1,15 @@
 // Owns: the silodem command line entry point: subcommand dispatch and exit status.
 // Not here: any subcommand's work (cli_*.cpp).
+#include <csignal>
 #include <cstdio>
 
 #include "cli/cli.hpp"
 #include "core/provenance.hpp"
 
 int main(int argc, char** argv) {
+  // A write past the file-size limit (ulimit -f) fails with EFBIG, an OutputError naming the file, instead of
+  // killing the process with SIGXFSZ (which would leave its temporary files behind), in every command.
+  std::signal(SIGXFSZ, SIG_IGN);
   dem::record_invocation(argc, argv);
   CLI::App app{"silodem: 2-D silo discharge DEM and its coarse-grained analysis"};
   app.set_version_flag("--version", dem::version_text(), "print the version, git commit, compiler and flags");
