@@ -27,7 +27,8 @@ class CoarseGrainObserver final : public RunObserver {
   explicit CoarseGrainObserver(const SimConfig& cfg) : cfg_(cfg) {}
   void on_recording_start(const Simulation& sim) override;
   void on_sample(const SampleView& view) override;
-  void on_finish(const Simulation& sim, const std::filesystem::path& out_dir, nlohmann::json& summary) override;
+  void on_finish(const Simulation& sim, const std::filesystem::path& out_dir, const RunSummary& run,
+                 nlohmann::json& added) override;
   void save_state(StateWriter& w) const override;
   void load_state(StateReader& r) override;
   std::string state_name() const override { return "analysis observer state"; }

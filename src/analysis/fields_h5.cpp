@@ -7,6 +7,7 @@
 #include <hdf5_hl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <utility>
@@ -34,7 +35,15 @@ struct Id {  // closes an HDF5 handle with the matching H5*close
 struct QuietHdf5 {
   H5E_auto2_t func = nullptr;
   void* data = nullptr;
-  QuietHdf5() { H5Eget_auto2(H5E_DEFAULT, &func, &data); H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+  QuietHdf5() {
+    // No HDF5 clean-up at exit: after a failed write (a full disk) the file cannot be closed, and the library's
+    // exit handler crashes closing it again (SIGSEGV in H5F__close_cb, exit 139 instead of the error's exit 1).
+    // Every file here is closed explicitly, so the handler has nothing else to do.
+    static const herr_t no_atexit = H5dont_atexit();
+    (void)no_atexit;
+    H5Eget_auto2(H5E_DEFAULT, &func, &data);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
   ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func, data); }
 };
 
@@ -138,8 +147,9 @@ void fsync_path(const std::filesystem::path& p) {
   const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw OutputError(p.string() + ": cannot reopen to flush");
   const int st = ::fsync(fd);
+  const int err = errno;
   ::close(fd);
-  if (st != 0) throw OutputError(p.string() + ": cannot flush");
+  if (st != 0) throw OutputError(p.string() + ": cannot flush: " + std::strerror(err));
 }
 
 }  // namespace
@@ -226,7 +236,12 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
     std::filesystem::remove(tmp);
     throw;
   }
-  fsync_path(tmp);
+  try {
+    fsync_path(tmp);
+  } catch (...) {
+    std::filesystem::remove(tmp);  // never a half-written temporary beside the results
+    throw;
+  }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     std::filesystem::remove(tmp);
     throw OutputError(path.string() + ": cannot rename into place");
