@@ -48,7 +48,7 @@ void CoarseGrainObserver::on_recording_start(const Simulation& sim) {
       if (!open || p.y[i] < sim.band_lo()) y_top = std::max(y_top, p.y[i] + p.radius[i]);
   }
   acc_.reset(BinGrid::make(cfg_.analysis_bin_width, cfg_.silo_width, cfg_.silo_orifice_width, cfg_.silo_exit_depth,
-                           y_top));
+                           y_top, cfg_.silo_hopper_angle));
   started_ = true;
   start_step_ = sim.step_count();
   sample_seconds_ = 0.0;
@@ -115,7 +115,10 @@ void CoarseGrainObserver::load_state(std::string_view blob) {
   std::memcpy(&sample_seconds_, blob.data() + pos, sizeof sample_seconds_);
   pos += sizeof sample_seconds_;
   started_ = started != 0;
-  if (started_) acc_ = CgAccumulators::deserialize(blob.substr(pos));
+  if (started_) {
+    acc_ = CgAccumulators::deserialize(blob.substr(pos));
+    acc_.grid.hopper_angle = cfg_.silo_hopper_angle;  // the blob's grid holds no hopper: the config does
+  }
   else acc_ = CgAccumulators{};
 }
 

@@ -55,7 +55,8 @@ DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params
       const std::size_t b = g.index(ix, iy);
       const double n = acc.sum(S::kCount, b);
       f.n_samples[b] = n;
-      const bool ok = n >= min_n && n > 0.0 && g.accessible_area(ix, iy) > 0.0 && samples > 0.0;
+      const bool ok = n >= min_n && n > 0.0 && g.accessible_area(ix, iy) > 0.0 && !g.below_walls(ix, iy) &&
+                      samples > 0.0;
       f.trusted[b] = ok ? 1.0 : 0.0;
       if (!ok) continue;
       f.vx[b] = acc.sum(S::kUx, b) / n;

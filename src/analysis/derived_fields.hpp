@@ -19,7 +19,8 @@ struct FieldParams {
 struct DerivedFields {
   BinGrid grid;
   int64_t samples = 0;
-  // One value per bin, row-major (iy, ix). Untrusted bins hold NaN in every field except n_samples.
+  // One value per bin, row-major (iy, ix). Untrusted bins (too few samples, outside the silo, or centred below a
+  // hopper wall: BinGrid::below_walls) hold NaN in every field except n_samples.
   std::vector<double> n_samples;                // grain-samples [1]
   std::vector<double> trusted;                  // 1 trusted, 0 not
   std::vector<double> phi;                      // area fraction [1]

@@ -164,6 +164,7 @@ void write_fields_h5(const std::filesystem::path& path, const StoredFields& st, 
     w.attr_double(f, "width", g.width);
     w.attr_double(f, "orifice_width", g.orifice_width);
     w.attr_double(f, "exit_depth", g.exit_depth);
+    if (g.hopper_angle > 0.0) w.attr_double(f, "hopper_angle", g.hopper_angle);  // absent: the flat base
     w.attr_double(f, "diameter", st.params.diameter);
     w.attr_double(f, "density", st.params.density);
     w.attr_double(f, "gravity", st.params.gravity);
@@ -250,6 +251,7 @@ StoredFields read_fields_h5(const std::filesystem::path& path) {
   g.width = r.attr_double(f, "width");
   g.orifice_width = r.attr_double(f, "orifice_width");
   g.exit_depth = r.attr_double(f, "exit_depth");
+  g.hopper_angle = H5Aexists(f, "hopper_angle") > 0 ? r.attr_double(f, "hopper_angle") : 0.0;
   if (!(g.w > 0) || g.nx <= 0 || g.ny <= 0 || g.nx > (1 << 20) || g.ny > (1 << 20)) r.fail("implausible grid");
   st.params.diameter = r.attr_double(f, "diameter");
   st.params.density = r.attr_double(f, "density");

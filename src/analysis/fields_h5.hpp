@@ -24,7 +24,7 @@ struct StoredFields {
 };
 
 // Layout: root attributes (format, units, bin_width, k_min, nx, l_min, ny, width, orifice_width,
-// exit_depth, diameter, density, gravity, min_samples, samples, members, config; the build-stable provenance
+// exit_depth, hopper_angle (only when > 0: a hopper's bins centred below its walls are NaN), diameter, density, gravity, min_samples, samples, members, config; the build-stable provenance
 // silodem_version, git_commit, compiler and the contact kernel); /x (nx) and /y (ny) bin
 // centres, HDF5 dimension scales attached (with labels y, x) to every gridded dataset below; /fields/<name> (ny, nx) with a `units` attribute; /accumulators/<sum> (ny, nx) and
 // /accumulators/stream_quadrants (ny, nx, 72); for members > 1, /members/{v,P,gammadot,I,phi} (M, ny, nx)

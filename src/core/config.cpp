@@ -35,6 +35,7 @@ struct KeySpec {
 };
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMaxDomainHeight = 5000.0;  // [d] the tallest pile (or hopper) validate() accepts
 
 const std::vector<KeySpec>& key_table() {
   static const std::vector<KeySpec> table = {
@@ -44,6 +45,9 @@ const std::vector<KeySpec>& key_table() {
        "D: orifice width, the base is open for |x| < D/2"},
       {"silo.exit_depth", &SimConfig::silo_exit_depth, 1.0, 1e3, "d",
        "grains below y = -exit_depth have left the silo and are reinserted"},
+      {"silo.hopper_angle", &SimConfig::silo_hopper_angle, 0.0, 90.0, "deg",
+       "wedge hopper: each half of the base rises from the orifice edge (+-D/2, 0) at this angle above the "
+       "horizontal to the side wall; 0 <= angle < 90, 0: the flat base"},
       {"particles.count", &SimConfig::particles_count, 1, 1e8, "1",
        "N: number of grains"},
       {"particles.diameter_min", &SimConfig::particles_diameter_min, 0.1, 10.0, "d",
@@ -322,6 +326,19 @@ void SimConfig::validate() const {
   if (silo_orifice_width >= silo_width)
     throw ConfigError("silo.orifice_width: D = " + std::to_string(silo_orifice_width) +
                       " must be smaller than silo.width W = " + std::to_string(silo_width));
+  if (silo_hopper_angle >= 90.0)
+    throw ConfigError("silo.hopper_angle: " + std::to_string(silo_hopper_angle) +
+                      " must be below 90 degrees (vertical walls never meet the side walls)");
+  if (silo_hopper_angle > 0.0) {
+    // The walls rise from (+-D/2, 0) and meet the side walls at h = (W - D)/2 tan(angle), above the orifice
+    // when D < W; h must leave the domain room for the pile above them (the same 5000 d as the pile below).
+    const double h = 0.5 * (silo_width - silo_orifice_width) * std::tan(silo_hopper_angle * std::numbers::pi / 180.0);
+    if (!(h > 0.0) || h > kMaxDomainHeight)
+      throw ConfigError("silo.hopper_angle: " + std::to_string(silo_hopper_angle) +
+                        " degrees: the hopper walls rise from the orifice edges (+-D/2, 0) and meet the side walls "
+                        "at h = (W - D)/2 tan(angle) = " + std::to_string(h) + " d; they need 0 < h <= " +
+                        std::to_string(kMaxDomainHeight) + " d (D < W, a smaller angle or a wider orifice)");
+  }
   if (silo_width < 2.0 * particles_diameter_max)
     throw ConfigError("silo.width: narrower than two of the largest grains");
   const double tc = collision_time_smallest_pair();
@@ -331,7 +348,7 @@ void SimConfig::validate() const {
   // N must fit: the fill lattice may be tall, but the settled pile must not be absurd.
   const double d_mean = 0.5 * (particles_diameter_min + particles_diameter_max);
   const double settled_height = particles_count * std::numbers::pi * d_mean * d_mean / 4.0 / (0.8 * silo_width);
-  if (settled_height > 5000.0)
+  if (settled_height > kMaxDomainHeight)
     throw ConfigError("particles.count: N = " + std::to_string(particles_count) +
                       " does not fit: the settled pile would be ~" + std::to_string(settled_height) +
                       " d tall in a silo of width " + std::to_string(silo_width) + " (limit 5000 d)");

@@ -16,6 +16,7 @@ struct SimConfig {
   double silo_width = 40.0;           // W: side walls at x = +-W/2
   double silo_orifice_width = 14.0;   // D: base open for |x| < D/2
   double silo_exit_depth = 5.0;       // grains below y = -exit_depth have left the silo
+  double silo_hopper_angle = 0.0;     // [deg] each base half rises from (+-D/2, 0) at this angle; 0: flat base
   // [particles]
   int64_t particles_count = 2150;     // N
   double particles_diameter_min = 0.9;  // [d] diameters uniform in [min, max]

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "engine/silo_geometry.hpp"
 
 namespace dem {
 
@@ -21,6 +22,7 @@ ParticleArrays hex_fill(const SimConfig& cfg, Rng& rng) {
   const int per_row = static_cast<int>(std::floor(cfg.silo_width / box));
   if (per_row < 2) throw InsertionError("silo.width: narrower than two fill sites");
   const double row_dy = 0.5 * std::sqrt(3.0) * box;
+  const SiloGeometry walls = SiloGeometry::of(cfg);
   const int64_t n = cfg.particles_count;
   ParticleArrays p;
   int32_t next_id = 0;
@@ -28,13 +30,18 @@ ParticleArrays hex_fill(const SimConfig& cfg, Rng& rng) {
   int64_t row = 0;
   for (; next_id < n; ++row) {
     const int m = sites(row);
-    const int64_t left = n - next_id;
-    std::vector<int> cols(m);
-    for (int k = 0; k < m; ++k) cols[k] = k;
-    if (left < m)  // the top row: a random subset of its sites
-      for (int k = m - 1; k > 0; --k) std::swap(cols[k], cols[static_cast<int>(rng.uniform() * (k + 1))]);
-    const int take = left < m ? static_cast<int>(left) : m;
     const double x0 = -0.5 * m * box;
+    const double y_site = 0.5 * box + row * row_dy;
+    // The row's sites above the hopper walls (a grain placed at a site reaches at most box/2 from it); every
+    // site for the flat base.
+    std::vector<int> cols;
+    for (int k = 0; k < m; ++k)
+      if (walls.above_hopper_walls(x0 + (k + 0.5) * box, y_site) >= 0.5 * box) cols.push_back(k);
+    const int free_sites = static_cast<int>(cols.size());
+    const int64_t left = n - next_id;
+    if (left < free_sites)  // the top row: a random subset of its sites
+      for (int k = free_sites - 1; k > 0; --k) std::swap(cols[k], cols[static_cast<int>(rng.uniform() * (k + 1))]);
+    const int take = left < free_sites ? static_cast<int>(left) : free_sites;
     for (int k = 0; k < take; ++k) {
       const double d = rng.uniform(cfg.particles_diameter_min, cfg.particles_diameter_max);
       const double reach = 0.5 * (box - d);
@@ -43,8 +50,7 @@ ParticleArrays hex_fill(const SimConfig& cfg, Rng& rng) {
         ux = rng.uniform(-1.0, 1.0);
         uy = rng.uniform(-1.0, 1.0);
       } while (ux * ux + uy * uy > 1.0);
-      p.add(x0 + (cols[k] + 0.5) * box + reach * ux, 0.5 * box + row * row_dy + reach * uy, d, cfg.particles_density,
-            next_id++);
+      p.add(x0 + (cols[k] + 0.5) * box + reach * ux, y_site + reach * uy, d, cfg.particles_density, next_id++);
     }
   }
   return p;
@@ -59,13 +65,26 @@ ParticleArrays random_fill(const SimConfig& cfg, Rng& rng) {
   if (per_row < 1) throw InsertionError("silo.width: narrower than one fill box");
   const double row_x0 = -0.5 * per_row * box;  // rows centred in the silo
   const int64_t n = cfg.particles_count;
-  ParticleArrays p;
-  const int64_t full_rows = n / per_row;
-  const int64_t last = n % per_row;
-  std::vector<int> last_row_boxes(per_row);
-  for (int k = 0; k < per_row; ++k) last_row_boxes[k] = k;
-  for (int k = per_row - 1; k > 0; --k)  // Fisher-Yates with our RNG (std::shuffle is not portable)
+  // Each row's boxes above the hopper walls (a grain in a box reaches at most box/2 (cos a + sin a) from its
+  // centre along a wall's normal; every box for the flat base). Rows are filled in turn; the last row, the
+  // first that holds more free boxes than grains are left (possibly none left), gets a random subset.
+  const SiloGeometry walls = SiloGeometry::of(cfg);
+  const double clearance = 0.5 * box * (walls.hopper_cos + walls.hopper_sin);
+  std::vector<std::vector<int>> rows;
+  int64_t left = n;
+  for (int64_t row = 0;; ++row) {
+    std::vector<int> cols;
+    for (int k = 0; k < per_row; ++k)
+      if (walls.above_hopper_walls(row_x0 + (k + 0.5) * box, (row + 0.5) * box) >= clearance) cols.push_back(k);
+    const bool last_row = left < static_cast<int64_t>(cols.size());
+    if (!last_row) left -= static_cast<int64_t>(cols.size());
+    rows.push_back(std::move(cols));
+    if (last_row) break;
+  }
+  std::vector<int>& last_row_boxes = rows.back();
+  for (int k = static_cast<int>(last_row_boxes.size()) - 1; k > 0; --k)  // Fisher-Yates with our RNG (std::shuffle is not portable)
     std::swap(last_row_boxes[k], last_row_boxes[static_cast<int>(rng.uniform() * (k + 1))]);
+  ParticleArrays p;
   int32_t next_id = 0;
   auto place = [&](int64_t row, int col) {
     const double d = rng.uniform(cfg.particles_diameter_min, cfg.particles_diameter_max);
@@ -74,9 +93,10 @@ ParticleArrays random_fill(const SimConfig& cfg, Rng& rng) {
     const double y = (row + 0.5) * box + rng.uniform(-0.5, 0.5) * free;
     p.add(x, y, d, cfg.particles_density, next_id++);
   };
+  const int64_t full_rows = static_cast<int64_t>(rows.size()) - 1;
   for (int64_t row = 0; row < full_rows; ++row)
-    for (int col = 0; col < per_row; ++col) place(row, col);
-  for (int64_t k = 0; k < last; ++k) place(full_rows, last_row_boxes[k]);
+    for (const int col : rows[row]) place(row, col);
+  for (int64_t k = 0; k < left; ++k) place(full_rows, last_row_boxes[k]);
   return p;
 }
 

@@ -134,7 +134,11 @@ std::string pile_key(const std::string& config_toml, std::string_view kernel) {
   } catch (const toml::parse_error& e) {
     throw ConfigError(std::string("pile key: not a resolved config: ") + std::string(e.description()));
   }
+  // A hopper's walls rise from the orifice edges: its fill reads silo.orifice_width.
+  const auto* silo = t["silo"].as_table();
+  const bool hopper = silo && silo->contains("hopper_angle") && (*silo)["hopper_angle"].value_or(0.0) != 0.0;
   for (const std::string& k : keys_not_read_by_the_fill()) {
+    if (hopper && k == "silo.orifice_width") continue;
     const auto dot = k.find('.');
     if (auto* section = t[k.substr(0, dot)].as_table()) section->erase(k.substr(dot + 1));
   }

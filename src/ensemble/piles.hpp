@@ -15,7 +15,8 @@ namespace dem {
 // The config keys the orifice-closed fill does not read, left out of a pile's key. Only silo.orifice_width:
 // while the orifice is closed the base is one plane (SiloGeometry::half_open() is 0, so the orifice edges sit at
 // x = 0 and never touch a grain apart from the base itself), and no grain can exit (handle_exits returns at
-// once). Every other key is in the key, so a key added to the config later is in it too.
+// once). Every other key is in the key, so a key added to the config later is in it too. With
+// silo.hopper_angle > 0 the hopper walls start at the orifice edges, so pile_key keeps silo.orifice_width.
 const std::vector<std::string>& keys_not_read_by_the_fill();
 
 // A pile's key: the member config's table (SimConfig::to_toml) without keys_not_read_by_the_fill(), plus the kernel

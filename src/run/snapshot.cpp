@@ -41,7 +41,7 @@ void SnapshotObserver::write_walls(const Simulation& sim, const fs::path& dir) {
   const SiloGeometry& g = sim.geometry();
   const double top = sim.band_lo() + sim.config().insertion_band_height;
   ensure_directory(dir);
-  write_file_atomic(dir / kWallsFileName, walls_vtp(g.width, g.orifice_width, top));
+  write_file_atomic(dir / kWallsFileName, walls_vtp(g.width, g.orifice_width, top, g.hopper_angle));
 }
 
 void SnapshotObserver::write_frame(const ParticleArrays& p, int64_t step) {

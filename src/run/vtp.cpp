@@ -2,6 +2,8 @@
 // Not here: the files' names, timing and atomic writes (snapshot.cpp).
 #include "run/vtp.hpp"
 
+#include "engine/silo_geometry.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <numeric>
@@ -113,16 +115,23 @@ std::string particles_vtp(const ParticleArrays& p, double time, int64_t step) {
   return doc.finish();
 }
 
-std::string walls_vtp(double width, double orifice_width, double top) {
-  const double hw = 0.5 * width, ho = 0.5 * orifice_width;
-  const std::vector<double> xyz = {-hw, top, 0, -hw, 0, 0, -ho, 0, 0, ho, 0, 0, hw, 0, 0, hw, top, 0};
+std::string walls_vtp(double width, double orifice_width, double top, double hopper_angle) {
+  SiloGeometry g{width, orifice_width, 0.0, true};
+  g.set_hopper_angle(hopper_angle);
+  const double hw = 0.5 * width, ho = 0.5 * orifice_width, h = g.hopper_top();  // h = 0: the flat base
+  const std::vector<double> xyz = {-hw, top, 0, -hw, h, 0, -ho, 0, 0, ho, 0, 0, hw, h, 0, hw, top, 0};
   const std::vector<int32_t> connectivity = {0, 1, 1, 2, 3, 4, 4, 5}, offsets = {2, 4, 6, 8};
-  const std::vector<uint8_t> part = {0, 1, 1, 0};
-  VtpDocument doc("silodem walls: the side walls and the base of the silo, the orifice the gap in the base; "
-                  "units d; part: 0 side wall, 1 base");
+  const uint8_t base = g.hopper() ? 2 : 1;
+  const std::vector<uint8_t> part = {0, base, base, 0};
+  VtpDocument doc(g.hopper() ? "silodem walls: the side walls and the two hopper walls rising from the orifice edges "
+                               "to the side walls, the orifice the gap between them; units d; part: 0 side wall, "
+                               "2 hopper wall"
+                             : "silodem walls: the side walls and the base of the silo, the orifice the gap in the base; "
+                               "units d; part: 0 side wall, 1 base");
   doc.line("    <FieldData>");
   doc.array("width [d]", 1, one(width), " NumberOfTuples=\"1\"");
   doc.array("orifice_width [d]", 1, one(orifice_width), " NumberOfTuples=\"1\"");
+  if (g.hopper()) doc.array("hopper_angle [deg]", 1, one(hopper_angle), " NumberOfTuples=\"1\"");
   doc.line("    </FieldData>");
   doc.line("    <Piece NumberOfPoints=\"6\" NumberOfVerts=\"0\" NumberOfLines=\"4\" NumberOfStrips=\"0\" "
            "NumberOfPolys=\"0\">");

@@ -18,7 +18,9 @@ std::string particles_vtp(const ParticleArrays& p, double time, int64_t step);
 // The silo's walls as 4 two-point lines over 6 points: the left side wall (x = -W/2, from y = top down to 0),
 // the base's left segment [-W/2, -D/2], its right segment [D/2, W/2] (the orifice is the gap between them)
 // and the right side wall back up to y = top. Cell data "part": 0 side wall, 1 base. Field data
-// "width [d]", "orifice_width [d]".
-std::string walls_vtp(double width, double orifice_width, double top);
+// "width [d]", "orifice_width [d]". With hopper_angle [deg] > 0 (silo.hopper_angle) the two middle lines are
+// the hopper walls, from the side walls at y = (W - D)/2 tan(angle) down to the orifice edges (+-D/2, 0), the
+// side walls end there, "part" is 2 for them, and the field data adds "hopper_angle [deg]".
+std::string walls_vtp(double width, double orifice_width, double top, double hopper_angle = 0.0);
 
 }  // namespace dem

@@ -59,6 +59,10 @@ std::optional<GuardViolation> check_physics(const Simulation& sim, double domain
     else if (g.orifice_open && y < 0.0 && std::fabs(x) - g.half_open() - p.radius[i] > kBelowBaseSlope * -y)
       where = "is below the closed part of the base at (" + fmt(x) + ", " + fmt(y) + "), not under the opening";
     else if (g.orifice_open && y < -g.exit_depth) where = "is below the exit at y = " + fmt(y) + " but was not removed";
+    else if (g.below_hopper_wall(x, y))
+      where = "is below a hopper wall at (" + fmt(x) + ", " + fmt(y) + ") (silo.hopper_angle = " +
+              fmt(g.hopper_angle) + ": the wall is at y = " + fmt((std::fabs(x) - 0.5 * g.orifice_width) *
+                                                                   g.hopper_sin / g.hopper_cos) + " there)";
     else if (y > ceiling) where = "is above the domain at y = " + fmt(y) + " (limit " + fmt(ceiling) + ")";
     if (!where.empty())
       return GuardViolation{K::kOutside, step, p.id[i], -1, where,

@@ -1,5 +1,5 @@
-// Owns: the physics guards (non-finite state, overlap above run.max_overlap, a grain outside the silo,
-// kinetic-energy blow-up), their messages with a likely cause, and the state dump. Not here: when they run.
+// Owns: the physics guards (non-finite state, overlap above run.max_overlap, a grain outside the silo or under a
+// hopper wall, kinetic-energy blow-up), their messages with a likely cause, the state dump. Not here: when they run.
 #pragma once
 #include <cstdint>
 #include <filesystem>

@@ -21,7 +21,7 @@ Simulation::Simulation(const SimConfig& cfg) : Simulation(cfg, ParticleArrays{})
 Simulation::Simulation(const SimConfig& cfg, ParticleArrays initial)
     : cfg_(cfg),
       cp_(make_contact_params(cfg)),
-      geom_{cfg.silo_width, cfg.silo_orifice_width, cfg.silo_exit_depth, false},
+      geom_(SiloGeometry::of(cfg)),
       kernel_(&select_kernel(cfg.run_kernel)),
       threads_(static_cast<int>(cfg.run_threads)),
       rng_(static_cast<uint64_t>(cfg.run_seed)),
@@ -56,7 +56,7 @@ double Simulation::mean_kinetic_energy() const { return kinetic_energy(p_) / sta
 void Simulation::open_orifice() {
   geom_.orifice_open = true;
   open_step_ = step_;
-  band_lo_ = pile_top() + cfg_.insertion_band_gap;
+  band_lo_ = std::max(pile_top(), geom_.hopper_top()) + cfg_.insertion_band_gap;  // above the pile and the walls
   rebuild_pending_ = true;  // wall candidates change with the geometry
 }
 

@@ -1,0 +1,80 @@
+// Owns: the hopper's bitwise resume: a small wedge-hopper silo (silo.hopper_angle = 40) stopped in the fill, the
+// transient and the recorded phase and resumed each time gives every output of the uninterrupted run, walls.vtp
+// (with its hopper walls) and fields.h5 (with its mask) included. Not here: the flat silo's resume (test_checkpoint.cpp).
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "cli/default_observers.hpp"
+#include "run/checkpoint.hpp"
+#include "run/run_driver.hpp"
+#include "run/snapshot.hpp"
+#include "support/run_outputs.hpp"
+#include "support/test_support.hpp"
+#include "support/vtp_reader.hpp"
+
+namespace dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+// test_checkpoint.cpp's small silo with 40-degree hopper walls from (+-3, 0) to (+-7, 3.36): ~200 grains that
+// fill the hopper, drain a dozen while recording, in well under a second per run.
+constexpr const char* kSmallHopper = R"(
+[silo]
+width = 14.0
+orifice_width = 6.0
+hopper_angle = 40.0
+[particles]
+count = 200
+[fill]
+min_steps = 2000
+ke_threshold = 1e-2
+[run]
+seed = 3
+transient_steps = 20000
+steps = 20000
+kernel = "scalar"
+[output]
+snapshot_every = 4000
+)";
+
+nlohmann::json run_quiet(const SimConfig& cfg, const fs::path& dir, const CheckpointData* resume = nullptr,
+                         int64_t stop_at = -1) {
+  RunOptions o;
+  o.quiet = true;
+  o.resume = resume;
+  o.stop_at_step = stop_at;
+  return run_member(cfg, dir, o, default_observers(cfg));
+}
+
+TEST(HopperResume, ChainOfResumesEqualsUninterruptedRun) {
+  const SimConfig cfg = parse_config(kSmallHopper, "small hopper");
+  const fs::path base = test::fresh_dir("hopper_resume");
+  const nlohmann::json full = run_quiet(cfg, base / "full");
+  ASSERT_GT(full["exits_recorded"].get<int64_t>(), 0) << "the hopper must drain while recording";
+  // walls.vtp holds the hopper walls (part 2) down to the orifice edges
+  const test::VtpFile walls = test::parse_vtp(read_file(base / "full" / kWallsFileName));
+  EXPECT_EQ(walls.values<uint8_t>("part", "UInt8"), (std::vector<uint8_t>{0, 2, 2, 0}));
+  const std::vector<double> xyz = walls.values<double>("Points", "Float64");
+  EXPECT_NEAR(xyz[4], 4.0 * std::tan(40.0 * std::numbers::pi / 180.0), 1e-12);
+  const int64_t fill = full["fill_steps"].get<int64_t>();
+  const int64_t stops[] = {fill / 2, fill + cfg.run_transient_steps / 2,
+                           fill + cfg.run_transient_steps + cfg.run_steps / 2};
+  const fs::path dir = base / "resumed";
+  EXPECT_THROW(run_quiet(cfg, dir, nullptr, stops[0]), Interrupted);
+  for (int s = 0; s < 3; ++s) {
+    const CheckpointData c = read_checkpoint(dir / kCheckpointFileName);
+    EXPECT_GE(c.step, stops[s]);
+    if (s < 2) EXPECT_THROW(run_quiet(cfg, dir, &c, stops[s + 1]), Interrupted);
+    else run_quiet(cfg, dir, &c);
+  }
+  const nlohmann::json resumed = test::read_json(dir / "summary.json");
+  EXPECT_EQ(resumed["state_hash"], full["state_hash"]);
+  test::expect_same_outputs(base / "full", dir);
+  fs::remove_all(base);
+}
+
+}  // namespace
+}  // namespace dem
