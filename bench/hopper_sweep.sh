@@ -24,5 +24,5 @@ for a in $ANGLES; do
   dirs+=("$OUT/angle-$a")
 done
 if [[ -n "$FIG" ]]; then
-  PYTHONPATH="$ROOT/python" python3 "$ROOT/bench/hopper_v_fields.py" "$FIG" "${dirs[@]}"
+  PYTHONPATH="$ROOT/python" /usr/bin/python3 "$ROOT/bench/hopper_v_fields.py" "$FIG" "${dirs[@]}"
 fi

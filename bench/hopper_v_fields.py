@@ -1,13 +1,13 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 # Owns: the hopper sweep's figure: the mean speed |v| of each ensemble's merged fields.h5 side by side (one panel
-# per silo.hopper_angle, hopper walls drawn, masked bins blank), each titled with the discharge rate +- s.e. over
-# its members, and the same numbers as a table on stdout. Not here: running the ensembles (bench/hopper_sweep.sh),
+# per silo.hopper_angle, walls drawn, masked bins blank), titled with the discharge rate +- s.e. over its members;
+# on stdout a CSV of those and of the stagnant fraction. Not here: running the ensembles (bench/hopper_sweep.sh),
 # the package's figures (python/silodem/figures.py).
 """usage: hopper_v_fields.py OUT.png ENSEMBLE_DIR [ENSEMBLE_DIR ...]
 
 Each ENSEMBLE_DIR is a `silodem ensemble --out` folder (its merged/ is loaded with silodem.data.load_run).
 Run from the repository root with PYTHONPATH=python, e.g.
-    PYTHONPATH=python python3 bench/hopper_v_fields.py docs/figures/fig_hopper_v.png /tmp/hop/a0 /tmp/hop/a30 ...
+    PYTHONPATH=python /usr/bin/python3 bench/hopper_v_fields.py docs/figures/fig_hopper_v.png /tmp/hop/a0 /tmp/hop/a30 ...
 """
 from __future__ import annotations
 
@@ -23,9 +23,11 @@ import numpy as np  # noqa: E402
 
 from silodem.data import load_run  # noqa: E402
 
-# [sqrt(g d)] speed below which a bin counts as stagnant in the printed stagnant fraction (the flowing core moves
-# at ~0.1-1; creep in a stagnant zone is ~1e-3)
-STAGNANT_SPEED = 0.01
+# [sqrt(g d)] speed below which a bin counts as stagnant (measured at D = 10, H = 50: the flowing bins move at
+# 0.2-5, the flat base's corners creep at 2e-4-0.05), and the heights [d] over which the stagnant fraction and the
+# slowest bin are taken (the lower 30 d, below the free surface's fast layer)
+STAGNANT_SPEED = 0.1
+LOWER_PART = (0.0, 30.0)
 
 
 def rate_and_se(run) -> tuple[float, float, int]:
@@ -45,7 +47,7 @@ def main(argv: list[str]) -> int:
     runs = [load_run(d / "merged") for d in dirs]
     fig, axes = plt.subplots(1, len(runs), figsize=(3.2 * len(runs), 5.2), sharey=True, squeeze=False)
     vmax = max(float(np.nanmax(r.fields["v"])) for r in runs)
-    print("angle_deg,discharge_rate,se,members,stagnant_fraction")
+    print("angle_deg,discharge_rate,se,members,stagnant_fraction,min_speed")
     for ax, run in zip(axes[0], runs):
         silo = run.config.get("silo", {})
         W = float(silo.get("width", 40.0))
@@ -59,9 +61,11 @@ def main(argv: list[str]) -> int:
         ax.plot([-W / 2, -W / 2, -D / 2], [top, h, 0.0], "k-", lw=1.5)
         ax.plot([W / 2, W / 2, D / 2], [top, h, 0.0], "k-", lw=1.5)
         rate, se, n = rate_and_se(run)
-        finite = v.values[np.isfinite(v.values) & (v["y"].values[:, None] >= 0)]
+        yy = v["y"].values[:, None]
+        finite = v.values[np.isfinite(v.values) & (yy >= LOWER_PART[0]) & (yy <= LOWER_PART[1])]
         stagnant = float(np.mean(finite < STAGNANT_SPEED)) if finite.size else math.nan
-        print(f"{angle:g},{rate:.4g},{se:.2g},{n},{stagnant:.3f}")
+        slowest = float(finite.min()) if finite.size else math.nan
+        print(f"{angle:g},{rate:.4g},{se:.2g},{n},{stagnant:.3f},{slowest:.2g}")
         ax.set_title(f"{angle:g}°: Q = {rate:.3g} ± {se:.2g}\n({n} members)", fontsize=9)
         ax.set_aspect("equal")
         ax.set_xlabel("x [d]")
