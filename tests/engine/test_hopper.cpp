@@ -95,12 +95,19 @@ TEST(HopperGeometry, TheTopCornerIsTheSideWallsAndTheFootIsAnOrificeEdgeOrTheLid
   EXPECT_NEAR(edge[0].delta, 0.2, 1e-12);
   EXPECT_NEAR(edge[0].nx, -1.0, 1e-12);
   EXPECT_DOUBLE_EQ(edge[0].cx, 5.0);
-  // Closed: the lid y = 0 over [-5, 5] holds the grain from below the orifice's edge height.
-  const auto lid = touches(closed, 4.7, 0.4, 0.5);
+  // Closed: the lid y = 0 over [-5, 5] holds a grain above the orifice; in the concave corner at the foot
+  // both the lid and the wall touch it.
+  const auto lid = touches(closed, 4.0, 0.4, 0.5);
   ASSERT_EQ(lid.size(), 1u);
   EXPECT_EQ(lid[0].part, WallPart::kBase);
   EXPECT_NEAR(lid[0].delta, 0.1, 1e-12);
   EXPECT_DOUBLE_EQ(lid[0].ny, 1.0);
+  EXPECT_TRUE(touches(open, 4.0, 0.4, 0.5).empty()) << "open: no lid, and the edge (5, 0) is 1.08 away";
+  const auto foot = touches(closed, 4.7, 0.4, 0.5);
+  ASSERT_EQ(foot.size(), 2u);
+  EXPECT_EQ(foot[0].part, WallPart::kHopperWall);
+  EXPECT_NEAR(foot[0].delta, 0.5 - 0.7 * std::sqrt(0.5), 1e-12);
+  EXPECT_EQ(foot[1].part, WallPart::kBase);
   EXPECT_TRUE(touches(open, 4.7, 0.6, 0.5).empty()) << "open: nothing at (4.7, 0.6), 0.67 from the edge";
 }
 
@@ -332,9 +339,8 @@ TEST(HopperGrid, AccessibleAreasSumToTheHopperAndBinsUnderTheWallsAreMasked) {
   const double y_top = g.y_centre(g.ny - 1) + 0.5 * g.w, y_bottom = g.y_centre(0) - 0.5 * g.w;
   const double expected = W * y_top - 0.5 * (W - D) * h + D * -y_bottom;
   EXPECT_NEAR(total, expected, 1e-9 * expected);
-  // the two triangles, 8 x 9.5 d^2 each, cover ~76 bins; every bin whose centre is under a wall is masked
-  EXPECT_GT(masked, 60);
-  EXPECT_LT(masked, 90);
+  // bin centres (x, y) with y = 0, 1, ... below (|x| - 2) tan 50 for |x| = 3..10: 2+3+4+5+6+8+9+10 per side
+  EXPECT_EQ(masked, 94);
   // Two bins the right wall y = (x - 2) tan 50 cuts, against a fine midpoint sum: centre (3, 2) above the wall,
   // centre (6, 4) below it (masked, though 4 % of it is above).
   for (const auto [xc, yc, below] : {std::tuple{3, 2, false}, std::tuple{6, 4, true}}) {
