@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "analysis/derived_fields.hpp"
+#include "analysis/fields_h5.hpp"
 #include "cli/default_observers.hpp"
 #include "run/checkpoint.hpp"
 #include "run/run_driver.hpp"
@@ -59,6 +61,24 @@ TEST(HopperResume, ChainOfResumesEqualsUninterruptedRun) {
   EXPECT_EQ(walls.values<uint8_t>("part", "UInt8"), (std::vector<uint8_t>{0, 2, 2, 0}));
   const std::vector<double> xyz = walls.values<double>("Points", "Float64");
   EXPECT_NEAR(xyz[4], 4.0 * std::tan(40.0 * std::numbers::pi / 180.0), 1e-12);
+  // fields.h5 keeps the hopper, and every bin centred under a wall is untrusted (NaN). Grain centres seldom reach
+  // such a bin (only the sliver of it above the wall); here one is given samples, so the mask alone must blank it.
+  analysis::StoredFields st = analysis::read_fields_h5(base / "full" / "fields.h5");
+  EXPECT_EQ(st.acc.grid.hopper_angle, 40.0);
+  std::vector<double> counts = st.acc.scalar_array(analysis::CgAccumulators::kCount);
+  int masked = 0;
+  for (int iy = 0; iy < st.acc.grid.ny; ++iy)
+    for (int ix = 0; ix < st.acc.grid.nx; ++ix)
+      if (st.acc.grid.below_walls(ix, iy)) counts[st.acc.grid.index(ix, iy)] = 1000.0, ++masked;
+  st.acc.set_scalar_array(analysis::CgAccumulators::kCount, counts);
+  EXPECT_GT(masked, 10);
+  const analysis::DerivedFields df = analysis::derive_fields(st.acc, st.params);
+  for (int iy = 0; iy < df.grid.ny; ++iy)
+    for (int ix = 0; ix < df.grid.nx; ++ix) {
+      if (!df.grid.below_walls(ix, iy)) continue;
+      EXPECT_EQ(df.trusted[df.grid.index(ix, iy)], 0.0) << ix << ", " << iy;
+      EXPECT_TRUE(std::isnan(df.v[df.grid.index(ix, iy)]));
+    }
   const int64_t fill = full["fill_steps"].get<int64_t>();
   const int64_t stops[] = {fill / 2, fill + cfg.run_transient_steps / 2,
                            fill + cfg.run_transient_steps + cfg.run_steps / 2};
