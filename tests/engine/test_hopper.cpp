@@ -1,7 +1,5 @@
-// Owns: tests of the wedge hopper (silo.hopper_angle): the walls' contact geometry (segments, their ends, the
-// orifice edges, near_wall), a disk on an inclined wall against the viscous law's closed form, the fill and the
-// guards in a hopper, the analysis mask and accessible areas, walls.vtp and the refused angles.
-// Not here: the hopper's bitwise resume (tests/run/test_hopper_resume.cpp), the flat base (test_contact_*.cpp).
+// Owns: the wedge hopper's tests: wall contacts and their ends, near_wall, a disk on an incline (viscous law), fill,
+// guards, band, analysis mask, walls.vtp, refused angles. Not here: its resume (tests/run/test_hopper_resume.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>

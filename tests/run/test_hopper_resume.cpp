@@ -1,6 +1,5 @@
-// Owns: the hopper's bitwise resume: a small wedge-hopper silo (silo.hopper_angle = 40) stopped in the fill, the
-// transient and the recorded phase and resumed each time gives every output of the uninterrupted run, walls.vtp
-// (with its hopper walls) and fields.h5 (with its mask) included. Not here: the flat silo's resume (test_checkpoint.cpp).
+// Owns: the hopper's bitwise resume (stops in every phase, all outputs identical; walls.vtp and fields.h5's mask).
+// Not here: the flat silo's resume (test_checkpoint.cpp), the hopper's geometry (tests/engine/test_hopper.cpp).
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
