@@ -457,6 +457,7 @@ void CgAccumulators::walk(V& v) {
   v.value("silo width", grid.width);
   v.value("orifice width", grid.orifice_width);
   v.value("exit depth", grid.exit_depth);
+  v.value("hopper angle", grid.hopper_angle);
   v.value("samples", samples);
   if constexpr (V::kLoading) {
     constexpr int kMaxSide = 1 << 20;  // [bins] far beyond any silo's grid

@@ -46,7 +46,7 @@ void CoarseGrainObserver::on_recording_start(const Simulation& sim) {
       if (!open || p.y[i] < sim.band_lo()) y_top = std::max(y_top, p.y[i] + p.radius[i]);
   }
   acc_.reset(BinGrid::make(cfg_.analysis_bin_width, cfg_.silo_width, cfg_.silo_orifice_width, cfg_.silo_exit_depth,
-                           y_top));
+                           y_top, cfg_.silo_hopper_angle));
   started_ = true;
   start_step_ = sim.step_count();
   sample_seconds_ = 0.0;
@@ -97,7 +97,7 @@ void CoarseGrainObserver::walk(V& v) {
     if (start_step_ < 0 || !(sample_seconds_ >= 0.0) || !std::isfinite(sample_seconds_))
       v.fail("negative or non-finite counters");
     if (started_ && !BinGrid::make(cfg_.analysis_bin_width, cfg_.silo_width, cfg_.silo_orifice_width,
-                                   cfg_.silo_exit_depth, 0.0)
+                                   cfg_.silo_exit_depth, 0.0, cfg_.silo_hopper_angle)
                          .compatible(acc_.grid))  // compatible() ignores the rows (y_top 0 here)
       v.fail("its grid is not the one this config builds");
   }
