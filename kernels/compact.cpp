@@ -1,5 +1,6 @@
 // Owns: the portable stages of the two-pass pipeline (no intrinsics, no ISA flags): a branch-free compaction
-// of touching candidates, then contact_force() per contact. Not here: blocks, threads, accumulation (pair_pipeline.cpp).
+// of touching candidates, then contact_force() per contact, or contact_force_history() with the springs.
+// Not here: blocks, threads, accumulation (pair_pipeline.cpp).
 //
 // Changes relative to the reference (scalar.cpp): candidates of a block are tested in one stream and the
 // touching ones appended without a branch (write always, advance by the test), so the ~40 % contact rate of
@@ -45,11 +46,58 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
   }
 }
 
+// With contact history: also writes each contact's list entry ck, and zeroes the spring of every candidate that
+// does not touch (a select, not a branch: the spring of a touching one is rewritten with itself).
+uint32_t find_contacts_history(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
+  uint32_t nc = 0;
+  for (uint32_t k = k0; k < k1; ++k) {
+    const uint32_t i = in.pair_i[k], j = in.pair_j[k];
+    const double dx = in.x[i] - in.x[j];
+    const double dy = in.y[i] - in.y[j];
+    const double rsum = in.radius[i] + in.radius[j];
+    const double rsq = dx * dx + dy * dy;
+    const bool touching = rsq < rsum * rsum;
+    b.ci[nc] = i;
+    b.cj[nc] = j;
+    b.ck[nc] = k;
+    b.dx[nc] = dx;
+    b.dy[nc] = dy;
+    b.rsq[nc] = rsq;
+    in.shear_x[k] = touching ? in.shear_x[k] : 0.0;
+    in.shear_y[k] = touching ? in.shear_y[k] : 0.0;
+    nc += touching ? 1u : 0u;
+  }
+  return nc;
+}
+
+void contact_forces_history(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
+  for (uint32_t c = 0; c < nc; ++c) {
+    const uint32_t i = b.ci[c], j = b.cj[c], k = b.ck[c];
+    const double dist = std::sqrt(b.rsq[c]);
+    const double nx = b.dx[c] / dist, ny = b.dy[c] / dist;
+    const double m_eff = reduced_mass(in.mass[i], in.mass[j]);
+    const double w_sum = in.omega[i] * in.radius[i] + in.omega[j] * in.radius[j];
+    const ContactForce f =
+        contact_force_history(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j], in.vy[i] - in.vy[j],
+                              w_sum, m_eff, cp.beta_p, cp.mu_p, cp, in.dt, in.shear_x[k], in.shear_y[k]);
+    b.fx[c] = f.fx;
+    b.fy[c] = f.fy;
+    b.ti[c] = -in.radius[i] * f.t_cross;
+    b.tj[c] = -in.radius[j] * f.t_cross;
+  }
+}
+
 }  // namespace
 
 void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
              int threads, KernelScratch& scratch) {
   run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces});
+}
+
+void compute_history(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairShear shear,
+                     std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
+  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts_history, &contact_forces_history},
+                    &shear);
 }
 
 }  // namespace dem::kernels::compact

@@ -20,21 +20,27 @@ struct PairContact {
   double fx, fy;
 };
 
-// Memory a kernel keeps between calls (per-thread contact blocks, spill lists, log pieces), owned by the
-// caller: the Simulation holds one, a test or benchmark makes its own. Besides capacity (every entry is
-// written before it is read), it keeps values derived from the list and the contact law per list entry,
-// recomputed whenever either changes: results never depend on it; a copy starts empty.
+namespace kernels {
+class PipelineScratch;  // the pair pipeline's memory and per-list cache (defined in pair_pipeline.cpp)
+}
+
+// Memory the kernels keep between calls, owned by the caller: the Simulation holds one beside its neighbour
+// list, a test or benchmark makes its own. Only the pair pipeline (the compact and SIMD kernels) keeps any:
+// per-thread contact blocks, spill lists and log pieces (capacity only: every entry is written before it is
+// read), and normal_damping() per list entry with the key it was computed for (the list's entries' address and
+// count, its build number, the contact law), recomputed whenever the key changes, so results never depend on it.
+// A copy is a real copy (a copied Simulation's scratch holds what the original's did; used with the copy's own
+// list, whose entries live elsewhere, its cache no longer matches and is recomputed); so is an assignment.
 class KernelScratch {
  public:
-  struct Impl;  // defined by the kernels that use it (pair_pipeline.cpp)
   KernelScratch();
   ~KernelScratch();
-  KernelScratch(const KernelScratch&);
-  KernelScratch& operator=(const KernelScratch&);
-  Impl& impl() { return *impl_; }
+  KernelScratch(const KernelScratch& other);
+  KernelScratch& operator=(const KernelScratch& other);
+  kernels::PipelineScratch& pipeline() { return *pipeline_; }
 
  private:
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<kernels::PipelineScratch> pipeline_;  // never null
 };
 
 // Adds the grain-grain forces and torques of every pair in `nl` with overlap > 0 to p.fx, p.fy, p.torque
@@ -43,6 +49,17 @@ class KernelScratch {
 // may use (its parallel regions say num_threads; nothing reads omp_get_max_threads()).
 using ContactKernelFn = void (*)(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
                                  std::vector<PairContact>* log, int threads, KernelScratch& scratch);
+
+// The shear displacement of each entry of `nl` (ContactHistory::pair_x/pair_y) and the time step it advances by.
+struct PairShear {
+  double *x, *y;
+  double dt;  // 0 for a force evaluation that is not a step (the initial forces)
+};
+// The same contract with the tangential spring (cp.k_t > 0, contact_force_history): also advances the shear of
+// each touching entry in place and zeroes that of each entry whose pair does not touch (its contact opened).
+using ContactHistoryKernelFn = void (*)(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
+                                        PairShear shear, std::vector<PairContact>* log, int threads,
+                                        KernelScratch& scratch);
 
 namespace isa {
 constexpr uint32_t kAvx2Fma = 1u << 0;
@@ -60,13 +77,16 @@ struct KernelInfo {
   uint32_t required_isa;         // isa:: bitmask; 0 = runs anywhere
   ContactKernelFn fn;
   KernelTier tier = KernelTier::kReference;
+  ContactHistoryKernelFn history_fn = nullptr;  // the kernel with contact history (contact.k_t > 0); null: none
+  bool contact_history() const { return history_fn != nullptr; }
 };
 
 uint32_t cpu_isa();                              // isa:: bits this CPU (and OS) supports
 bool kernel_supported(const KernelInfo& k);
 std::span<const KernelInfo> available_kernels();  // every kernel, best first
-// "" or "auto": the DEM_KERNEL environment variable if set, else the first supported kernel.
-// Throws std::invalid_argument naming the kernel when it is unknown or unsupported here.
-const KernelInfo& select_kernel(std::string_view requested);
+// "" or "auto": the DEM_KERNEL environment variable if set, else the first supported kernel (with
+// contact_history: the first supported one with a history_fn). Throws std::invalid_argument naming the kernel
+// when it is unknown or unsupported here, or (contact_history) named but without contact history.
+const KernelInfo& select_kernel(std::string_view requested, bool contact_history = false);
 
 }  // namespace dem

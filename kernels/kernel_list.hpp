@@ -4,8 +4,16 @@
 #include "kernels/contact_kernel.hpp"
 
 namespace dem::kernels {
-namespace scalar { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
-namespace compact { void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&); }
+namespace scalar {
+void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+void compute_history(ParticleArrays&, const NeighborList&, const ContactParams&, PairShear, std::vector<PairContact>*, int,
+                     KernelScratch&);
+}  // namespace scalar
+namespace compact {
+void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+void compute_history(ParticleArrays&, const NeighborList&, const ContactParams&, PairShear, std::vector<PairContact>*, int,
+                     KernelScratch&);
+}  // namespace compact
 namespace avx2 {
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
 void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);

@@ -19,7 +19,7 @@ struct Spill {  // the j-side of a contact whose j belongs to a later thread's r
   double fx, fy, tj;
 };
 
-// One thread's scratch, in KernelScratch::Impl. Only capacity survives between calls: every entry is written
+// One thread's scratch, in PipelineScratch. Only capacity survives between calls: every entry is written
 // before it is read, so results never depend on it (it is not state, just memory kept to avoid page faults).
 struct Scratch {
   AlignedVector<uint32_t> ci, cj, ck;
@@ -102,14 +102,12 @@ void apply_spills(ParticleArrays& p, const Scratch& s) {
 }
 
 }  // namespace
-}  // namespace dem::kernels
-
-namespace dem {
 
 // One Scratch per thread of the widest call so far, the rows of a list built without them, and the per-pair
 // damping of the current list and law.
-struct KernelScratch::Impl {
-  std::vector<kernels::Scratch> threads;
+class PipelineScratch {
+ public:
+  std::vector<Scratch> threads;
   AlignedVector<uint32_t> pair_i;  // CSR row of each candidate, when the list carries none
   // normal_damping() of each list entry, and what it was computed for: the list (its entries' address and
   // count, its build number) and the contact law (k_n, beta_p). Masses change only with a rebuild.
@@ -122,16 +120,24 @@ struct KernelScratch::Impl {
   };
   AlignedVector<double> pair_eta;
   DampingKey eta_key;
-  kernels::Scratch& at(int t) {
+  Scratch& at(int t) {
     if (threads.size() <= static_cast<std::size_t>(t)) threads.resize(t + 1);
     return threads[t];
   }
 };
 
-KernelScratch::KernelScratch() : impl_(std::make_unique<Impl>()) {}
+}  // namespace dem::kernels
+
+namespace dem {
+
+KernelScratch::KernelScratch() : pipeline_(std::make_unique<kernels::PipelineScratch>()) {}
 KernelScratch::~KernelScratch() = default;
-KernelScratch::KernelScratch(const KernelScratch&) : impl_(std::make_unique<Impl>()) {}
-KernelScratch& KernelScratch::operator=(const KernelScratch&) { return *this; }
+KernelScratch::KernelScratch(const KernelScratch& other)
+    : pipeline_(std::make_unique<kernels::PipelineScratch>(*other.pipeline_)) {}
+KernelScratch& KernelScratch::operator=(const KernelScratch& other) {
+  *pipeline_ = *other.pipeline_;
+  return *this;
+}
 
 }  // namespace dem
 
@@ -139,8 +145,8 @@ namespace dem::kernels {
 
 void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
                        std::vector<PairContact>* log, int max_threads, KernelScratch& scratch_owner,
-                       const PairStages& stages) {
-  KernelScratch::Impl& mem = scratch_owner.impl();
+                       const PairStages& stages, const PairShear* shear) {
+  PipelineScratch& mem = scratch_owner.pipeline();
   const uint32_t n = static_cast<uint32_t>(p.size());
   const uint32_t npairs = static_cast<uint32_t>(nl.neighbors.size());
   if (n == 0 || npairs == 0) return;
@@ -151,10 +157,12 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
       for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) mem.pair_i[k] = i;
     pair_i = mem.pair_i.data();
   }
-  const PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data(), n};
+  double* shear_x = shear ? shear->x : nullptr;
+  double* shear_y = shear ? shear->y : nullptr;
+  const PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data(), n, shear_x, shear_y};
   const double* eta_n = nullptr;
   if (stages.pair_damping) {
-    const KernelScratch::Impl::DampingKey key{nl.neighbors.data(), npairs, nl.builds, cp.k_n, cp.beta_p};
+    const PipelineScratch::DampingKey key{nl.neighbors.data(), npairs, nl.builds, cp.k_n, cp.beta_p};
     if (!(mem.eta_key == key)) {
       mem.pair_eta.resize(npairs);
       for (uint32_t k = 0; k < npairs; ++k)
@@ -163,7 +171,8 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
     }
     eta_n = mem.pair_eta.data();
   }
-  const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data(), eta_n, n};
+  const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data(), eta_n, n,
+                        shear_x, shear_y, shear ? shear->dt : 0.0};
   const bool want_log = log != nullptr;
 
   const int threads = std::clamp(static_cast<int>(npairs / kMinPairsPerThread), 1, std::max(1, max_threads));

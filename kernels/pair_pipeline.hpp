@@ -27,6 +27,7 @@ struct PairInputs {
   const double *x, *y, *radius;  // n entries each
   const uint32_t *pair_i, *pair_j;
   uint32_t n;
+  double *shear_x, *shear_y;  // with contact history: PairShear's, by list entry (a stage zeroes a parted pair's)
 };
 
 // What the force pass reads, by grain index; eta_n by list entry: normal_damping() of each listed pair with
@@ -36,6 +37,8 @@ struct ForceInputs {
   const double *vx, *vy, *omega, *radius, *mass;
   const double* eta_n;
   uint32_t n;  // grains (a stage reading a window of consecutive grains stays below it)
+  double *shear_x, *shear_y;  // with contact history: by list entry (ContactBlock::ck), advanced by dt
+  double dt;
 };
 
 // One block's dense contacts. The distance pass fills ci, cj (ck, the contact's list entry, when the stages
@@ -62,8 +65,11 @@ struct PairStages {
   bool carry_radii = false;
 };
 
-// The ContactKernelFn contract (see contact_kernel.hpp): up to `threads` OpenMP threads, scratch.impl() for memory.
+// The ContactKernelFn contract (see contact_kernel.hpp): up to `threads` OpenMP threads, scratch.pipeline() for memory.
+// shear: the ContactHistoryKernelFn's (stages for the law with history then find them in PairInputs and
+// ForceInputs), or null.
 void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
-                       std::vector<PairContact>* log, int threads, KernelScratch& scratch, const PairStages& stages);
+                       std::vector<PairContact>* log, int threads, KernelScratch& scratch, const PairStages& stages,
+                       const PairShear* shear = nullptr);
 
 }  // namespace dem::kernels

@@ -26,8 +26,9 @@ constexpr KernelInfo kKernels[] = {
     {"avx2", "reference tier, AVX2: 4-wide distance pass + table compress to dense contacts, 4-wide forces; OpenMP", isa::kAvx2Fma,
      &kernels::avx2::compute},
     {"compact", "reference tier, portable: branch-free compaction to dense contacts, scalar forces; OpenMP", 0,
-     &kernels::compact::compute},
-    {"scalar", "reference tier, the oracle: plain loop over the half list, no intrinsics", 0, &kernels::scalar::compute},
+     &kernels::compact::compute, KernelTier::kReference, &kernels::compact::compute_history},
+    {"scalar", "reference tier, the oracle: plain loop over the half list, no intrinsics", 0, &kernels::scalar::compute,
+     KernelTier::kReference, &kernels::scalar::compute_history},
 };
 
 }  // namespace
@@ -45,18 +46,25 @@ bool kernel_supported(const KernelInfo& k) { return (k.required_isa & ~cpu_isa()
 
 std::span<const KernelInfo> available_kernels() { return kKernels; }
 
-const KernelInfo& select_kernel(std::string_view requested) {
+const KernelInfo& select_kernel(std::string_view requested, bool contact_history) {
   std::string want(requested);
   if (want.empty() || want == "auto") {
     if (const char* env = std::getenv("DEM_KERNEL"); env && *env) want = env;
   }
   if (want.empty() || want == "auto") {
     for (const auto& k : kKernels)
-      if (kernel_supported(k)) return k;
+      if (kernel_supported(k) && (!contact_history || k.contact_history())) return k;
   }
   for (const auto& k : kKernels) {
     if (k.name == want) {
       if (!kernel_supported(k)) throw std::invalid_argument("kernel '" + want + "' is not supported on this CPU");
+      if (contact_history && !k.contact_history()) {
+        std::string with;
+        for (const auto& h : kKernels)
+          if (h.contact_history()) with += (with.empty() ? "" : ", ") + std::string(h.name);
+        throw std::invalid_argument("kernel '" + want + "' has no contact history, which contact.k_t > 0 needs (kernels "
+                                    "with it: " + with + "; or run.kernel = auto)");
+      }
       return k;
     }
   }

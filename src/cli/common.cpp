@@ -6,13 +6,14 @@
 #include "cli/cli.hpp"
 #include "core/errors.hpp"
 #include "kernels/contact_kernel.hpp"
+#include "sim/simulation.hpp"
 
 namespace dem::cli {
 
 const KernelInfo& resolve_config(SimConfig& cfg, const std::vector<std::string>& sets) {
   for (const auto& s : sets) apply_override(cfg, s);
   cfg.validate();
-  return select_kernel(cfg.run_kernel);
+  return kernel_for(cfg);  // with contact history when contact.k_t > 0
 }
 
 int guarded(const std::function<int()>& body) {

@@ -13,10 +13,10 @@ void register_kernels(CLI::App& app, Action& action) {
   cmd->callback([&action] {
     action = [] {
       const KernelInfo& chosen = select_kernel("auto");
-      std::printf("%-12s %-10s %-9s %s\n", "name", "supported", "selected", "description");
+      std::printf("%-12s %-10s %-9s %-8s %s\n", "name", "supported", "selected", "history", "description");
       for (const auto& k : available_kernels())
-        std::printf("%-12s %-10s %-9s %s\n", std::string(k.name).c_str(), kernel_supported(k) ? "yes" : "no",
-                    &k == &chosen ? "*" : "", std::string(k.description).c_str());
+        std::printf("%-12s %-10s %-9s %-8s %s\n", std::string(k.name).c_str(), kernel_supported(k) ? "yes" : "no",
+                    &k == &chosen ? "*" : "", k.contact_history() ? "yes" : "no", std::string(k.description).c_str());
       return kExitOk;
     };
   });

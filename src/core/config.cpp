@@ -66,6 +66,8 @@ const std::vector<KeySpec>& key_table() {
        "tangential damping as a fraction of the normal one (eta_t = ratio eta_n)"},
       {"contact.clip_normal", &SimConfig::contact_clip_normal, 0, 1, "bool",
        "clip the normal force at 0 (off: restitution exactly e)"},
+      {"contact.k_t", &SimConfig::contact_k_t, 0.0, 1e12, "rho g d",
+       "tangential spring stiffness with contact history (Cundall-Strack); 0: the paper's viscous law"},
       {"time.dt", &SimConfig::time_dt, 1e-9, 1.0, "sqrt(d/g)",
        "time step (t_c/20 for mean disks by default)"},
       {"time.gravity", &SimConfig::time_gravity, 0.0, 1e3, "g",
@@ -315,6 +317,14 @@ double SimConfig::collision_time_smallest_pair() const {
   return std::min(tc(0.5 * m, contact_e_p), tc(m, contact_e_w));
 }
 
+double SimConfig::tangential_period_smallest_pair() const {
+  if (!(contact_k_t > 0.0)) return std::numeric_limits<double>::infinity();
+  const double d = particles_diameter_min;
+  const double m = particles_density * std::numbers::pi * d * d / 4.0;
+  const double m_t = 0.5 * m / 3.0;  // pair m_eff = m/2; the contact point also turns each disk (J = m r^2/2)
+  return 2.0 * std::numbers::pi * std::sqrt(m_t / contact_k_t);
+}
+
 void SimConfig::validate() const {
   if (particles_diameter_min > particles_diameter_max)
     throw ConfigError("particles.diameter_min: " + std::to_string(particles_diameter_min) +
@@ -328,6 +338,12 @@ void SimConfig::validate() const {
   if (time_dt > tc / 10.0)
     throw ConfigError("time.dt: " + std::to_string(time_dt) + " exceeds t_c/10 = " + std::to_string(tc / 10.0) +
                       " for the smallest pair (t_c = " + std::to_string(tc) + "); contacts would be unresolved");
+  // The same resolution as the normal guard's (t_c is half a normal period, so t_c/10 is 20 steps a period).
+  const double tt = tangential_period_smallest_pair();
+  if (time_dt > tt / 20.0)
+    throw ConfigError("contact.k_t: " + std::to_string(contact_k_t) + " is too stiff for time.dt = " +
+                      std::to_string(time_dt) + ": the tangential period of the smallest pair is " + std::to_string(tt) +
+                      ", and dt must be at most a 20th of it (" + std::to_string(tt / 20.0) + ")");
   // N must fit: the fill lattice may be tall, but the settled pile must not be absurd.
   const double d_mean = 0.5 * (particles_diameter_min + particles_diameter_max);
   const double settled_height = particles_count * std::numbers::pi * d_mean * d_mean / 4.0 / (0.8 * silo_width);

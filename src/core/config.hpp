@@ -29,6 +29,7 @@ struct SimConfig {
   double contact_mu_w = 0.4;          // grain-wall Coulomb friction
   double contact_eta_t_ratio = 0.5;   // eta_t = ratio * eta_n (LAMMPS's usual gamma_t = gamma_n/2)
   bool contact_clip_normal = false;   // clip F_n at 0 (off: restitution exactly e)
+  double contact_k_t = 0.0;           // tangential spring [rho g d]; 0: the paper's viscous law, > 0: with history
   // [time]
   double time_dt = 1e-4;              // [sqrt(d/g)]; t_c/20 for mean disks
   double time_gravity = 1.0;          // g, along -y
@@ -72,6 +73,9 @@ struct SimConfig {
   void validate() const;
   // Collision time of the smallest pair: t_c = pi / sqrt(k_n/m_eff - (eta_n/(2 m_eff))^2).
   double collision_time_smallest_pair() const;
+  // Period of the tangential spring's oscillation for the smallest pair, rotation included (contact.k_t > 0):
+  // 2 pi sqrt(m_t / k_t) with m_t = m_eff / 3 (disks, J = m r^2 / 2; docs/MODEL.md). Infinite at k_t = 0.
+  double tangential_period_smallest_pair() const;
   std::string to_toml() const;  // every key, resolved
 };
 

@@ -8,6 +8,12 @@
 //   F_t   = -min(eta_t |v_t|, mu |F_n|) v_t/|v_t|,  eta_t = eta_t_ratio * eta_n,  v_t = v_rel - (v_rel.n) n
 //   torque on i = -r_i (n x F_t)_z, on j = -r_j (n x F_t)_z (both oppose the slip)
 // A wall is a j with infinite mass, zero velocity and zero radius: m_eff = m_i.
+//
+// With a tangential spring k_t > 0 (contact_force_history, LAMMPS's gran/hooke/history) the tangential force
+// has a memory, the shear displacement xi of the contact (kept in the tangent plane):
+//   xi <- xi + v_t dt, then xi <- xi - (xi.n) n          (advance, then follow the pair's rotation)
+//   F_t = -(k_t xi + eta_t v_t); where |F_t| > mu |F_n|: F_t <- F_t mu |F_n| / |F_t|, xi <- -(F_t + eta_t v_t) / k_t
+// (the rescaling is LAMMPS's xi <- (cap/|F_t|)(xi + eta_t v_t / k_t) - eta_t v_t / k_t, written for the capped force).
 #pragma once
 #include <cmath>
 #include <numbers>
@@ -23,6 +29,7 @@ struct ContactParams {
   double mu_p, mu_w;   // Coulomb friction coefficients
   double eta_t_ratio;  // eta_t / eta_n
   bool clip_normal;    // F_n = max(F_n, 0) when set
+  double k_t = 0.0;    // tangential spring [rho g d]; 0: the viscous law above (contact_force), > 0: contact_force_history
 };
 
 
@@ -60,6 +67,41 @@ inline ContactForce contact_force(double delta, double nx, double ny, double vrx
     ftx = -ft * vtx / vt;
     fty = -ft * vty / vt;
   }
+  return {f_n * nx + ftx, f_n * ny + fty, nx * fty - ny * ftx, f_n};
+}
+
+// The law with the tangential spring (k_t > 0; the header's second law). Arguments as contact_force; xi_x, xi_y:
+// this contact's shear displacement, advanced by dt and rescaled in place (0, 0 for a contact that just formed).
+inline ContactForce contact_force_history(double delta, double nx, double ny, double vrx, double vry, double w_sum,
+                                          double m_eff, double beta, double mu, const ContactParams& p, double dt,
+                                          double& xi_x, double& xi_y) {
+  const double ux = vrx + w_sum * ny;
+  const double uy = vry - w_sum * nx;
+  const double vn = ux * nx + uy * ny;
+  const double eta_n = normal_damping(m_eff, beta, p);
+  double f_n = p.k_n * delta - eta_n * vn;
+  if (p.clip_normal && f_n < 0.0) f_n = 0.0;
+  const double vtx = ux - vn * nx;
+  const double vty = uy - vn * ny;
+  double sx = xi_x + vtx * dt;
+  double sy = xi_y + vty * dt;
+  const double sn = sx * nx + sy * ny;
+  sx -= sn * nx;
+  sy -= sn * ny;
+  const double eta_t = p.eta_t_ratio * eta_n;
+  double ftx = -(p.k_t * sx + eta_t * vtx);
+  double fty = -(p.k_t * sy + eta_t * vty);
+  const double ft = std::sqrt(ftx * ftx + fty * fty);
+  const double cap = mu * std::fabs(f_n);
+  if (ft > cap) {  // sliding: the force on the cone, the spring stretched just so far
+    const double scale = cap / ft;
+    ftx *= scale;
+    fty *= scale;
+    sx = -(ftx + eta_t * vtx) / p.k_t;
+    sy = -(fty + eta_t * vty) / p.k_t;
+  }
+  xi_x = sx;
+  xi_y = sy;
   return {f_n * nx + ftx, f_n * ny + fty, nx * fty - ny * ftx, f_n};
 }
 

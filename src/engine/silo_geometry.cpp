@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "engine/contact_history.hpp"
+
 namespace dem {
 
 bool SiloGeometry::near_wall(double x, double y, double r, double margin) const {
@@ -16,17 +18,19 @@ bool SiloGeometry::near_wall(double x, double y, double r, double margin) const 
 
 namespace {
 
-// Applies one wall contact with normal n (unit, from wall to grain) and overlap delta at point (cx, cy).
-inline void apply_wall_contact(ParticleArrays& p, uint32_t i, double delta, double nx, double ny, double cx,
-                               double cy, const ContactParams& cp, std::vector<WallContact>* log) {
-  const double r = p.radius[i];
-  const ContactForce f = contact_force(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * r, p.mass[i], cp.beta_w,
-                                       cp.mu_w, cp);
+// Adds the force f of one wall contact at point (cx, cy) to grain i.
+inline void add_wall_contact(ParticleArrays& p, uint32_t i, const ContactForce& f, double cx, double cy,
+                             std::vector<WallContact>* log) {
   p.fx[i] += f.fx;
   p.fy[i] += f.fy;
-  p.torque[i] += -r * f.t_cross;
+  p.torque[i] += -p.radius[i] * f.t_cross;
   if (log) log->push_back({static_cast<int32_t>(i), f.fx, f.fy, cx, cy});
 }
+
+// Which wall a contact is on, for its spring's key: the part and the side of x = 0 its contact point is on
+// (the left or right side wall, base segment, orifice edge or hopper wall). A grain sliding across x = 0 on a
+// closed base (the fill) therefore starts a new spring there.
+inline uint32_t wall_element(WallPart part, double cx) { return 2u * static_cast<uint32_t>(part) + (cx >= 0.0 ? 1u : 0u); }
 
 }  // namespace
 
@@ -44,8 +48,25 @@ void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates,
   for (const uint32_t i : candidates)
     for_each_wall_overlap(g, p.x[i], p.y[i], p.radius[i],
                           [&](WallPart, double delta, double nx, double ny, double cx, double cy) {
-                            apply_wall_contact(p, i, delta, nx, ny, cx, cy, cp, log);
+                            // the wall: normal n (unit, from wall to grain), overlap delta, at rest, infinite mass
+                            const ContactForce f = contact_force(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i],
+                                                                 p.mass[i], cp.beta_w, cp.mu_w, cp);
+                            add_wall_contact(p, i, f, cx, cy, log);
                           });
+}
+
+void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
+                     const ContactParams& cp, WallSprings& springs, double dt, std::vector<WallContact>* log) {
+  for (const uint32_t i : candidates)
+    for_each_wall_overlap(g, p.x[i], p.y[i], p.radius[i],
+                          [&](WallPart part, double delta, double nx, double ny, double cx, double cy) {
+                            ShearSpring& xi = springs.find(wall_key(p.id[i], wall_element(part, cx)));
+                            const ContactForce f =
+                                contact_force_history(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i], p.mass[i],
+                                                      cp.beta_w, cp.mu_w, cp, dt, xi.x, xi.y);
+                            add_wall_contact(p, i, f, cx, cy, log);
+                          });
+  springs.finish_step();
 }
 
 }  // namespace dem

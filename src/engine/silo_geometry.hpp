@@ -61,5 +61,10 @@ inline void for_each_wall_overlap(const SiloGeometry& g, double x, double y, dou
 // When `log` is non-null every active contact is appended to it.
 void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
                      const ContactParams& cp, std::vector<WallContact>* log);
+class WallSprings;
+// The same with the tangential spring (cp.k_t > 0, contact_force_history): each contact's shear displacement is
+// springs' one for (grain id, wall element), advanced by dt; the springs of contacts that opened are dropped.
+void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
+                     const ContactParams& cp, WallSprings& springs, double dt, std::vector<WallContact>* log);
 
 }  // namespace dem

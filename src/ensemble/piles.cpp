@@ -145,7 +145,7 @@ std::string pile_key(const std::string& config_toml, std::string_view kernel) {
 }
 
 std::string pile_key_of(const SimConfig& member_cfg) {
-  return pile_key(member_cfg.to_toml(), select_kernel(member_cfg.run_kernel).name);
+  return pile_key(member_cfg.to_toml(), kernel_for(member_cfg).name);
 }
 
 std::string pile_id(const std::string& key) { return "pile-" + hash_hex(fnv1a64(key)); }

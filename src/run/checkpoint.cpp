@@ -67,6 +67,7 @@ void walk_checkpoint(V& v, C& c) {
     v.value("exit id", e.id);
     v.value("exit mass", e.mass);
   });
+  c.contact_history.walk(v);
   v.list("observer", c.observer_states, sizeof(uint64_t), [&v](auto& s) { v.text("observer state", s); });
 }
 
@@ -300,6 +301,7 @@ CheckpointData capture_checkpoint(const Simulation& sim) {
   c.rng = const_cast<Simulation&>(sim).rng().state();  // rng() is non-const only because it draws
   c.particles = sim.particles();
   c.exits = sim.exits();
+  c.contact_history = sim.contact_history();
   return c;
 }
 
@@ -320,6 +322,11 @@ Simulation restore_simulation(const SimConfig& cfg, const CheckpointData& c, con
   Simulation sim(cfg, p);
   sim.restore_counters(c.step, c.orifice_open, c.open_step, c.band_lo, c.exits);
   sim.rng().set_state(c.rng);
+  try {
+    sim.restore_contact_history(c.contact_history);
+  } catch (const std::invalid_argument& e) {
+    refuse(std::string("contact history: ") + e.what());
+  }
   // Positions and velocities the engine can step: finite, inside the silo, no blow-up (overlaps need the
   // neighbour list, which the first step builds; the guards check them from then on).
   if (auto v = check_physics(sim, c.progress.domain_top)) refuse("the saved state fails a physics guard: " + v->message());

@@ -67,6 +67,7 @@ struct CheckpointData {
   std::array<uint64_t, 4> rng{};
   ParticleArrays particles;       // every array, in memory order
   std::vector<ExitEvent> exits;
+  ContactHistoryState contact_history;  // the tangential springs (empty lists when contact.k_t = 0)
   std::vector<std::string> observer_states;  // one per observer, recorded phase only
 };
 

@@ -3,6 +3,8 @@
 #include "sim/simulation.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 #include "engine/insertion.hpp"
 #include "engine/integrator.hpp"
@@ -11,8 +13,10 @@ namespace dem {
 
 ContactParams make_contact_params(const SimConfig& cfg) {
   return {cfg.contact_k_n,   damping_beta(cfg.contact_e_p), damping_beta(cfg.contact_e_w), cfg.contact_mu_p,
-          cfg.contact_mu_w,  cfg.contact_eta_t_ratio,       cfg.contact_clip_normal};
+          cfg.contact_mu_w,  cfg.contact_eta_t_ratio,       cfg.contact_clip_normal,        cfg.contact_k_t};
 }
+
+const KernelInfo& kernel_for(const SimConfig& cfg) { return select_kernel(cfg.run_kernel, cfg.contact_k_t > 0.0); }
 
 Simulation::Simulation(const SimConfig& cfg) : Simulation(cfg, ParticleArrays{}) {
   p_ = random_fill(cfg_, rng_);
@@ -22,12 +26,23 @@ Simulation::Simulation(const SimConfig& cfg, ParticleArrays initial)
     : cfg_(cfg),
       cp_(make_contact_params(cfg)),
       geom_{cfg.silo_width, cfg.silo_orifice_width, cfg.silo_exit_depth, false},
-      kernel_(&select_kernel(cfg.run_kernel)),
+      kernel_(&kernel_for(cfg)),
       threads_(static_cast<int>(cfg.run_threads)),
       rng_(static_cast<uint64_t>(cfg.run_seed)),
       p_(std::move(initial)),
       d_max_(cfg.particles_diameter_max),
       gravity_(cfg.time_gravity) {
+}
+
+void Simulation::set_kernel(const KernelInfo& k) {
+  if (cp_.k_t > 0.0 && !k.contact_history())
+    throw std::invalid_argument("kernel '" + std::string(k.name) + "' has no contact history, which contact.k_t > 0 needs");
+  kernel_ = &k;
+}
+
+void Simulation::set_contact_params(const ContactParams& cp) {
+  if (cp.k_t != cfg_.contact_k_t) throw std::invalid_argument("contact params: k_t differs from contact.k_t");
+  cp_ = cp;
 }
 
 void Simulation::set_sampler(int64_t every, std::function<void(const SampleView&)> fn) {
@@ -66,24 +81,40 @@ void Simulation::handle_exits() {
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (p_.y[i] >= y_exit) continue;
     exits_.push_back({step_, p_.id[i], p_.mass[i]});
+    if (cp_.k_t > 0.0) history_.forget_grain(p_, nl_, i);
     reinsert_grain(p_, i, 0.5 * geom_.width, band_lo_, cfg_.insertion_band_height, cfg_.insertion_max_attempts,
                    d_max_, rng_);
     rebuild_pending_ = true;
   }
 }
 
+void Simulation::rebuild() {
+  if (cp_.k_t > 0.0) history_.unbind(p_, nl_);
+  build_neighbor_list(p_, geom_, d_max_, cfg_.neighbor_skin, nl_, grid_);
+  if (cp_.k_t > 0.0) history_.bind(p_, nl_);
+  rebuild_pending_ = false;
+}
+
 void Simulation::compute_forces(bool sample, bool reset) {
   if (reset) reset_forces(p_, gravity_);
   pair_log_.clear();
   wall_log_.clear();
-  kernel_->fn(p_, nl_, cp_, sample ? &pair_log_ : nullptr, threads_, scratch_);
-  add_wall_forces(p_, nl_.wall_candidates, geom_, cp_, sample ? &wall_log_ : nullptr);
+  std::vector<PairContact>* pair_log = sample ? &pair_log_ : nullptr;
+  std::vector<WallContact>* wall_log = sample ? &wall_log_ : nullptr;
+  if (cp_.k_t > 0.0) {  // the law with springs; the initial forces (reset) are no step: the springs stay put
+    const double dt = reset ? 0.0 : cfg_.time_dt;
+    kernel_->history_fn(p_, nl_, cp_, PairShear{history_.pair_x(), history_.pair_y(), dt}, pair_log, threads_,
+                        scratch_);
+    add_wall_forces(p_, nl_.wall_candidates, geom_, cp_, history_.walls(), dt, wall_log);
+  } else {
+    kernel_->fn(p_, nl_, cp_, pair_log, threads_, scratch_);
+    add_wall_forces(p_, nl_.wall_candidates, geom_, cp_, wall_log);
+  }
 }
 
 void Simulation::step() {
   if (step_ == 0 && nl_.builds == 0) {  // forces of the initial state, for the first half kick
-    build_neighbor_list(p_, geom_, d_max_, cfg_.neighbor_skin, nl_, grid_);
-    rebuild_pending_ = false;
+    rebuild();
     compute_forces(false, true);
   }
   // One pass: kick-drift, the force reset (F -> F_old, gravity), and the scans that decide whether exits
@@ -93,10 +124,7 @@ void Simulation::step() {
                                           have_build ? nl_.x_at_build.data() : nullptr,
                                           have_build ? nl_.y_at_build.data() : nullptr, threads_);
   if (scan.y_min < -geom_.exit_depth) handle_exits();
-  if (rebuild_pending_ || nl_.stale(scan.disp_sq)) {
-    build_neighbor_list(p_, geom_, d_max_, cfg_.neighbor_skin, nl_, grid_);
-    rebuild_pending_ = false;
-  }
+  if (rebuild_pending_ || nl_.stale(scan.disp_sq)) rebuild();
   const bool sample = sampler_ && sample_every_ > 0 && (step_ + 1) % sample_every_ == 0;
   compute_forces(sample, false);
   kick(p_, cfg_.time_dt, threads_);

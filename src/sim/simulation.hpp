@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/cell_list.hpp"
+#include "engine/contact_history.hpp"
 #include "core/config.hpp"
 #include "kernels/contact_kernel.hpp"
 #include "engine/particles.hpp"
@@ -29,6 +30,8 @@ struct SampleView {
 };
 
 ContactParams make_contact_params(const SimConfig& cfg);
+// The kernel cfg runs: select_kernel of run.kernel, with contact history when contact.k_t > 0.
+const KernelInfo& kernel_for(const SimConfig& cfg);
 
 class Simulation {
  public:
@@ -51,8 +54,9 @@ class Simulation {
   const SiloGeometry& geometry() const { return geom_; }
   const KernelInfo& kernel() const { return *kernel_; }
   // Another kernel from the next step on (tests: one that is not registered, e.g. an emulated one). The caller
-  // keeps k alive (results never depend on the kernel scratch it inherits).
-  void set_kernel(const KernelInfo& k) { kernel_ = &k; }
+  // keeps k alive (results never depend on the kernel scratch it inherits). Throws std::invalid_argument for a
+  // kernel without contact history when contact.k_t > 0.
+  void set_kernel(const KernelInfo& k);
   const NeighborList& neighbor_list() const { return nl_; }
   const std::vector<ExitEvent>& exits() const { return exits_; }
   int64_t step_count() const { return step_; }
@@ -61,15 +65,21 @@ class Simulation {
   int64_t open_step() const { return open_step_; }  // step at which the orifice opened
   Rng& rng() { return rng_; }
   void force_rebuild() { rebuild_pending_ = true; }
+  // The tangential springs (contact.k_t > 0; empty otherwise), keyed by grain ids, and putting saved ones back
+  // (throws std::invalid_argument for springs that do not fit these grains).
+  ContactHistoryState contact_history() const { return history_.state(p_, nl_); }
+  void restore_contact_history(ContactHistoryState s) { history_.restore(std::move(s), p_.size()); }
   // The fill schedule's knobs (run_driver.cpp): gravity along -y, and the contact parameters.
   void set_gravity(double g) { gravity_ = g; }
-  void set_contact_params(const ContactParams& cp) { cp_ = cp; }
+  // cp.k_t must be the config's (the springs are kept only when it is > 0; std::invalid_argument otherwise).
+  void set_contact_params(const ContactParams& cp);
 
   // Restores counters for checkpoint resume (state arrays are restored through particles_mut()).
   void restore_counters(int64_t step, bool open, int64_t open_step, double band_lo, std::vector<ExitEvent> exits);
 
  private:
   void compute_forces(bool sample, bool reset);  // reset: zero F, T and add gravity first
+  void rebuild();                                // the neighbour list, and the springs moved onto it
   void handle_exits();
 
   SimConfig cfg_;
@@ -78,6 +88,7 @@ class Simulation {
   const KernelInfo* kernel_;
   int threads_;              // run.threads: passed to every parallel region of the step
   KernelScratch scratch_;    // the kernel's memory between steps
+  ContactHistory history_;   // the tangential springs; used only when cp_.k_t > 0
   Rng rng_;
   ParticleArrays p_;
   NeighborList nl_;

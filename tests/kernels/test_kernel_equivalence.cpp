@@ -195,6 +195,30 @@ TEST_P(KernelEquivalence, KeptScratchFollowsTheContactLawAndTheList) {
   check(default_params(), "list rebuilt after a move");
 }
 
+// KernelScratch's copies are real (issue 18 item 5): a copied and an assigned Simulation carry the original's
+// scratch and step exactly as the original does, and the original is untouched by them.
+TEST(KernelScratchCopies, CopiedAndAssignedSimulationsStepAsTheOriginal) {
+  const test::DensePacking dp = test::dense_packing(600, 20, 6.0, 11);
+  SimConfig cfg;
+  cfg.silo_width = dp.g.width;
+  cfg.silo_orifice_width = dp.g.orifice_width;
+  cfg.run_kernel = "compact";
+  Simulation original(cfg, dp.p);
+  original.open_orifice();
+  for (int s = 0; s < 20; ++s) original.step();  // the scratch holds a damping cache for original's list
+  Simulation copied = original;
+  Simulation assigned(cfg, dp.p);
+  assigned.step();
+  assigned = original;
+  for (int s = 0; s < 30; ++s) {
+    original.step();
+    copied.step();
+    assigned.step();
+  }
+  EXPECT_EQ(state_hash(copied.particles()), state_hash(original.particles()));
+  EXPECT_EQ(state_hash(assigned.particles()), state_hash(original.particles()));
+}
+
 // 200 steps (0.02 time units, ~10 collision times) of a dense pile under gravity from the same state. One
 // thread: every sum in the reference's order, so the run must be bitwise the reference's. More threads: the
 // reordered sums differ by ~1e-16 relative and contact chaos amplifies that; measured (avx512, T = 3, 1e5

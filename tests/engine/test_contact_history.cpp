@@ -1,0 +1,175 @@
+// Owns: the bookkeeping of the tangential springs (engine/contact_history.hpp): kept by grain ids across a list
+// rebuild and a reordering of memory (bit for bit, signs following the pair's orientation), forgotten for a
+// reinserted grain and for a contact that opened (pairs and walls), restore's refusals; through the Simulation,
+// a forced rebuild every step changes nothing.
+// Not here: the law (test_tangential_spring.cpp), kernels against scalar (tests/kernels).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+
+#include "engine/cell_list.hpp"
+#include "engine/contact_history.hpp"
+#include "engine/integrator.hpp"
+#include "kernels/contact_kernel.hpp"
+#include "kernels/kernel_list.hpp"
+#include "sim/state_hash.hpp"
+#include "support/dense_packing.hpp"
+#include "support/test_support.hpp"
+
+namespace dem {
+namespace {
+
+ContactParams spring_params() {
+  SimConfig cfg;
+  cfg.contact_k_t = 2.0 / 7.0 * cfg.contact_k_n;
+  return make_contact_params(cfg);
+}
+
+// A dense packing whose every touching pair got a spring from one step of the scalar history kernel with
+// random velocities (so every spring differs).
+struct SprungPacking {
+  test::DensePacking dp = test::dense_packing(400, 20, 6.0, 5);
+  NeighborList nl;
+  CellGrid grid;
+  ContactHistory h;
+  SprungPacking() {
+    for (std::size_t i = 0; i < dp.p.size(); ++i) {
+      dp.p.vx[i] = 0.01 * std::sin(3.0 * i);
+      dp.p.vy[i] = 0.01 * std::cos(5.0 * i);
+      dp.p.omega[i] = 0.02 * std::sin(7.0 * i);
+    }
+    build_neighbor_list(dp.p, dp.g, 1.1, 0.2, nl, grid);
+    h.bind(dp.p, nl);
+    forces(1e-4);
+  }
+  // One call of the scalar history kernel; returns each contact's force on its lower-id grain, by pair key.
+  std::vector<ShearSpring> forces(double dt) {
+    KernelScratch scratch;
+    std::vector<PairContact> log;
+    reset_forces(dp.p, 0.0);
+    kernels::scalar::compute_history(dp.p, nl, spring_params(), PairShear{h.pair_x(), h.pair_y(), dt}, &log, 1,
+                                     scratch);
+    std::vector<ShearSpring> by_pair;
+    for (const PairContact& c : log) {
+      const int32_t a = dp.p.id[c.i], b = dp.p.id[c.j];
+      const double sign = a < b ? 1.0 : -1.0;
+      by_pair.push_back({pair_key(a, b), sign * c.fx, sign * c.fy});
+    }
+    std::sort(by_pair.begin(), by_pair.end(), [](const auto& u, const auto& v) { return u.key < v.key; });
+    return by_pair;
+  }
+};
+
+bool same(const std::vector<ShearSpring>& a, const std::vector<ShearSpring>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const auto& u, const auto& v) {
+           return u.key == v.key && u.x == v.x && u.y == v.y;
+         });
+}
+
+TEST(ContactHistory, KeptByIdsAcrossARebuildThatReordersMemory) {
+  SprungPacking s;
+  const ContactHistoryState saved = s.h.state(s.dp.p, s.nl);
+  ASSERT_GT(saved.pairs.size(), 300u) << "the packing must have many springs";
+  const std::vector<ShearSpring> f_before = s.forces(0.0);  // dt = 0: the springs as they are
+  const ContactHistoryState before = s.h.state(s.dp.p, s.nl);
+  // Reverse memory order (so pairs in one cell flip their orientation i < j), then rebuild: the cell sort
+  // reorders again.
+  s.h.unbind(s.dp.p, s.nl);
+  std::vector<uint32_t> reverse(s.dp.p.size());
+  std::iota(reverse.rbegin(), reverse.rend(), 0u);
+  const std::vector<int32_t> ids_before(s.dp.p.id.begin(), s.dp.p.id.end());
+  s.dp.p.permute(reverse);
+  build_neighbor_list(s.dp.p, s.dp.g, 1.1, 0.2, s.nl, s.grid);
+  EXPECT_FALSE(std::equal(ids_before.begin(), ids_before.end(), s.dp.p.id.begin())) << "memory order must change";
+  s.h.bind(s.dp.p, s.nl);
+  EXPECT_TRUE(same(s.h.state(s.dp.p, s.nl).pairs, before.pairs)) << "same springs by id, bit for bit";
+  // The saved springs on the new list give every contact the force it had, bit for bit.
+  s.h.restore(saved, s.dp.p.size());
+  s.h.bind(s.dp.p, s.nl);
+  const std::vector<ShearSpring> f_after = s.forces(0.0);
+  EXPECT_TRUE(same(f_after, f_before));
+}
+
+TEST(ContactHistory, OpenedContactsAndReinsertedGrainsForgetTheirSprings) {
+  SprungPacking s;
+  const ContactHistoryState before = s.h.state(s.dp.p, s.nl);
+  // Grain at memory index 0: its springs go, the others stay (bound, then unbound).
+  const int32_t id0 = s.dp.p.id[0];
+  auto involves = [](const ShearSpring& e, int32_t id) {
+    return (e.key >> 32) == static_cast<uint64_t>(id) || (e.key & 0xffffffffu) == static_cast<uint64_t>(id);
+  };
+  std::vector<ShearSpring> expected;
+  for (const auto& e : before.pairs)
+    if (!involves(e, id0)) expected.push_back(e);
+  ASSERT_LT(expected.size(), before.pairs.size()) << "grain 0 must have springs";
+  s.h.forget_grain(s.dp.p, s.nl, 0);
+  EXPECT_TRUE(same(s.h.state(s.dp.p, s.nl).pairs, expected));
+  const int32_t id1 = s.dp.p.id[1];
+  s.h.unbind(s.dp.p, s.nl);
+  s.h.forget_grain(s.dp.p, s.nl, 1);
+  std::erase_if(expected, [&](const ShearSpring& e) { return involves(e, id1); });
+  EXPECT_TRUE(same(s.h.state(s.dp.p, s.nl).pairs, expected));
+  s.h.bind(s.dp.p, s.nl);
+  // Spread the packing apart: every contact opens, and one step forgets them all.
+  for (std::size_t i = 0; i < s.dp.p.size(); ++i) {
+    s.dp.p.x[i] *= 1.5;
+    s.dp.p.y[i] *= 1.5;
+  }
+  s.forces(1e-4);
+  EXPECT_TRUE(s.h.state(s.dp.p, s.nl).pairs.empty());
+}
+
+TEST(ContactHistory, WallSpringsLiveWhileTheirContactDoes) {
+  WallSprings w;
+  w.find(wall_key(3, 2)).x = 1.0;
+  w.find(wall_key(1, 5)).y = 2.0;
+  w.finish_step();
+  ASSERT_EQ(w.springs().size(), 2u);
+  EXPECT_EQ(w.springs()[0].key, wall_key(1, 5)) << "sorted by key";
+  EXPECT_EQ(w.find(wall_key(3, 2)).x, 1.0) << "found again the next step";
+  w.finish_step();  // (1, 5) was not touched: its contact opened
+  ASSERT_EQ(w.springs().size(), 1u);
+  w.forget_grain(3);
+  EXPECT_TRUE(w.springs().empty());
+}
+
+TEST(ContactHistory, RestoreRefusesSpringsThatDoNotFit) {
+  ContactHistory h;
+  EXPECT_THROW(h.restore({{{pair_key(1, 0), 0.1, 0.0}, {pair_key(0, 1), 0.1, 0.0}}, {}}, 4), std::invalid_argument);
+  EXPECT_THROW(h.restore({{{pair_key(0, 9), 0.1, 0.0}}, {}}, 4), std::invalid_argument);
+  EXPECT_THROW(h.restore({{{pair_key(2, 2), 0.1, 0.0}}, {}}, 4), std::invalid_argument);
+  EXPECT_THROW(h.restore({{}, {{wall_key(7, 0), 0.1, 0.0}}}, 4), std::invalid_argument);
+  EXPECT_NO_THROW(h.restore({{{pair_key(0, 3), 0.1, 0.0}}, {{wall_key(3, 0), 0.1, 0.0}}}, 4));
+}
+
+// The step pipeline: forcing a rebuild every step (each sorts memory into cells again and moves every spring)
+// gives the run of the ordinary schedule bit for bit, walls included.
+TEST(ContactHistory, ForcedRebuildsEveryStepChangeNothing) {
+  const test::DensePacking dp = test::dense_packing(300, 16, 6.0, 9);
+  auto run = [&](bool force) {
+    SimConfig cfg;
+    cfg.silo_width = dp.g.width;
+    cfg.silo_orifice_width = dp.g.orifice_width;
+    cfg.contact_k_t = 2.0 / 7.0 * cfg.contact_k_n;
+    cfg.run_kernel = "scalar";
+    Simulation sim(cfg, dp.p);
+    sim.open_orifice();
+    for (int s = 0; s < 300; ++s) {
+      if (force) sim.force_rebuild();
+      sim.step();
+    }
+    return std::make_pair(state_hash(sim.particles()), sim.contact_history());
+  };
+  const auto [h_plain, springs_plain] = run(false);
+  const auto [h_forced, springs_forced] = run(true);
+  EXPECT_GT(springs_plain.pairs.size(), 100u);
+  EXPECT_GT(springs_plain.walls.size(), 5u);
+  EXPECT_EQ(h_plain, h_forced);
+  EXPECT_TRUE(same(springs_plain.pairs, springs_forced.pairs));
+  EXPECT_TRUE(same(springs_plain.walls, springs_forced.walls));
+}
+
+}  // namespace
+}  // namespace dem
