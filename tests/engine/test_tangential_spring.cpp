@@ -64,7 +64,9 @@ TEST(TangentialSpring, DiskOnTheBaseSticksAndOscillatesAtTheRotatingContactsFreq
     peak = std::max(peak, std::fabs(f));
     cone_used = std::max(cone_used, std::fabs(f) / (kMu * (p.fy[0] + d.m)));
     if (s > 0 && (prev < 0.0) != (f < 0.0)) crossings.push_back(sim.time() - sim.config().time_dt * f / (f - prev));
-    if (s == 0) EXPECT_LT(f, 0.0) << "the spring opposes the slip";
+    if (s == 0) {
+      EXPECT_LT(f, 0.0) << "the spring opposes the slip";
+    }
     prev = f;
   }
   ASSERT_GE(crossings.size(), 4u);
