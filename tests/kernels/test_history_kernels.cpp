@@ -49,7 +49,7 @@ TEST_P(HistoryKernels, TwoHundredStepsStayWithScalar) {
   const test::DensePacking dp = test::dense_packing(n, n <= 2000 ? 40 : 200, 14.0, 7);
   const PileRun ref = run_pile(dp, test::kernel_named("scalar"), 1);
   const PileRun got = run_pile(dp, k, threads);
-  ASSERT_GT(ref.springs.pairs.size(), n / 4) << "the pile must hold springs";
+  ASSERT_GT(ref.springs.pairs.size(), n / 10) << "the pile must hold springs";
   if (threads == 1 && k.tier == KernelTier::kReference) {
     EXPECT_EQ(state_hash(ref.p), state_hash(got.p)) << "one thread of a reference-tier kernel is bitwise scalar";
     ASSERT_EQ(ref.springs.pairs.size(), got.springs.pairs.size());

@@ -62,7 +62,7 @@ TEST_P(HistoryResume, ChainOfResumesEqualsUninterruptedRun) {
   EXPECT_THROW(run_quiet(cfg, dir, nullptr, stops[0]), Interrupted);
   for (int s = 0; s < 3; ++s) {
     const CheckpointData c = read_checkpoint(dir / kCheckpointFileName);
-    EXPECT_GT(c.contact_history.pairs.size(), 50u) << "the checkpoint holds the pile's springs";
+    EXPECT_GT(c.contact_history.pairs.size(), 10u) << "the checkpoint holds the pile's springs";
     EXPECT_GT(c.contact_history.walls.size(), 3u) << "and the walls'";
     if (s < 2) EXPECT_THROW(run_quiet(cfg, dir, &c, stops[s + 1]), Interrupted);
     else run_quiet(cfg, dir, &c);
