@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "analysis/avalanche_merge.hpp"
 #include "analysis/fields_vti.hpp"
 #include "analysis/paper_quantities.hpp"
 #include "analysis/run_outputs.hpp"
@@ -42,6 +43,7 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
   std::vector<StoredFields> members;
   std::vector<double> rates, mass_rates, overheads;
   nlohmann::json resumes = nlohmann::json::object();  // member folder name -> the steps it resumed from
+  bool clogging = false;  // the members ran with clogging on: their avalanches are pooled
   for (const auto& dir : member_dirs) {
     members.push_back(read_fields_h5(dir / "fields.h5"));
     if (members.back().members != 1)
@@ -59,6 +61,7 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
     overheads.push_back(j.contains("sampling_overhead") && j["sampling_overhead"].is_number()
                             ? j["sampling_overhead"].get<double>() : NAN);
     resumes[dir.filename().string()] = j.contains("resumes") ? j["resumes"] : nlohmann::json::array();
+    clogging = clogging || member_has_avalanches(j);
   }
   StoredFields merged;
   merged.acc = members.front().acc;
@@ -82,6 +85,8 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
     merged.member_fields.push_back(member_fields(derive_fields(m.acc, m.params), merged.acc.grid));
   merged.member_discharge_rates = rates;
 
+  nlohmann::json pooled = nlohmann::json::object();  // before the fields: a bad avalanches.csv writes nothing else
+  if (clogging) pool_member_avalanches(member_dirs, merged_dir, pooled);
   write_analysis_outputs(merged_dir, merged);
   const MeanSe rate = mean_se(rates), mass = mean_se(mass_rates), over = mean_se(overheads);
   auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
@@ -99,6 +104,7 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
   summary["kernel"] = merged.kernel;
   for (const auto& [key, value] : provenance_fields()) summary[key] = value;  // the merging process's
   summary["resumes"] = resumes;
+  for (const auto& [key, value] : pooled.items()) summary[key] = value;
   write_file_atomic(merged_dir / "summary.json", summary.dump(2) + "\n");
 }
 

@@ -128,6 +128,16 @@ const std::vector<KeySpec>& key_table() {
        "top of the analysis grid; 0: the settled pile top"},
       {"output.snapshot_every", &SimConfig::output_snapshot_every, 0, 1e12, "steps",
        "recorded steps between VTK snapshots; 0: none"},
+      {"clog.enabled", &SimConfig::clog_enabled, 0, 1, "bool",
+       "detect clogs, break them with a kick, record avalanches.csv and clogs.csv (docs/MODEL.md Clogging)"},
+      {"clog.window", &SimConfig::clog_window, 1e-3, 1e4, "sqrt(d/g)",
+       "a clog: no grain has exited for this long and the region is at rest; also the wait after each kick"},
+      {"clog.ke_threshold", &SimConfig::clog_ke_threshold, 1e-12, 1e3, "rho g d^3",
+       "the region is at rest when the mean kinetic energy per grain in it is below this"},
+      {"clog.region", &SimConfig::clog_region, 0.0, 1e3, "d",
+       "the region watched and kicked: grain centres within D/2 + this of the orifice centre, above y = -d_max"},
+      {"clog.kick_speed", &SimConfig::clog_kick_speed, 1e-6, 1e3, "sqrt(g d)",
+       "the unclogging kick: each region grain gets a random velocity uniform in the disk of this radius"},
   };
   return table;
 }
@@ -340,12 +350,30 @@ void SimConfig::validate() const {
   if (run_kernel.empty()) throw ConfigError("run.kernel: must name a kernel or be \"auto\"");
   if (fill_protocol != "dense" && fill_protocol != "drop")
     throw ConfigError("fill.protocol: \"" + fill_protocol + "\" is neither \"dense\" nor \"drop\"");
+  if (clog_enabled && !(silo_orifice_width > 0.0))
+    throw ConfigError("clog.enabled: clogging needs an open orifice (silo.orifice_width > 0)");
+  if (clog_enabled && clog_window < 10.0 * time_dt)
+    throw ConfigError("clog.window: " + std::to_string(clog_window) + " is shorter than 10 time steps (time.dt = " +
+                      std::to_string(time_dt) + ")");
 }
+
+// The [clog] section is written only when one of its keys differs from its default, so a run without clogging
+// writes the config.toml (and checkpoints the config hash) it wrote before the section existed.
+namespace {
+bool clog_section_is_default(const SimConfig& c) {
+  const SimConfig d;
+  return c.clog_enabled == d.clog_enabled && c.clog_window == d.clog_window &&
+         c.clog_ke_threshold == d.clog_ke_threshold && c.clog_region == d.clog_region &&
+         c.clog_kick_speed == d.clog_kick_speed;
+}
+}  // namespace
 
 std::string SimConfig::to_toml() const {
   toml::table root;
+  const bool skip_clog = clog_section_is_default(*this);
   for (const auto& k : key_table()) {
     const std::string name = k.name;
+    if (skip_clog && name.rfind("clog.", 0) == 0) continue;
     const auto dot = name.find('.');
     const std::string sec = name.substr(0, dot), key = name.substr(dot + 1);
     if (!root.contains(sec)) root.insert(sec, toml::table{});

@@ -67,6 +67,13 @@ struct SimConfig {
   double analysis_y_max = 0.0;        // [d] top of the analysis grid; 0: settled pile top
   // [output]
   int64_t output_snapshot_every = 0;  // steps between snapshots (VTK); 0: none
+  // [clog] clogging and avalanches (run/clog_detector.hpp; docs/MODEL.md "Clogging"); off: none of it runs
+  bool clog_enabled = false;
+  double clog_window = 2.0;           // [sqrt(d/g)] no exit for this long, and the region at rest: a clog
+  double clog_ke_threshold = 1e-3;    // [rho g d^3] "at rest": mean kinetic energy per grain of the region below this
+  double clog_region = 1.0;           // [d] the region: centres within D/2 + this of the orifice centre, above -d_max
+  double clog_kick_speed = 0.5;       // [sqrt(g d)] the unclogging kick: each region grain gets a random velocity
+                                      // uniform in the disk of this radius (from the run's RNG)
 
   // Derived checks against docs/MODEL.md (dt vs t_c, D < W, N fits); throws ConfigError naming the key.
   void validate() const;

@@ -56,6 +56,7 @@ void walk_checkpoint(V& v, C& c) {
   v.value("neighbour builds", g.neighbor_builds);
   v.list("resume", g.resumes, sizeof(int64_t), [&v](auto& s) { v.value("resume step", s); });
   v.text("fill source", g.fill_source);
+  g.clog.walk(v);
   v.value("step", c.step);
   v.flag("orifice state", c.orifice_open);
   v.value("open step", c.open_step);
@@ -260,6 +261,7 @@ CheckpointData decode_checkpoint(std::string_view b, const std::string& source) 
     if (e.id < 0 || static_cast<uint64_t>(e.id) >= n || e.step > c.step) r.fail("an exit event is out of range");
   for (int64_t s : g.resumes)
     if (s < 0 || s > c.step) r.fail("a resume step is out of range");
+  if (const char* why = g.clog.inconsistency(c.step, c.exits.size())) r.fail(why);
   return c;
 }
 

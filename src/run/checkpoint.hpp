@@ -12,6 +12,7 @@
 #include "core/config.hpp"
 #include "core/fnv1a.hpp"
 #include "engine/particles.hpp"
+#include "run/clog_state.hpp"
 #include "sim/simulation.hpp"
 
 namespace dem {
@@ -44,6 +45,7 @@ struct RunProgressState {
   int64_t neighbor_builds = 0;    // builds in earlier sessions (the resumed Simulation counts from 0)
   std::vector<int64_t> resumes;   // the step each earlier session resumed from (summary.json "resumes")
   std::string fill_source;        // "": the member filled its own pile; else the shared pile's id (summary.json)
+  ClogState clog;                 // the clog detector's (run/clog_detector.hpp); empty with clogging off
 };
 
 // A settled pile: the fill is done and the orifice not yet opened (phase fill, fill_steps = phase_steps > 0). A

@@ -9,7 +9,9 @@
 #include <optional>
 #include <sstream>
 
+#include "run/avalanches.hpp"
 #include "run/checkpoint.hpp"
+#include "run/clog_detector.hpp"
 #include "run/fill.hpp"
 #include "sim/guards.hpp"
 #include "engine/insertion.hpp"
@@ -48,12 +50,14 @@ class StepHooks {
  public:
   StepHooks(Simulation& sim, RunProgressState& st, const std::vector<std::unique_ptr<RunObserver>>& observers,
             const std::filesystem::path& out_dir, const RunOptions& opts)
-      : sim_(sim), st_(st), observers_(observers), out_dir_(out_dir), opts_(opts), last_checkpoint_(Clock::now()) {}
+      : sim_(sim), st_(st), observers_(observers), out_dir_(out_dir), opts_(opts), last_checkpoint_(Clock::now()),
+        clog_(sim.config()) {}
 
   // phase_t0: when this session's part of the current phase began (its wall time goes into a checkpoint).
   void after_step(Clock::time_point phase_t0) {
     const SimConfig& cfg = sim_.config();
     const int64_t step = sim_.step_count();
+    if (cfg.clog_enabled && sim_.geometry().orifice_open) clog_.after_step(sim_, st_.clog);
     if (step % cfg.run_max_overlap_check_every == 0) guard();
     if (step % kCheckpointGridSteps != 0) return;
     sim_.force_rebuild();  // every run, so a resumed one (which rebuilds first) stays bitwise equal
@@ -110,6 +114,7 @@ class StepHooks {
   const std::filesystem::path& out_dir_;
   const RunOptions& opts_;
   Clock::time_point last_checkpoint_;
+  const ClogDetector clog_;
 };
 
 // Runs the current phase's remaining steps (transient, recorded; the fill is fill_loop). Adds wall time.
@@ -263,6 +268,7 @@ class MemberRun {
     const RunSummary run = summarize();
     nlohmann::json added = nlohmann::json::object();
     for (auto& o : observers_) o->on_finish(sim_, out_dir_, run, added);
+    if (cfg_.clog_enabled) write_clog_outputs(out_dir_, sim_, st_.clog, added);
     const nlohmann::json summary = summary_json(run, added);
     write_file_atomic(out_dir_ / kDischargeFileName, discharge_csv(sim_));
     write_file_atomic(out_dir_ / kSummaryFileName, summary.dump(2) + "\n");

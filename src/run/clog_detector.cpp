@@ -1,0 +1,69 @@
+// Owns: the clog rule and the unclogging kick (clog_detector.hpp).
+// Not here: the avalanche table and statistics (avalanches.cpp), the checkpoint (checkpoint.cpp walks ClogState).
+#include "run/clog_detector.hpp"
+
+#include <cmath>
+
+namespace dem {
+
+ClogDetector::ClogDetector(const SimConfig& cfg)
+    : window_steps_(static_cast<int64_t>(std::ceil(cfg.clog_window / cfg.time_dt))),
+      ke_threshold_(cfg.clog_ke_threshold),
+      radius_sq_(std::pow(0.5 * cfg.silo_orifice_width + cfg.clog_region, 2)),
+      y_floor_(-cfg.particles_diameter_max),
+      kick_speed_(cfg.clog_kick_speed) {}
+
+ClogDetector::RegionEnergy ClogDetector::region_energy(const ParticleArrays& p) const {
+  double e = 0.0;
+  int64_t n = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!in_region(p.x[i], p.y[i])) continue;
+    e += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]) + 0.5 / p.inv_inertia[i] * p.omega[i] * p.omega[i];
+    ++n;
+  }
+  return {n > 0 ? e / static_cast<double>(n) : 0.0, n};
+}
+
+// Each region grain, in memory order, gets a velocity increment uniform in the disk of radius kick_speed
+// (rejection sampling from the run's RNG: deterministic, and in the checkpoint with the RNG's state).
+void ClogDetector::kick(Simulation& sim) const {
+  ParticleArrays& p = sim.particles_mut();
+  Rng& rng = sim.rng();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!in_region(p.x[i], p.y[i])) continue;
+    double ux, uy;
+    do {
+      ux = rng.uniform(-1.0, 1.0);
+      uy = rng.uniform(-1.0, 1.0);
+    } while (ux * ux + uy * uy > 1.0);
+    p.vx[i] += kick_speed_ * ux;
+    p.vy[i] += kick_speed_ * uy;
+  }
+}
+
+void ClogDetector::after_step(Simulation& sim, ClogState& st) const {
+  const auto& exits = sim.exits();
+  const int64_t step = sim.step_count();
+  if (st.clogged()) {
+    ClogRecord& c = st.clogs.back();
+    if (exits.size() > c.exits_at) {  // the flow is back: the clog ends at its first exit
+      c.end_step = exits[c.exits_at].step;
+      return;
+    }
+    if (step - c.last_kick_step < window_steps_) return;
+    const RegionEnergy r = region_energy(sim.particles());
+    if (r.grains == 0 || r.mean_ke >= ke_threshold_) return;
+    kick(sim);
+    c.last_kick_step = step;
+    ++c.kicks;
+    return;
+  }
+  const int64_t last_exit = exits.empty() ? sim.open_step() : exits.back().step;
+  if (step - last_exit < window_steps_) return;
+  const RegionEnergy r = region_energy(sim.particles());
+  if (r.grains == 0 || r.mean_ke >= ke_threshold_) return;
+  st.clogs.push_back({last_exit, step, -1, step, 1, r.grains, exits.size()});
+  kick(sim);
+}
+
+}  // namespace dem

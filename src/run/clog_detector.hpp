@@ -1,0 +1,40 @@
+// Owns: ClogDetector, the rule that declares a clog (no exit for clog.window and the region above the orifice at
+// rest) and the protocol that breaks it (a random kick to the region's grains, from the run's RNG).
+// Not here: its state's layout (clog_state.hpp), avalanches and outputs (avalanches.hpp), when it runs (run_driver).
+#pragma once
+#include <cstdint>
+
+#include "core/config.hpp"
+#include "run/clog_state.hpp"
+#include "sim/simulation.hpp"
+
+namespace dem {
+
+class ClogDetector {
+ public:
+  explicit ClogDetector(const SimConfig& cfg);
+
+  // After every step with the orifice open (clogging on): closes the open clog at its first exit; declares a
+  // clog (and kicks) when no grain has exited for window_steps and the region is at rest; kicks an open clog
+  // again when window_steps have passed since its last kick and the region is at rest again.
+  void after_step(Simulation& sim, ClogState& st) const;
+
+  int64_t window_steps() const { return window_steps_; }
+
+  // The grains of the region: centre within D/2 + clog.region of the orifice centre (0, 0), above y = -d_max.
+  bool in_region(double x, double y) const { return y > y_floor_ && x * x + y * y < radius_sq_; }
+
+ private:
+  // Mean kinetic energy per grain of the region, and its grain count (0: the region is empty, never "at rest").
+  struct RegionEnergy {
+    double mean_ke;
+    int64_t grains;
+  };
+  RegionEnergy region_energy(const ParticleArrays& p) const;
+  void kick(Simulation& sim) const;
+
+  int64_t window_steps_;
+  double ke_threshold_, radius_sq_, y_floor_, kick_speed_;
+};
+
+}  // namespace dem
