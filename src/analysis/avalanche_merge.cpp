@@ -23,7 +23,8 @@ void pool_member_avalanches(const std::vector<std::filesystem::path>& member_dir
     }
   ensure_directory(merged_dir);
   write_file_atomic(merged_dir / kAvalanchesFileName, table.str());
-  for (const auto& [key, value] : avalanche_summary_keys(avalanche_stats(pooled), -1).items()) summary[key] = value;
+  const nlohmann::json keys = avalanche_summary_keys(avalanche_stats(pooled), -1);
+  for (const auto& [key, value] : keys.items()) summary[key] = value;
 }
 
 }  // namespace dem::analysis

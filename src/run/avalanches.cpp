@@ -99,8 +99,8 @@ void write_clog_outputs(const std::filesystem::path& out_dir, const Simulation& 
     if (a.counted) sizes.push_back(static_cast<double>(a.size));
   write_file_atomic(out_dir / kAvalanchesFileName, avalanches_csv(avs, sim));
   write_file_atomic(out_dir / kClogsFileName, clogs_csv(st, sim));
-  for (const auto& [key, value] : avalanche_summary_keys(avalanche_stats(sizes), static_cast<int64_t>(st.clogs.size())).items())
-    added[key] = value;
+  const nlohmann::json keys = avalanche_summary_keys(avalanche_stats(sizes), static_cast<int64_t>(st.clogs.size()));
+  for (const auto& [key, value] : keys.items()) added[key] = value;
 }
 
 std::vector<double> counted_avalanche_sizes(const std::filesystem::path& file) {

@@ -18,7 +18,7 @@ ClogDetector::RegionEnergy ClogDetector::region_energy(const ParticleArrays& p) 
   int64_t n = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!in_region(p.x[i], p.y[i])) continue;
-    e += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]) + 0.5 / p.inv_inertia[i] * p.omega[i] * p.omega[i];
+    e += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]);
     ++n;
   }
   return {n > 0 ? e / static_cast<double>(n) : 0.0, n};

@@ -25,7 +25,7 @@ class ClogDetector {
   bool in_region(double x, double y) const { return y > y_floor_ && x * x + y * y < radius_sq_; }
 
  private:
-  // Mean kinetic energy per grain of the region, and its grain count (0: the region is empty, never "at rest").
+  // Mean translational kinetic energy per grain of the region (a grain spinning in place is at rest), and its grain count (0: the region is empty, never "at rest").
   struct RegionEnergy {
     double mean_ke;
     int64_t grains;
