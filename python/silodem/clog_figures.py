@@ -44,7 +44,7 @@ def load_clogging_study(study_dir: os.PathLike | str) -> list[dict]:
     d = Path(study_dir)
     manifest = d / "study.json"
     if not manifest.exists():
-        raise SilodemDataError(f"{manifest}: missing (not a study folder)")
+        raise SilodemDataError(manifest, "missing (not a study folder)")
     cases = []
     for c in json.loads(manifest.read_text()).get("cases", []):
         merged = d / c["name"] / "merged"
@@ -54,12 +54,12 @@ def load_clogging_study(study_dir: os.PathLike | str) -> list[dict]:
         with open(table, newline="") as f:
             rows = list(csv.DictReader(f))
         if rows and set(rows[0]) != {"member", "size"}:
-            raise SilodemDataError(f"{table}: columns {sorted(rows[0])}, expected member,size")
+            raise SilodemDataError(table, f"columns {sorted(rows[0])}, expected member,size")
         summary = json.loads((merged / "summary.json").read_text())
         cases.append({"D": float(c["D"]), "name": c["name"], "sizes": sorted(float(r["size"]) for r in rows),
                       "summary": summary})
     if not cases:
-        raise SilodemDataError(f"{d}: no case has merged/avalanches.csv (was the study run with clog.enabled?)")
+        raise SilodemDataError(d, "no case has merged/avalanches.csv (was the study run with clog.enabled?)")
     return sorted(cases, key=lambda c: c["D"])
 
 

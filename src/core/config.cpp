@@ -133,7 +133,7 @@ const std::vector<KeySpec>& key_table() {
       {"clog.window", &SimConfig::clog_window, 1e-3, 1e4, "sqrt(d/g)",
        "a clog: no grain has exited for this long and the region is at rest; also the wait after each kick"},
       {"clog.ke_threshold", &SimConfig::clog_ke_threshold, 1e-12, 1e3, "rho g d^3",
-       "the region is at rest when the mean kinetic energy per grain in it is below this"},
+       "the region is at rest when the mean translational kinetic energy per grain in it is below this"},
       {"clog.region", &SimConfig::clog_region, 0.0, 1e3, "d",
        "the region watched and kicked: grain centres within D/2 + this of the orifice centre, above y = -d_max"},
       {"clog.kick_speed", &SimConfig::clog_kick_speed, 1e-6, 1e3, "sqrt(g d)",
