@@ -71,6 +71,7 @@ void RunProgressState::walk(V& v) {
   v.value("neighbour builds", neighbor_builds);
   v.list("resume", resumes, sizeof(int64_t), [&v](int64_t& s) { v.value("resume step", s); });
   v.text("fill source", fill_source);
+  v.piece("clog detector", clog);
 }
 
 template <class V>
@@ -166,6 +167,7 @@ CheckpointData decode_checkpoint(std::string_view b, const std::string& source) 
     if (e.id < 0 || static_cast<uint64_t>(e.id) >= n || e.step > c.step) r.fail("an exit event is out of range");
   for (int64_t s : g.resumes)
     if (s < 0 || s > c.step) r.fail("a resume step is out of range");
+  if (const char* why = g.clog.inconsistency(c.step, c.exits.size())) r.fail(why);
   return c;
 }
 

@@ -15,6 +15,7 @@
 #include "core/state_io.hpp"
 #include "engine/particles.hpp"
 #include "run/run_observer.hpp"
+#include "run/clog_state.hpp"
 #include "sim/simulation.hpp"
 
 namespace dem {
@@ -69,6 +70,7 @@ struct RunProgressState {
   int64_t neighbor_builds = 0;    // builds in earlier sessions (the resumed Simulation counts from 0)
   std::vector<int64_t> resumes;   // the step each earlier session resumed from (summary.json "resumes")
   std::string fill_source;        // "": the member filled its own pile; else the shared pile's id (summary.json)
+  ClogState clog;                 // the clog detector's (run/clog_detector.hpp); empty with clogging off
   template <class V>
   void walk(V& v);
 };

@@ -1,0 +1,282 @@
+// Owns: tests of clogging (run/clog_detector.hpp, run/avalanches.hpp, analysis/avalanche_merge.hpp): a clog is
+// declared in a silo with D ~ 2 d and not in a freely flowing one, the kick restarts the flow (a negligible one
+// does not), avalanche sizes sum to the exits, statistics and pooling, bitwise resume, the [clog] keys' checks.
+// Not here: the checkpoint format's own tests (test_checkpoint.cpp).
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "analysis/avalanche_merge.hpp"
+#include "core/io.hpp"
+#include "run/avalanches.hpp"
+#include "run/checkpoint.hpp"
+#include "run/clog_detector.hpp"
+#include "run/run_driver.hpp"
+#include "support/run_outputs.hpp"
+#include "support/test_support.hpp"
+
+namespace dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A narrow silo that settles in ~0.2 s; clogging on, a 0.5 sqrt(d/g) window (the test's clogs come quickly).
+constexpr const char* kClogSilo = R"(
+[silo]
+width = 12.0
+orifice_width = 2.0
+exit_depth = 1.0
+[particles]
+count = 150
+[fill]
+min_steps = 2000
+ke_threshold = 1e-2
+[run]
+seed = 5
+transient_steps = 10000
+steps = 30000
+kernel = "scalar"
+[clog]
+enabled = true
+window = 0.5
+)";
+
+SimConfig clog_silo(double orifice_width) {
+  SimConfig cfg = parse_config(kClogSilo, "clog silo");
+  cfg.silo_orifice_width = orifice_width;
+  cfg.validate();
+  return cfg;
+}
+
+nlohmann::json run_plain(const SimConfig& cfg, const fs::path& dir, const CheckpointData* resume = nullptr,
+                         int64_t stop_at = -1) {
+  RunOptions o;
+  o.quiet = true;
+  o.resume = resume;
+  o.stop_at_step = stop_at;
+  return run_member(cfg, dir, o, {});
+}
+
+// The rows of a CSV file as numbers (header dropped).
+std::vector<std::vector<double>> csv_rows(const fs::path& f) {
+  std::istringstream in(read_file(f));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    rows.emplace_back();
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) rows.back().push_back(std::strtod(cell.c_str(), nullptr));
+  }
+  return rows;
+}
+
+// An arch at rest over the orifice, built by hand: three grains on the open base's edges (D = 2), no gravity, so
+// they stay at rest. (A run with the viscous law k_t = 0 creeps instead of clogging: see docs/MODEL.md Clogging.)
+Simulation resting_arch(double vx) {
+  SimConfig cfg = clog_silo(2.0);
+  cfg.time_gravity = 0.0;
+  cfg.particles_count = 3;
+  ParticleArrays p;
+  p.add(-1.0, 0.6, 1.0, 1.0, 0);
+  p.add(0.0, 0.9, 1.0, 1.0, 1);
+  p.add(1.0, 0.6, 1.0, 1.0, 2);
+  for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = vx;
+  Simulation sim(cfg, p);
+  sim.open_orifice();
+  return sim;
+}
+
+TEST(ClogDetector, DeclaresAClogAfterTheWindowAtRestAndKicksTheRegion) {
+  Simulation sim = resting_arch(0.0);
+  const ClogDetector det(sim.config());
+  ClogState st;
+  int64_t declared = -1;
+  for (int64_t k = 0; k < det.window_steps() + 10 && declared < 0; ++k) {
+    sim.step();
+    det.after_step(sim, st);
+    if (st.clogged()) declared = sim.step_count();
+  }
+  ASSERT_EQ(declared, det.window_steps()) << "declared exactly when the window without exits has passed";
+  ASSERT_EQ(st.clogs.size(), 1u);
+  EXPECT_EQ(st.clogs[0].arch_grains, 3);
+  EXPECT_EQ(st.clogs[0].kicks, 1);
+  double max_speed = 0.0, sum_speed = 0.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double v = std::hypot(sim.particles().vx[i], sim.particles().vy[i]);
+    max_speed = std::max(max_speed, v);
+    sum_speed += v;
+  }
+  EXPECT_GT(sum_speed, 0.0) << "the kick moved the arch";
+  EXPECT_LE(max_speed, sim.config().clog_kick_speed) << "within the kick's disk";
+  // Deterministic: the same state kicked again gives the same velocities (the run's RNG).
+  Simulation twin = resting_arch(0.0);
+  ClogState st2;
+  for (int64_t k = 0; k < declared; ++k) {
+    twin.step();
+    det.after_step(twin, st2);
+  }
+  EXPECT_EQ(twin.particles().vx, sim.particles().vx);
+}
+
+TEST(ClogDetector, MovingGrainsAreNotAClog) {
+  Simulation sim = resting_arch(0.2);  // KE 0.5 * pi/4 * 0.04 = 0.016 > clog.ke_threshold
+  const ClogDetector det(sim.config());
+  ClogState st;
+  for (int64_t k = 0; k < det.window_steps() + 10; ++k) {
+    sim.step();
+    det.after_step(sim, st);
+  }
+  EXPECT_TRUE(st.clogs.empty());
+}
+
+TEST(ClogDetector, TheClogEndsAtTheFirstExitAfterIt) {
+  Simulation sim = resting_arch(0.0);
+  const ClogDetector det(sim.config());
+  ClogState st;
+  while (!st.clogged()) {
+    sim.step();
+    det.after_step(sim, st);
+  }
+  // The middle grain drops through the orifice (what the kick is for): it exits, and the clog ends then.
+  sim.particles_mut().y[1] = -0.9;
+  sim.particles_mut().vy[1] = -2.0;
+  for (int k = 0; k < 2000 && st.clogged(); ++k) {
+    sim.step();
+    det.after_step(sim, st);
+  }
+  ASSERT_FALSE(st.clogged());
+  ASSERT_EQ(sim.exits().size(), 1u);
+  EXPECT_EQ(st.clogs[0].end_step, sim.exits()[0].step);
+  EXPECT_EQ(avalanches_of(sim.exits(), st).size(), 2u) << "the flow after it is the next avalanche";
+}
+
+TEST(Clogging, FreeFlowIsNeverDeclaredClogged) {
+  const fs::path dir = test::fresh_dir("clog_free");
+  const nlohmann::json s = run_plain(clog_silo(6.0), dir);
+  EXPECT_EQ(s["clogs"], 0);
+  EXPECT_EQ(s["avalanches"], 0);
+  EXPECT_TRUE(s["mean_avalanche_size"].is_null());
+  const auto avs = csv_rows(dir / kAvalanchesFileName);
+  ASSERT_EQ(avs.size(), 1u) << "one avalanche, cut by the end of the run";
+  EXPECT_EQ(avs[0][5], 0) << "not complete";
+  EXPECT_GT(avs[0][3], 20) << "it flowed";
+  fs::remove_all(dir);
+}
+
+TEST(Clogging, AvalancheSizesAndMassesSumToTheExits) {
+  const fs::path dir = test::fresh_dir("clog_sum");
+  run_plain(clog_silo(2.4), dir);
+  const auto exits = csv_rows(dir / "discharge.csv");
+  const auto avs = csv_rows(dir / kAvalanchesFileName);
+  ASSERT_GE(avs.size(), 1u);
+  double size = 0, mass = 0;
+  for (const auto& a : avs) size += a[3], mass += a[4];
+  EXPECT_EQ(size, static_cast<double>(exits.size()));
+  ASSERT_FALSE(exits.empty());
+  EXPECT_NEAR(mass, exits.back()[5], 1e-6 * mass) << "mass_exited of discharge.csv's last row";
+  fs::remove_all(dir);
+}
+
+TEST(Clogging, ResumeIsBitwiseWithCloggingOn) {
+  const SimConfig cfg = clog_silo(2.4);
+  const fs::path base = test::fresh_dir("clog_resume");
+  const nlohmann::json full = run_plain(cfg, base / "full");
+  ASSERT_GT(csv_rows(base / "full" / "discharge.csv").size(), 0u);
+  const int64_t fill = full["fill_steps"].get<int64_t>();
+  const int64_t stop = fill + cfg.run_transient_steps + cfg.run_steps / 2;
+  EXPECT_THROW(run_plain(cfg, base / "resumed", nullptr, stop), Interrupted);
+  const CheckpointData c = read_checkpoint(base / "resumed" / kCheckpointFileName);
+  run_plain(cfg, base / "resumed", &c);
+  test::expect_same_outputs(base / "full", base / "resumed");
+  fs::remove_all(base);
+}
+
+TEST(Clogging, AvalanchesSplitTheExitsAtTheClogs) {
+  std::vector<ExitEvent> exits;
+  for (int k = 0; k < 7; ++k) exits.push_back({10 * k, k, 1.0 + k});
+  ClogState st;
+  st.clogs.push_back({20, 40, 41, 40, 1, 3, 3});   // after exits 0..2
+  st.clogs.push_back({50, 70, -1, 70, 2, 4, 6});   // after exits 3..5, still open
+  const auto avs = avalanches_of(exits, st);
+  ASSERT_EQ(avs.size(), 2u) << "a run that ends clogged has no avalanche after the last clog";
+  EXPECT_EQ(avs[0].size, 3);
+  EXPECT_FALSE(avs[0].counted) << "the first avalanche starts from the fill";
+  EXPECT_EQ(avs[1].size, 3);
+  EXPECT_TRUE(avs[1].counted);
+  EXPECT_DOUBLE_EQ(avs[1].mass, 4.0 + 5.0 + 6.0);
+  EXPECT_EQ(avs[1].first_step, 30);
+  EXPECT_EQ(avs[1].last_step, 50);
+  st.clogs.back().end_step = 60;
+  EXPECT_EQ(avalanches_of(exits, st).size(), 3u) << "resolved: the exits after it are the next avalanche";
+}
+
+TEST(Clogging, StatisticsAndPoolingOfMembers) {
+  const std::vector<double> sizes{2, 4, 6, 8};
+  const AvalancheStats s = avalanche_stats(sizes);
+  EXPECT_EQ(s.n, 4);
+  EXPECT_DOUBLE_EQ(s.mean, 5.0);
+  EXPECT_NEAR(s.mean_se, std::sqrt(20.0 / 3.0 / 4.0), 1e-12);
+  EXPECT_DOUBLE_EQ(s.probability, 0.2);
+  EXPECT_NEAR(s.probability_se, s.mean_se / 25.0, 1e-15);
+  EXPECT_TRUE(std::isnan(avalanche_stats(std::vector<double>{3}).mean_se));
+
+  const fs::path base = test::fresh_dir("clog_pool");
+  const std::string header = "avalanche,t_start,t_end,size,mass,complete,counted\n";
+  fs::create_directories(base / "member-000");
+  fs::create_directories(base / "member-001");
+  write_file_atomic(base / "member-000" / kAvalanchesFileName, header + "0,1,2,9,9,1,0\n1,3,4,2,2,1,1\n2,5,6,4,4,1,1\n");
+  write_file_atomic(base / "member-001" / kAvalanchesFileName, header + "0,1,2,6,6,1,1\n1,3,4,8,8,1,1\n5,6,7,100,100,0,0\n");
+  nlohmann::json summary = nlohmann::json::object();
+  analysis::pool_member_avalanches({base / "member-000", base / "member-001"}, base / "merged", summary);
+  EXPECT_EQ(summary["avalanches"], 4) << "counted rows of both members";
+  EXPECT_DOUBLE_EQ(summary["mean_avalanche_size"].get<double>(), 5.0);
+  EXPECT_EQ(csv_rows(base / "merged" / kAvalanchesFileName).size(), 4u);
+  write_file_atomic(base / "member-001" / kAvalanchesFileName, header + "0,1,2,six,6,1,1\n");
+  EXPECT_THROW(analysis::pool_member_avalanches({base / "member-000", base / "member-001"}, base / "merged", summary),
+               ConfigError);
+  fs::remove_all(base);
+}
+
+TEST(ClogConfig, OffWritesNoClogSectionOnWritesItAndReadsBack) {
+  const SimConfig off;
+  EXPECT_EQ(off.to_toml().find("[clog]"), std::string::npos) << "config.toml as before the section existed";
+  const SimConfig on = clog_silo(2.0);
+  const std::string text = on.to_toml();
+  EXPECT_NE(text.find("[clog]"), std::string::npos);
+  EXPECT_EQ(parse_config(text, "round trip").to_toml(), text);
+}
+
+TEST(ClogConfig, BadValuesAreRefusedNamingTheKey) {
+  auto refused = [](const std::string& extra, const std::string& key) {
+    try {
+      parse_config(std::string(kClogSilo) + extra, "bad clog");
+    } catch (const ConfigError& e) {
+      return std::string(e.what()).find(key) != std::string::npos;
+    }
+    return false;
+  };
+  SimConfig cfg;
+  EXPECT_TRUE(refused("ke_threshold = -1\n", "clog.ke_threshold"));
+  EXPECT_TRUE(refused("kick_speed = 0\n", "clog.kick_speed"));
+  EXPECT_TRUE(refused("region = -2\n", "clog.region"));
+  EXPECT_TRUE(refused("windw = 1\n", "clog.windw"));
+  EXPECT_THROW(apply_override(cfg, "clog.window=0"), ConfigError);
+  cfg.clog_enabled = true;
+  cfg.silo_orifice_width = 0.0;
+  try {
+    cfg.validate();
+    ADD_FAILURE() << "clogging with a closed orifice was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("clog.enabled"), std::string::npos) << e.what();
+  }
+  cfg.silo_orifice_width = 4.0;
+  cfg.clog_window = 5e-4;  // 5 steps
+  EXPECT_THROW(cfg.validate(), ConfigError);
+}
+
+}  // namespace
+}  // namespace dem
