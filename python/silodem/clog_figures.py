@@ -130,9 +130,7 @@ def render(study_dir: os.PathLike | str, log=None) -> dict:
     for name, fig in zip(FIGURES, (fig1, fig2)):
         for ext in ("png", "pdf"):
             target = out / f"{name}.{ext}"
-            tmp = target.with_name(f"{target.name}.tmp.{os.getpid()}.{ext}")
-            fig.savefig(tmp, dpi=DPI, format=ext)
-            os.replace(tmp, target)
+            write_atomic(target, lambda out_file: fig.savefig(out_file, dpi=DPI, format=ext))
             result[ext].append(str(target))
         plt.close(fig)
     return result

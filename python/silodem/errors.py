@@ -5,6 +5,7 @@
     +-- CorruptFileError        the file is there but cannot be read: truncated, not HDF5/JSON/TOML/CSV,
     |                           a missing attribute, dataset or column, a wrong shape
     +-- UnknownFormatError      the file declares a `format` version this package does not read
+    OutputWriteError            an output (figure, CSV, report) that could not be written: a full disk (an OSError)
 
 str(error) is "<path>: <reason>".
 """
@@ -44,3 +45,16 @@ class UnknownFormatError(SilodemDataError):
         self.found = found
         self.known = known
         super().__init__(path, f"unknown format {found!r} (this package reads {', '.join(known)})")
+
+
+class OutputWriteError(OSError):
+    """An output file that could not be written (a full disk, a read-only folder): `path` names it; nothing
+    half-written is left (write_atomic removed its temporary file)."""
+
+    def __init__(self, path: os.PathLike | str, reason: str):
+        self.path = os.fspath(path)
+        self.reason = reason
+        super().__init__(f"{self.path}: cannot write: {reason}")
+
+    def __str__(self) -> str:
+        return f"{self.path}: cannot write: {self.reason}"

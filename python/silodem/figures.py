@@ -22,7 +22,7 @@ from typing import BinaryIO, Callable
 import numpy as np
 
 from .data import Case, Study, load_study, read_csv, read_toml
-from .errors import MissingFileError, SilodemDataError
+from .errors import MissingFileError, OutputWriteError, SilodemDataError
 from .sweeps import load_sweep, sweep_keys
 
 MATCH_TOL = 1e-6      # [1] tolerance when a figure selects rows by I* or x_bar (values are decimal)
@@ -74,7 +74,8 @@ def _cell(v: float) -> str:
 def write_atomic(path: Path, content: str | bytes | Callable[[BinaryIO], None]) -> None:
     """Writes `content` (text, bytes, or a function that writes into the open binary file) to a temporary file
     beside `path`, fsyncs it and renames it over `path`: a reader sees the old file or the whole new one. A
-    failed write (a full disk, an exception in the function) removes the temporary file and re-raises."""
+    failed write (a full disk, an exception in the function) removes the temporary file and re-raises; an OSError
+    as OutputWriteError naming `path`."""
     tmp = path.with_name(f"{path.name}.tmp.{os.getpid()}")
     try:
         with open(tmp, "w" if isinstance(content, str) else "wb") as f:
@@ -85,6 +86,9 @@ def write_atomic(path: Path, content: str | bytes | Callable[[BinaryIO], None]) 
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise OutputWriteError(path, e.strerror or str(e)) from e
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -984,6 +988,9 @@ def main(argv: list[str] | None = None) -> int:
     except SilodemDataError as e:
         print(f"figures: {e}", file=sys.stderr)
         return 2
+    except OutputWriteError as e:
+        print(f"figures: {e}", file=sys.stderr)
+        return 1
     if r["missing"] and not r["png"]:
         return 1
     print(f"figures: {len(r['png'])} PNGs (and PDFs) in {Path(a.dir) / 'figures'}")
