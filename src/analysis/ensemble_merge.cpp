@@ -106,8 +106,7 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
   for (const auto& [key, value] : provenance_fields()) summary[key] = value;  // the merging process's
   summary["resumes"] = resumes;
   for (const auto& [key, value] : pooled.items()) summary[key] = value;
-  write_file_atomic(merged_dir / kSummaryFileName, summary.dump(2) + "
-");
+  write_file_atomic(merged_dir / kSummaryFileName, summary.dump(2) + "\n");
 }
 
 void analyze_directory(const std::filesystem::path& dir) {
