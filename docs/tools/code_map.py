@@ -48,6 +48,7 @@ FIXED = [
     ("docs/figures/sweep_rate_contact.mu_p.png", "the friction sweep: discharge rate against mu_p"),
     ("docs/figures/sweep_outlet_contact.mu_p.png", "the friction sweep: v_o / v_o(0) against x_bar per mu_p"),
     ("docs/figures/sweep_centreline_contact.mu_p.png", "the friction sweep: centreline v(y) and I(y) per mu_p"),
+    ("docs/figures/fig_hopper_v.png", "the hopper sweep: |v| at D = 10 for angles 0, 30, 45, 60 (funnel to mass flow)"),
     ("docs/ANALYSIS.md", "the analysis stage, its files and columns, the figures, ParaView files"),
     ("docs/HACKING.md", "this page"),
     ("docs/MODEL.md", "the model, the numerics, the analysis definitions, every config key"),
