@@ -1,4 +1,4 @@
-// Owns: the wedge hopper's tests: wall contacts and their ends, near_wall, a disk on an incline (viscous law), fill,
+// Owns: the wedge hopper's tests: wall contacts and their ends, near_wall, a disk on an incline (k_t = 0 and > 0), fill,
 // guards, band, analysis mask, walls.vtp, refused angles. Not here: its resume (tests/run/test_hopper_resume.cpp).
 #include <gtest/gtest.h>
 
@@ -146,8 +146,9 @@ struct Incline {
 
 class DiskOnIncline {
  public:
-  DiskOnIncline(double angle, double mu) : a_(angle * kDeg) {
+  DiskOnIncline(double angle, double mu, double k_t = 0.0) : a_(angle * kDeg) {
     cfg_ = test::free_space_config();
+    cfg_.contact_k_t = k_t;
     cfg_.silo_width = 200.0;
     cfg_.silo_orifice_width = 10.0;
     cfg_.silo_hopper_angle = angle;
@@ -172,6 +173,11 @@ class DiskOnIncline {
     return cfg_.contact_eta_t_ratio * 2.0 * damping_beta(cfg_.contact_e_w) * std::sqrt(std::numbers::pi / 4.0 * cfg_.contact_k_n);
   }
   const Simulation& sim() const { return *sim_; }
+  // The wall spring's length |xi| [d] (contact.k_t > 0): the disk's one remembered wall contact, 0 if none.
+  double wall_spring() const {
+    const std::vector<ShearSpring> w = sim_->contact_history().walls;
+    return w.size() == 1 ? std::hypot(w[0].x, w[0].y) : 0.0;
+  }
 
  private:
   double a_;
@@ -204,6 +210,51 @@ TEST(HopperIncline, ViscousRegimeRollsAtTwoThirdsGSinWithAConstantSlip) {
   const double slip = std::numbers::pi / 4.0 * std::sin(a * kDeg) / (3.0 * d.eta_t());  // s* = m g sin a / (3 eta_t)
   EXPECT_NEAR(i1.slip, slip, 1e-2 * slip);
   EXPECT_NEAR(i2.slip, slip, 1e-2 * slip);
+}
+
+// The same disk with the tangential spring (contact.k_t > 0, docs/MODEL.md): f = k_t |xi| + eta_t s with
+// dxi/dt = s (the wall's normal is fixed, so the projection keeps xi along the wall). With ds/dt from above,
+//   d^2 xi/dt^2 = g sin a - 3 (k_t xi + eta_t dxi/dt) / m,
+// a damped oscillator (Omega = sqrt(3 k_t / m) ~ 1e3, decay time 2 m / (3 eta_t) ~ 0.02 here) whose rest point
+// is s = 0 with k_t xi* = m g sin a / 3: the disk rolls without slipping (the viscous law's slip s* is gone),
+// its centre accelerating at (2/3) g sin a, while f = m g sin a / 3 <= mu F_n = mu m g cos a, i.e. where
+// mu >= tan(a) / 3. Where mu is smaller the cap holds f = mu m g cos a (the spring rescaled to it), and the disk
+// slides as with k_t = 0: centre at g (sin a - mu cos a), slip growing at g sin a - 3 mu g cos a.
+// Both regimes on one angle, mu either side of tan(30 deg) / 3 = 0.192, with k_t = 2/7 k_n (38 steps per
+// tangential period at dt = 1e-4). A wall contact without the spring keeps the slip s* (~4e-3 here, against
+// s* / 100 asserted) and no xi; a spring of the wrong stiffness misses xi* by far more than 1 %.
+TEST(HopperIncline, WithTheSpringItRollsWithoutSlippingAtTwoThirdsGSinWhereMuAboveTanOverThree) {
+  const double a = 30.0, mu = 0.25;  // mu > tan(a) / 3
+  const double k_t = 2.0 / 7.0 * SimConfig{}.contact_k_n;
+  DiskOnIncline d(a, mu, k_t);
+  const Incline i1 = d.advance_to(0.5);
+  const double xi1 = d.wall_spring();
+  const Incline i2 = d.advance_to(3.0);
+  const double expected = 2.0 / 3.0 * std::sin(a * kDeg);
+  EXPECT_NEAR((i2.v_down - i1.v_down) / 2.5, expected, 2e-3 * expected);
+  const double viscous_slip = std::numbers::pi / 4.0 * std::sin(a * kDeg) / (3.0 * d.eta_t());
+  EXPECT_LT(std::fabs(i1.slip), 1e-2 * viscous_slip) << "the contact point sticks (k_t = 0 slips at s*)";
+  EXPECT_LT(std::fabs(i2.slip), 1e-2 * viscous_slip) << "the contact point sticks (k_t = 0 slips at s*)";
+  const double xi_star = std::numbers::pi / 4.0 * std::sin(a * kDeg) / (3.0 * k_t);  // k_t xi* = m g sin a / 3
+  EXPECT_NEAR(xi1, xi_star, 1e-2 * xi_star);
+  EXPECT_NEAR(d.wall_spring(), xi_star, 1e-2 * xi_star);
+  EXPECT_FALSE(check_physics(d.sim(), 200.0).has_value());
+}
+
+TEST(HopperIncline, WithTheSpringItSlidesAtGSinMinusMuCosWhereMuBelowTanOverThree) {
+  const double a = 30.0, mu = 0.1;  // mu < tan(a) / 3
+  const double k_t = 2.0 / 7.0 * SimConfig{}.contact_k_n;
+  DiskOnIncline d(a, mu, k_t);
+  const Incline i1 = d.advance_to(0.5), i2 = d.advance_to(3.0);
+  const double expected = std::sin(a * kDeg) - mu * std::cos(a * kDeg);
+  EXPECT_NEAR((i2.v_down - i1.v_down) / 2.5, expected, 2e-3 * expected);
+  const double slip_rate = std::sin(a * kDeg) - 3.0 * mu * std::cos(a * kDeg);
+  EXPECT_NEAR((i2.slip - i1.slip) / 2.5, slip_rate, 2e-3 * slip_rate);
+  // sliding, the spring is rescaled to the cap each step (LAMMPS's rule): xi = -(F_t + eta_t v_t) / k_t with
+  // |F_t| = mu F_n against the slip s, so k_t |xi| = |eta_t s - mu m g cos a|
+  const double xi_capped = std::fabs(d.eta_t() * i2.slip - mu * std::numbers::pi / 4.0 * std::cos(a * kDeg)) / k_t;
+  EXPECT_NEAR(d.wall_spring(), xi_capped, 1e-2 * xi_capped);
+  EXPECT_FALSE(check_physics(d.sim(), 200.0).has_value());
 }
 
 // --- the fill and the guards ---
