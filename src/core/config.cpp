@@ -390,23 +390,10 @@ void SimConfig::validate() const {
                       std::to_string(time_dt) + ")");
 }
 
-// The [clog] section is written only when one of its keys differs from its default, so a run without clogging
-// writes the config.toml (and checkpoints the config hash) it wrote before the section existed.
-namespace {
-bool clog_section_is_default(const SimConfig& c) {
-  const SimConfig d;
-  return c.clog_enabled == d.clog_enabled && c.clog_window == d.clog_window &&
-         c.clog_ke_threshold == d.clog_ke_threshold && c.clog_region == d.clog_region &&
-         c.clog_kick_speed == d.clog_kick_speed;
-}
-}  // namespace
-
 std::string SimConfig::to_toml() const {
   toml::table root;
-  const bool skip_clog = clog_section_is_default(*this);
   for (const auto& k : key_table()) {
     const std::string name = k.name;
-    if (skip_clog && name.rfind("clog.", 0) == 0) continue;
     const auto dot = name.find('.');
     const std::string sec = name.substr(0, dot), key = name.substr(dot + 1);
     if (!root.contains(sec)) root.insert(sec, toml::table{});

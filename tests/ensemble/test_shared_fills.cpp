@@ -161,8 +161,7 @@ std::map<std::string, std::string> each_key_changed(const std::string& toml) {
 }
 
 TEST(SharedFills, PileKeyHoldsEveryConfigKeyButTheOrificeWidthAndTheKernel) {
-  SimConfig cfg = load_config(test::source_path("configs/silo_tiny.toml"));
-  cfg.clog_enabled = true;  // to_toml writes the [clog] section only when clogging is on: every key is then there
+  const SimConfig cfg = load_config(test::source_path("configs/silo_tiny.toml"));
   const std::string base = pile_key(cfg.to_toml(), "scalar");
   const auto changed = each_key_changed(cfg.to_toml());
   EXPECT_EQ(changed.size(), config_keys().size()) << "every key of the config table is tried";

@@ -241,9 +241,11 @@ TEST(Clogging, StatisticsAndPoolingOfMembers) {
   fs::remove_all(base);
 }
 
-TEST(ClogConfig, OffWritesNoClogSectionOnWritesItAndReadsBack) {
+TEST(ClogConfig, TheClogSectionIsWrittenOffOrOnAndReadsBack) {
   const SimConfig off;
-  EXPECT_EQ(off.to_toml().find("[clog]"), std::string::npos) << "config.toml as before the section existed";
+  const std::string off_text = off.to_toml();
+  EXPECT_NE(off_text.find("[clog]\nenabled = false\n"), std::string::npos) << "config.toml lists every key";
+  EXPECT_EQ(parse_config(off_text, "round trip").to_toml(), off_text);
   const SimConfig on = clog_silo(2.0);
   const std::string text = on.to_toml();
   EXPECT_NE(text.find("[clog]"), std::string::npos);
