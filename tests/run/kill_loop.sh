@@ -22,6 +22,9 @@ steps = 20000
 kernel = "scalar"
 checkpoint_every = 2000
 TOML
+# EXTRA_TOML: more tables for the silo (one not above), e.g. the tangential spring with contact history:
+#   EXTRA_TOML=$'[contact]\nk_t = 285714.2857142857' tests/run/kill_loop.sh 3 5
+printf '%s\n' "${EXTRA_TOML:-}" >>"$work/silo.toml"
 "$bin" run "$work/silo.toml" --out "$work/ref" >/dev/null 2>&1
 ref=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["state_hash"])' "$work/ref/summary.json")
 total_kills=0; lost=0
