@@ -1,8 +1,11 @@
 // Owns: tests of clogging (run/clog_detector.hpp, run/avalanches.hpp, analysis/avalanche_merge.hpp): a clog is
-// declared in a silo with D ~ 2 d and not in a freely flowing one, the kick restarts the flow (a negligible one
-// does not), avalanche sizes sum to the exits, statistics and pooling, bitwise resume, the [clog] keys' checks.
+// declared in a silo with D ~ 2 d (a hand-built arch, and a full run with the tangential spring k_t = 2/7 k_n) and
+// not in a freely flowing one, the kick restarts the flow (a negligible one does not), avalanche sizes sum to the
+// exits, statistics and pooling, bitwise resume (also in the middle of a clog), the [clog] keys' checks.
 // Not here: the checkpoint format's own tests (test_checkpoint.cpp).
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -152,6 +155,99 @@ TEST(ClogDetector, TheClogEndsAtTheFirstExitAfterIt) {
   ASSERT_EQ(sim.exits().size(), 1u);
   EXPECT_EQ(st.clogs[0].end_step, sim.exits()[0].step);
   EXPECT_EQ(avalanches_of(sim.exits(), st).size(), 2u) << "the flow after it is the next avalanche";
+}
+
+// The test silo with static friction: the tangential spring k_t = 2/7 k_n of configs/clogging.toml (docs/MODEL.md
+// "Tangential spring with contact history"), so arches at rest hold, and 8 time units after the transient (~1 s).
+constexpr double kTangentialToNormal = 2.0 / 7.0;
+constexpr int64_t kFrictionSteps = 80000;
+
+SimConfig friction_silo(double orifice_width) {
+  SimConfig cfg = clog_silo(orifice_width);
+  cfg.contact_k_t = kTangentialToNormal * cfg.contact_k_n;
+  cfg.run_steps = kFrictionSteps;
+  cfg.validate();
+  return cfg;
+}
+
+// clogs.csv's columns (docs/MODEL.md "Clogging and avalanches").
+enum ClogColumn { kClogTStart = 1, kClogTDeclared, kClogTEnd, kClogDuration, kClogKicks, kClogArch, kClogExitsBefore };
+
+// The exits of discharge.csv at times (since the opening) in (t0, t1].
+std::size_t exits_between(const fs::path& dir, double t0, double t1) {
+  std::size_t n = 0;
+  for (const auto& row : csv_rows(dir / "discharge.csv")) n += row[0] > t0 && row[0] <= t1;
+  return n;
+}
+
+std::size_t exits_after(const fs::path& dir, double t) {
+  return exits_between(dir, t, std::numeric_limits<double>::infinity());
+}
+
+TEST(CloggingWithFriction, ATinySiloWithD2ClogsAlmostAtOnce) {
+  const SimConfig cfg = friction_silo(2.4);
+  const fs::path dir = test::fresh_dir("clog_friction_declared");
+  const nlohmann::json s = run_plain(cfg, dir);
+  EXPECT_GE(s["clogs"].get<int>(), 1);
+  const auto clogs = csv_rows(dir / kClogsFileName);
+  ASSERT_GE(clogs.size(), 1u) << "no clog declared in a real run with D = 2.4 d and static friction";
+  const auto& c = clogs[0];
+  EXPECT_LE(c[kClogExitsBefore], 10) << "almost at once: a few grains of the 150 exit before the arch forms";
+  EXPECT_LT(c[kClogTDeclared], 5.0) << "within a few time units of the opening";
+  EXPECT_NEAR(c[kClogTDeclared] - c[kClogTStart], cfg.clog_window, 2 * cfg.time_dt)
+      << "declared as soon as the window without exits has passed: the arch was at rest by then";
+  EXPECT_GE(c[kClogArch], 2) << "grains of the arch in the region";
+  EXPECT_EQ(exits_between(dir, c[kClogTStart], c[kClogTDeclared]), 0u) << "no exit during the window";
+  fs::remove_all(dir);
+}
+
+TEST(CloggingWithFriction, TheKickRestartsTheFlow) {
+  const SimConfig cfg = friction_silo(2.4);
+  const fs::path dir = test::fresh_dir("clog_friction_restart");
+  run_plain(cfg, dir);
+  const auto clogs = csv_rows(dir / kClogsFileName);
+  ASSERT_GE(clogs.size(), 1u);
+  const auto& c = clogs[0];
+  EXPECT_GE(c[kClogKicks], 1);
+  ASSERT_TRUE(std::isfinite(c[kClogTEnd])) << "the clog never ended: the kick did not restart the flow";
+  EXPECT_GT(c[kClogTEnd], c[kClogTDeclared]);
+  EXPECT_NEAR(c[kClogDuration], c[kClogTEnd] - c[kClogTStart], 1e-3);
+  EXPECT_GE(exits_after(dir, c[kClogTDeclared]), 2u) << "grains exit after the kick: the flow is back";
+  const auto avs = csv_rows(dir / kAvalanchesFileName);
+  ASSERT_GE(avs.size(), 2u) << "the exits after the clog are the next avalanche";
+  EXPECT_NEAR(avs[1][1], c[kClogTEnd], 1e-3) << "it starts at the clog's end";
+  fs::remove_all(dir);
+}
+
+TEST(CloggingWithFriction, ANegligibleKickLeavesTheArchInPlace) {
+  SimConfig cfg = friction_silo(2.4);
+  cfg.clog_kick_speed = 1e-6;  // the key's lower bound: the arch is at rest, so the flow can only restart by a kick
+  const fs::path dir = test::fresh_dir("clog_friction_nokick");
+  run_plain(cfg, dir);
+  const auto clogs = csv_rows(dir / kClogsFileName);
+  ASSERT_EQ(clogs.size(), 1u);
+  EXPECT_TRUE(std::isnan(clogs[0][kClogTEnd])) << "the run ends clogged";
+  EXPECT_GT(clogs[0][kClogKicks], 2) << "re-kicked after every window at rest";
+  EXPECT_EQ(exits_after(dir, clogs[0][kClogTDeclared]), 0u);
+  fs::remove_all(dir);
+}
+
+TEST(CloggingWithFriction, ResumeInTheMiddleOfAClogIsBitwise) {
+  const SimConfig cfg = friction_silo(2.4);
+  const fs::path base = test::fresh_dir("clog_friction_resume");
+  const nlohmann::json full = run_plain(cfg, base / "full");
+  const auto clogs = csv_rows(base / "full" / kClogsFileName);
+  ASSERT_GE(clogs.size(), 1u);
+  // Stop on the checkpoint grid just after the first clog was declared (and kicked), before it ends.
+  const double t_stop = std::ceil((clogs[0][kClogTDeclared] + 0.05) / (1000 * cfg.time_dt)) * 1000 * cfg.time_dt;
+  ASSERT_LT(t_stop, clogs[0][kClogTEnd]) << "the stop must fall inside the clog";
+  const int64_t open = full["fill_steps"].get<int64_t>();
+  const int64_t stop = open + static_cast<int64_t>(std::llround(t_stop / cfg.time_dt));
+  EXPECT_THROW(run_plain(cfg, base / "resumed", nullptr, stop), Interrupted);
+  const CheckpointData c = read_checkpoint(base / "resumed" / kCheckpointFileName);
+  run_plain(cfg, base / "resumed", &c);
+  test::expect_same_outputs(base / "full", base / "resumed");
+  fs::remove_all(base);
 }
 
 TEST(Clogging, FreeFlowIsNeverDeclaredClogged) {
