@@ -692,6 +692,87 @@ def fig_mu_i(st: Study, fits: dict) -> Figure | None:
     return Figure(sw.columns, sw.rows, draw)
 
 
+# ---------------------------------------------------------------- clogging ([clog]: merged/avalanches.csv)
+
+
+def _avalanche_cases(st: Study) -> list[tuple[Case, np.ndarray]]:
+    """The D sweep's cases whose merge pooled avalanches (merged/avalanches.csv: member,size), each with its
+    pooled sizes sorted; [] for a study without clogging."""
+    out = []
+    for c in st.d_sweep():
+        t = c.table("avalanches")
+        if t is not None and "size" in t:
+            out.append((c, np.sort(_numbers(t, "size"))))
+    return out
+
+
+def fig_avalanche_sizes(st: Study, fits: dict) -> Figure | None:
+    """The survival function P(S >= s) of the pooled avalanche sizes s per D, log-linear axes (an exponential
+    tail, as in 2-D experiments, is a straight line)."""
+    cases = _avalanche_cases(st)
+    if not cases:
+        return None
+    rows, counts = [], {}
+    for c, s in cases:
+        counts[c.D] = len(s)
+        for k, v in enumerate(s):
+            if k == 0 or v != s[k - 1]:
+                rows.append([c.D, v, (len(s) - k) / len(s)])
+    values = [c.D for c, _ in cases]
+
+    def draw(plt, d):
+        fig, ax = plt.subplots(figsize=(5.0, 3.8))
+        drawn = False
+        for D, col, _ in each_value(values):
+            m = d["D"] == D
+            if m.any():
+                ax.step(d["size"][m], d["survival"][m], where="post", color=col,
+                        label=f"{dlabel(D)} (n = {counts[D]})")
+                drawn = True
+        if not drawn:
+            _no_data(ax)
+        ax.set_yscale("log")
+        ax.set_xlabel("avalanche size $s$ [grains]")
+        ax.set_ylabel(r"$P(S \geq s)$")
+        ax.set_title("avalanche sizes, pooled over members")
+        if drawn:
+            ax.legend(fontsize=8)
+        return fig
+
+    return Figure(["D", "size", "survival"], rows, draw)
+
+
+AVALANCHE_KEYS = ("avalanches", "mean_avalanche_size", "mean_avalanche_size_se", "clogging_probability",
+                  "clogging_probability_se")
+
+
+def fig_mean_avalanche(st: Study, fits: dict) -> Figure | None:
+    """The mean avalanche size <s> +- s.e. against D on a log axis (merged/summary.json's keys; 1/<s> is the
+    clogging probability per grain)."""
+    cases = _avalanche_cases(st)
+    if not cases:
+        return None
+
+    def num(summary, key):
+        v = summary.get(key)
+        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
+
+    rows = [[c.D, *(num(c.merged.summary, k) for k in AVALANCHE_KEYS)] for c, _ in cases]
+
+    def draw(plt, d):
+        fig, ax = plt.subplots(figsize=(5.0, 3.8))
+        if not _series(ax, d["D"], d["mean_avalanche_size"], d["mean_avalanche_size_se"], colour="k", marker="o",
+                       label=None, logy=True):
+            _no_data(ax)
+        ax.set_yscale("log")
+        ax.set_xlabel(r"orifice width $D$ [d]")
+        ax.set_ylabel(r"mean avalanche size $\langle s \rangle$ [grains]")
+        ax.set_title(r"mean avalanche size ($\pm$ s.e.)")
+        return fig
+
+    return Figure(["D", *AVALANCHE_KEYS], rows, draw)
+
+
 # ---------------------------------------------------------------- the sweeps of other config keys ([study.sweeps])
 
 
@@ -885,6 +966,10 @@ FIGURES: list[Declared | PerSweep] = [
              equi_figure(S2_I, "v_hat_r", None, "v_bar_r")),
     Declared("fig_beverloo", "Discharge rate W(D) ± s.e. with the weighted 2-D Beverloo fit.", fig_beverloo),
     Declared("fig_mu_I", "Stress ratio μ = τ/P against I, every trusted bin of the D sweep.", fig_mu_i),
+    Declared("fig_avalanche_sizes", "Avalanche size distribution P(S ≥ s) per D, log-linear axes (clogging "
+             "studies: the members' avalanches pooled).", fig_avalanche_sizes),
+    Declared("fig_mean_avalanche", "Mean avalanche size ⟨s⟩ ± s.e. against D, log axis (clogging studies).",
+             fig_mean_avalanche),
     PerSweep("sweep_rate", "Discharge rate ± s.e. against {sweep}, the study's sweep of that key around its base "
              "case.", sweep_rate, _sweep_keys),
     PerSweep("sweep_outlet", "Scaled outlet profile v_o/v_o(0) against x̄ for each value of {sweep} (does the "

@@ -27,16 +27,20 @@ HEADERS = {
     "fig7": EQUI, "fig8": EQUI, "fig9": EQUI, "fig10": "D,I_star,v_hat_r,v_bar_r", "figS1": EQUI, "figS2": EQUI,
     "fig_beverloo": "D,W,W_se,W_fit", "fig_mu_I": "D,I,mu",
 }
+CLOGGING = ("fig_avalanche_sizes", "fig_mean_avalanche")
 
 
 def test_every_figure_renders(rendered):
     study, result = rendered
     figs = study / "figures"
-    # Every declaration but the per-sweep families (the tiny study has no [study.sweeps]: test_sweeps.py draws them).
+    # Every declaration but the per-sweep families (the tiny study has no [study.sweeps]: test_sweeps.py draws them)
+    # and the clogging figures (no [clog], so no merged/avalanches.csv: skipped; test_clog_figures.py draws them).
     declared = [d.name for d in figures.FIGURES if isinstance(d, figures.Declared)]
-    assert sorted(HEADERS) == sorted(declared)
+    assert sorted(HEADERS) == sorted(set(declared) - set(CLOGGING))
     assert [d.name for d in figures.figures_of(figures.load_quietly(study))] == declared
-    assert result["skipped"] == [] and result["missing"] == ""
+    assert result["skipped"] == list(CLOGGING) and result["missing"] == ""
+    for name in CLOGGING:
+        assert not (figs / f"{name}.csv").exists()
     for name, header in HEADERS.items():
         png, pdf, csv = (figs / f"{name}.{e}" for e in ("png", "pdf", "csv"))
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
