@@ -10,11 +10,12 @@ from silodem import figures, report
 
 
 def test_report_is_self_contained(rendered, tmp_path):
-    study, _ = rendered
+    study, result = rendered
     out = report.write_report(study, tmp_path / "r.html")
     text = out.read_text()
     assert text.startswith("<!DOCTYPE html>")
-    drawn = figures.figures_of(figures.load_quietly(study))  # no sweeps here: no PerSweep family's figure
+    # No sweeps here: no PerSweep family's figure; no [clog]: the clogging figures skipped.
+    drawn = [f for f in figures.figures_of(figures.load_quietly(study)) if f.name not in result["skipped"]]
     assert len(re.findall(r'src="data:image/png;base64,', text)) == len(drawn)
     # Each figure under its declared caption (figures.FIGURES), in the declared order.
     captions = [f"<figcaption>{html.escape(f.caption)} Data: <code>figures/{f.name}.csv</code>" for f in drawn]
@@ -35,8 +36,9 @@ def test_silodem_report_command(rendered, tmp_path):
     """`silodem report DIR --out FILE` runs the same module through the binary."""
     from conftest import run_silodem
 
-    study, _ = rendered
+    study, result = rendered
     out = tmp_path / "via-binary.html"
     run_silodem("report", str(study), "--out", str(out))
     text = out.read_text()
-    assert len(re.findall(r'src="data:image/png;base64,', text)) == len(figures.figures_of(figures.load_quietly(study)))
+    drawn = [f for f in figures.figures_of(figures.load_quietly(study)) if f.name not in result["skipped"]]
+    assert len(re.findall(r'src="data:image/png;base64,', text)) == len(drawn)
