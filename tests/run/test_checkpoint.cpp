@@ -26,6 +26,7 @@
 #include "run/snapshot.hpp"
 #include "sim/state_hash.hpp"
 #include "support/run_outputs.hpp"
+#include "support/small_silo.hpp"
 #include "support/test_support.hpp"
 #include "support/vtp_reader.hpp"
 
@@ -34,30 +35,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A silo that fills, drains and records in ~0.3 s: ~48000 fill steps, then 20000 + 20000, ~12 exits
-// while recording, so every phase spans several checkpoint-grid steps.
-constexpr const char* kSmallSilo = R"(
-[silo]
-width = 14.0
-orifice_width = 6.0
-[particles]
-count = 200
-[fill]
-min_steps = 2000
-ke_threshold = 1e-2
-[run]
-seed = 3
-transient_steps = 20000
-steps = 20000
-kernel = "scalar"
-)";
-
-SimConfig small_silo(const std::string& kernel = "scalar", int64_t threads = 1) {
-  SimConfig cfg = parse_config(kSmallSilo, "small silo");
-  cfg.run_kernel = kernel;
-  cfg.run_threads = threads;
-  return cfg;
-}
+using test::kSmallSilo;
+using test::small_silo;
 
 fs::path write_config(const fs::path& dir, const std::string& text) {
   fs::create_directories(dir);
@@ -70,14 +49,7 @@ using test::deterministic_part;
 using test::expect_same_outputs;
 using test::read_json;
 
-nlohmann::json run_quiet(const SimConfig& cfg, const fs::path& dir, const CheckpointData* resume = nullptr,
-                         int64_t stop_at = -1) {
-  RunOptions o;
-  o.quiet = true;
-  o.resume = resume;
-  o.stop_at_step = stop_at;
-  return run_member(cfg, dir, o, default_observers(cfg));
-}
+using test::run_quiet;
 
 TEST(Checkpoint, EncodeDecodeRoundTripKeepsEveryByte) {
   const SimConfig cfg = small_silo();

@@ -10,6 +10,7 @@
 #include "run/checkpoint.hpp"
 #include "run/run_driver.hpp"
 #include "support/run_outputs.hpp"
+#include "support/small_silo.hpp"
 #include "support/test_support.hpp"
 
 namespace dem {
@@ -17,41 +18,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// test_checkpoint.cpp's small silo (~0.3 s at k_t = 0), with the spring at 2/7 k_n.
-constexpr const char* kSmallSilo = R"(
-[silo]
-width = 14.0
-orifice_width = 6.0
-[particles]
-count = 200
-[contact]
-k_t = 285714.2857142857
-[fill]
-min_steps = 2000
-ke_threshold = 1e-2
-[run]
-seed = 3
-transient_steps = 20000
-steps = 20000
-)";
-
-nlohmann::json run_quiet(const SimConfig& cfg, const fs::path& dir, const CheckpointData* resume = nullptr,
-                         int64_t stop_at = -1) {
-  RunOptions o;
-  o.quiet = true;
-  o.resume = resume;
-  o.stop_at_step = stop_at;
-  return run_member(cfg, dir, o, default_observers(cfg));
-}
+using test::run_quiet;
 
 class HistoryResume : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
 
 TEST_P(HistoryResume, ChainOfResumesEqualsUninterruptedRun) {
   const auto& [kernel, threads] = GetParam();
   if (!kernel_supported(test::kernel_named(kernel))) GTEST_SKIP() << kernel << " needs an ISA this CPU lacks";
-  SimConfig cfg = parse_config(kSmallSilo, "small silo");
-  cfg.run_kernel = kernel;
-  cfg.run_threads = threads;
+  SimConfig cfg = test::small_silo(kernel, threads);
+  cfg.contact_k_t = 2.0 / 7.0 * cfg.contact_k_n;  // the spring at 2/7 k_n
   const fs::path base = test::fresh_dir("history_resume_" + kernel + std::to_string(threads));
   const nlohmann::json full = run_quiet(cfg, base / "full");
   ASSERT_GT(full["exits_recorded"].get<int64_t>(), 0) << "the test silo must drain while recording";
