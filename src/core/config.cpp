@@ -144,6 +144,10 @@ const std::vector<KeySpec>& key_table() {
        "the region watched and kicked: grain centres within D/2 + this of the orifice centre, above y = -d_max"},
       {"clog.kick_speed", &SimConfig::clog_kick_speed, 1e-6, 1e3, "sqrt(g d)",
        "the unclogging kick: each region grain gets a random velocity uniform in the disk of this radius"},
+      {"clog.kick_growth", &SimConfig::clog_kick_growth, 1.0, 100.0, "1",
+       "each further kick of the same clog (the arch held) is this many times faster than the one before"},
+      {"clog.kick_max", &SimConfig::clog_kick_max, 1e-6, 1e3, "sqrt(g d)",
+       "the kicks' speed stops growing here"},
   };
   return table;
 }
@@ -385,6 +389,9 @@ void SimConfig::validate() const {
     throw ConfigError("fill.protocol: \"" + fill_protocol + "\" is neither \"dense\" nor \"drop\"");
   if (clog_enabled && !(silo_orifice_width > 0.0))
     throw ConfigError("clog.enabled: clogging needs an open orifice (silo.orifice_width > 0)");
+  if (clog_kick_max < clog_kick_speed)
+    throw ConfigError("clog.kick_max: " + std::to_string(clog_kick_max) + " is below clog.kick_speed = " +
+                      std::to_string(clog_kick_speed) + " (the kicks grow from kick_speed up to kick_max)");
   if (clog_enabled && clog_window < 10.0 * time_dt)
     throw ConfigError("clog.window: " + std::to_string(clog_window) + " is shorter than 10 time steps (time.dt = " +
                       std::to_string(time_dt) + ")");

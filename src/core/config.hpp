@@ -76,6 +76,8 @@ struct SimConfig {
   double clog_region = 1.0;           // [d] the region: centres within D/2 + this of the orifice centre, above -d_max
   double clog_kick_speed = 0.5;       // [sqrt(g d)] the unclogging kick: each region grain gets a random velocity
                                       // uniform in the disk of this radius (from the run's RNG)
+  double clog_kick_growth = 2.0;      // each further kick of the same clog is this many times faster ...
+  double clog_kick_max = 8.0;         // [sqrt(g d)] ... up to this speed
 
   // Derived checks against docs/MODEL.md (dt vs t_c, D < W, N fits); throws ConfigError naming the key.
   void validate() const;

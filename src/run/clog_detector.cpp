@@ -2,6 +2,7 @@
 // Not here: the avalanche table and statistics (avalanches.cpp), the checkpoint (checkpoint.cpp walks ClogState).
 #include "run/clog_detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dem {
@@ -11,7 +12,9 @@ ClogDetector::ClogDetector(const SimConfig& cfg)
       ke_threshold_(cfg.clog_ke_threshold),
       radius_sq_(std::pow(0.5 * cfg.silo_orifice_width + cfg.clog_region, 2)),
       y_floor_(-cfg.particles_diameter_max),
-      kick_speed_(cfg.clog_kick_speed) {}
+      kick_speed_(cfg.clog_kick_speed),
+      kick_growth_(cfg.clog_kick_growth),
+      kick_max_(cfg.clog_kick_max) {}
 
 ClogDetector::RegionEnergy ClogDetector::region_energy(const ParticleArrays& p) const {
   double e = 0.0;
@@ -24,9 +27,15 @@ ClogDetector::RegionEnergy ClogDetector::region_energy(const ParticleArrays& p) 
   return {n > 0 ? e / static_cast<double>(n) : 0.0, n};
 }
 
-// Each region grain, in memory order, gets a velocity increment uniform in the disk of radius kick_speed
+double ClogDetector::kick_speed(int64_t kick) const {
+  double speed = kick_speed_;
+  for (int64_t k = 1; k < kick && speed < kick_max_; ++k) speed *= kick_growth_;
+  return std::min(speed, kick_max_);
+}
+
+// Each region grain, in memory order, gets a velocity increment uniform in the disk of radius `speed`
 // (rejection sampling from the run's RNG: deterministic, and in the checkpoint with the RNG's state).
-void ClogDetector::kick(Simulation& sim) const {
+void ClogDetector::kick(Simulation& sim, double speed) const {
   ParticleArrays& p = sim.particles_mut();
   Rng& rng = sim.rng();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -36,8 +45,8 @@ void ClogDetector::kick(Simulation& sim) const {
       ux = rng.uniform(-1.0, 1.0);
       uy = rng.uniform(-1.0, 1.0);
     } while (ux * ux + uy * uy > 1.0);
-    p.vx[i] += kick_speed_ * ux;
-    p.vy[i] += kick_speed_ * uy;
+    p.vx[i] += speed * ux;
+    p.vy[i] += speed * uy;
   }
 }
 
@@ -53,9 +62,9 @@ void ClogDetector::after_step(Simulation& sim, ClogState& st) const {
     if (step - c.last_kick_step < window_steps_) return;
     const RegionEnergy r = region_energy(sim.particles());
     if (r.grains == 0 || r.mean_ke >= ke_threshold_) return;
-    kick(sim);
-    c.last_kick_step = step;
     ++c.kicks;
+    kick(sim, kick_speed(c.kicks));
+    c.last_kick_step = step;
     return;
   }
   const int64_t last_exit = exits.empty() ? sim.open_step() : exits.back().step;
@@ -63,7 +72,7 @@ void ClogDetector::after_step(Simulation& sim, ClogState& st) const {
   const RegionEnergy r = region_energy(sim.particles());
   if (r.grains == 0 || r.mean_ke >= ke_threshold_) return;
   st.clogs.push_back({last_exit, step, -1, step, 1, r.grains, exits.size()});
-  kick(sim);
+  kick(sim, kick_speed(1));
 }
 
 }  // namespace dem

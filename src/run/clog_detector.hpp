@@ -1,5 +1,5 @@
 // Owns: ClogDetector, the rule that declares a clog (no exit for clog.window and the region above the orifice at
-// rest) and the protocol that breaks it (a random kick to the region's grains, from the run's RNG).
+// rest) and the protocol that breaks it (random kicks to the region's grains, from the run's RNG, each faster).
 // Not here: its state's layout (clog_state.hpp), avalanches and outputs (avalanches.hpp), when it runs (run_driver).
 #pragma once
 #include <cstdint>
@@ -31,10 +31,12 @@ class ClogDetector {
     int64_t grains;
   };
   RegionEnergy region_energy(const ParticleArrays& p) const;
-  void kick(Simulation& sim) const;
+  // The speed of a clog's kick number `kick` (1 the first): kick_speed * kick_growth^(kick-1), at most kick_max.
+  double kick_speed(int64_t kick) const;
+  void kick(Simulation& sim, double speed) const;
 
   int64_t window_steps_;
-  double ke_threshold_, radius_sq_, y_floor_, kick_speed_;
+  double ke_threshold_, radius_sq_, y_floor_, kick_speed_, kick_growth_, kick_max_;
 };
 
 }  // namespace dem

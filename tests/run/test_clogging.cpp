@@ -125,6 +125,45 @@ TEST(ClogDetector, DeclaresAClogAfterTheWindowAtRestAndKicksTheRegion) {
   EXPECT_EQ(twin.particles().vx, sim.particles().vx);
 }
 
+// Declares the clog on the resting arch, lets it settle again (velocities zeroed, as damping would) and lets the
+// detector kick it a second time; returns the second kick's velocity increments (vx then vy of each grain).
+std::vector<double> second_kick(double growth, double max_speed) {
+  Simulation sim = resting_arch(0.0);
+  SimConfig cfg = sim.config();
+  cfg.clog_kick_growth = growth;
+  cfg.clog_kick_max = max_speed;
+  const ClogDetector det(cfg);
+  ClogState st;
+  while (!st.clogged()) {
+    sim.step();
+    det.after_step(sim, st);
+  }
+  ParticleArrays& p = sim.particles_mut();
+  for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = p.vy[i] = 0.0;
+  while (st.clogs[0].kicks < 2) {
+    sim.step();
+    det.after_step(sim, st);
+  }
+  std::vector<double> dv(p.vx.begin(), p.vx.end());
+  dv.insert(dv.end(), p.vy.begin(), p.vy.end());
+  return dv;
+}
+
+TEST(ClogDetector, EachFurtherKickOfTheSameClogIsFasterUpToTheCap) {
+  const double speed = clog_silo(2.0).clog_kick_speed;
+  const std::vector<double> same = second_kick(1.0, 8.0), doubled = second_kick(2.0, 8.0);
+  const std::vector<double> capped = second_kick(2.0, 1.5 * speed);
+  ASSERT_EQ(same.size(), 6u);
+  double max_same = 0.0;
+  for (std::size_t i = 0; i < same.size(); ++i) {
+    EXPECT_EQ(doubled[i], 2.0 * same[i]) << "the same draws of the run's RNG, twice the speed";
+    EXPECT_NEAR(capped[i], 1.5 * same[i], 1e-15) << "capped at clog.kick_max";
+    max_same = std::max(max_same, std::abs(same[i]));
+  }
+  EXPECT_GT(max_same, 0.0);
+  EXPECT_LE(max_same, speed);
+}
+
 TEST(ClogDetector, MovingGrainsAreNotAClog) {
   Simulation sim = resting_arch(0.2);  // KE 0.5 * pi/4 * 0.04 = 0.016 > clog.ke_threshold
   const ClogDetector det(sim.config());
@@ -222,6 +261,7 @@ TEST(CloggingWithFriction, TheKickRestartsTheFlow) {
 TEST(CloggingWithFriction, ANegligibleKickLeavesTheArchInPlace) {
   SimConfig cfg = friction_silo(2.4);
   cfg.clog_kick_speed = 1e-6;  // the key's lower bound: the arch is at rest, so the flow can only restart by a kick
+  cfg.clog_kick_growth = 1.0;  // and it stays negligible
   const fs::path dir = test::fresh_dir("clog_friction_nokick");
   run_plain(cfg, dir);
   const auto clogs = csv_rows(dir / kClogsFileName);
@@ -361,6 +401,8 @@ TEST(ClogConfig, BadValuesAreRefusedNamingTheKey) {
   EXPECT_TRUE(refused("ke_threshold = -1\n", "clog.ke_threshold"));
   EXPECT_TRUE(refused("kick_speed = 0\n", "clog.kick_speed"));
   EXPECT_TRUE(refused("region = -2\n", "clog.region"));
+  EXPECT_TRUE(refused("kick_growth = 0.5\n", "clog.kick_growth"));
+  EXPECT_TRUE(refused("kick_max = 0.1\n", "clog.kick_max")) << "below kick_speed (0.5)";
   EXPECT_TRUE(refused("windw = 1\n", "clog.windw"));
   EXPECT_THROW(apply_override(cfg, "clog.window=0"), ConfigError);
   cfg.clog_enabled = true;
