@@ -19,6 +19,7 @@
 #include "core/folder_lock.hpp"
 #include "core/io.hpp"
 #include "run/run_summary.hpp"
+#include "support/small_silo.hpp"
 #include "support/test_support.hpp"
 
 namespace dem {
@@ -26,27 +27,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// 200 grains, a short run (~1 s), frames every 1000 recorded steps, no checkpoint (checkpoint_every = 0 takes one
-// every 10 min): the files it writes are config.toml (~1 kB), walls.vtp (~2 kB), 4 frames (~17 kB each),
-// fields.vti (~100 kB), fields.h5 (~330 kB), tables (< 50 kB each).
-constexpr const char* kRun = R"(
-[silo]
-width = 14.0
-orifice_width = 6.0
-[particles]
-count = 200
-[fill]
-min_steps = 2000
-ke_threshold = 1e-2
-[run]
-seed = 3
-transient_steps = 2000
-steps = 4000
-kernel = "scalar"
-checkpoint_every = 0
-[output]
-snapshot_every = 1000
-)";
+// The tests' small silo (tests/support/small_silo.hpp) in a short run (~1 s), frames every 1000 recorded steps, no
+// checkpoint (checkpoint_every = 0 takes one every 10 min): the files it writes are config.toml (~1 kB), walls.vtp
+// (~2 kB), 4 frames (~17 kB each), fields.vti (~100 kB), fields.h5 (~330 kB), tables (< 50 kB each).
+std::string short_run_toml() {
+  SimConfig cfg = test::small_silo();
+  cfg.run_transient_steps = 2000;
+  cfg.run_steps = 4000;
+  cfg.run_checkpoint_every = 0;
+  cfg.output_snapshot_every = 1000;
+  cfg.validate();
+  return cfg.to_toml();
+}
 
 // `silodem ARGS` with its output (stdout and stderr), under `ulimit -f kib` when kib > 0 (1024-byte blocks; the
 // limit holds for the children too, and silodem ignores SIGXFSZ: a write past it fails with EFBIG).
@@ -91,7 +83,7 @@ std::string state_hash_of(const fs::path& run_dir) {
 class DiskFaults : public ::testing::Test {
  protected:
   void SetUp() override {
-    config_ = write_text(base_ / "run.toml", kRun).string();
+    config_ = write_text(base_ / "run.toml", short_run_toml()).string();
     const auto r = silodem_limited(0, "run " + config_ + " --out " + (base_ / "reference").string());
     ASSERT_EQ(r.status, 0) << r.output;
   }
@@ -133,7 +125,7 @@ TEST_F(DiskFaults, SnapshotFrame) {
 // The ensemble's merge with its members finished (copied from a finished ensemble, so only the merge writes):
 // merged/fields.h5 does not fit in 8 KiB. Then the rerun reuses the members and merges the reference's bytes.
 TEST_F(DiskFaults, EnsembleMergedResults) {
-  const std::string config = write_text(base_ / "member.toml", std::string(kRun) + "").string();
+  const std::string config = write_text(base_ / "member.toml", short_run_toml()).string();
   const fs::path ref = base_ / "ens_ref", dir = base_ / "ens";
   const std::string tail = " --runs 2 --jobs 2 --quiet --set output.snapshot_every=0 --out ";
   auto r = silodem_limited(0, "ensemble " + config + tail + ref.string());

@@ -12,6 +12,7 @@
 #include "run/run_driver.hpp"
 #include "run/snapshot.hpp"
 #include "support/run_outputs.hpp"
+#include "support/small_silo.hpp"
 #include "support/test_support.hpp"
 #include "support/vtp_reader.hpp"
 
@@ -20,38 +21,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// test_checkpoint.cpp's small silo with 40-degree hopper walls from (+-3, 0) to (+-7, 3.36): ~200 grains that
-// fill the hopper, drain a dozen while recording, in well under a second per run.
-constexpr const char* kSmallHopper = R"(
-[silo]
-width = 14.0
-orifice_width = 6.0
-hopper_angle = 40.0
-[particles]
-count = 200
-[fill]
-min_steps = 2000
-ke_threshold = 1e-2
-[run]
-seed = 3
-transient_steps = 20000
-steps = 20000
-kernel = "scalar"
-[output]
-snapshot_every = 4000
-)";
-
-nlohmann::json run_quiet(const SimConfig& cfg, const fs::path& dir, const CheckpointData* resume = nullptr,
-                         int64_t stop_at = -1) {
-  RunOptions o;
-  o.quiet = true;
-  o.resume = resume;
-  o.stop_at_step = stop_at;
-  return run_member(cfg, dir, o, default_observers(cfg));
+// The tests' small silo (tests/support/small_silo.hpp) with 40-degree hopper walls from (+-3, 0) to (+-7, 3.36):
+// ~200 grains that fill the hopper, drain a dozen while recording, in well under a second per run; frames too.
+SimConfig small_hopper() {
+  SimConfig cfg = test::small_silo();
+  cfg.silo_hopper_angle = 40.0;
+  cfg.output_snapshot_every = 4000;
+  cfg.validate();
+  return cfg;
 }
 
+using test::run_quiet;
+
 TEST(HopperResume, ChainOfResumesEqualsUninterruptedRun) {
-  const SimConfig cfg = parse_config(kSmallHopper, "small hopper");
+  const SimConfig cfg = small_hopper();
   const fs::path base = test::fresh_dir("hopper_resume");
   const nlohmann::json full = run_quiet(cfg, base / "full");
   ASSERT_GT(full["exits_recorded"].get<int64_t>(), 0) << "the hopper must drain while recording";
