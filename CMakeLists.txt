@@ -121,6 +121,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB_RECURSE SILODEM_TESTS CONFIGURE_DEPENDS tests/*/test_*.cpp)
 add_executable(silodem_tests ${SILODEM_TESTS} tests/support/emulated_kernels.cpp)
+# The emulated AVX-512 kernels pass SIMDe vectors by value without -mavx512f: both compilers warn (-Wpsabi) that the
+# ABI would differ, on every line of the kernel; the file's functions never cross a compiled-with-AVX boundary.
+set_source_files_properties(tests/support/emulated_kernels.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
 target_link_libraries(silodem_tests PRIVATE silodem_cli GTest::gtest_main)
 target_include_directories(silodem_tests PRIVATE tests)
 target_compile_definitions(silodem_tests PRIVATE
