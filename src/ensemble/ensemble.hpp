@@ -51,7 +51,8 @@ bool member_finished(const std::filesystem::path& dir, int k);
 // a member fails (its log stays in dir/member-NNN.tmp/log.txt).
 EnsembleResult run_ensemble(const SimConfig& base, const std::filesystem::path& dir, const EnsembleOptions& opts);
 
-// Path of the running silodem executable (members are run as `silodem run` child processes).
+// A path that executes the running silodem image (members are run as `silodem run` child processes), even after
+// its file was replaced or deleted (a rebuild while a study runs).
 std::filesystem::path self_executable();
 
 }  // namespace dem

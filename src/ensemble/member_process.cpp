@@ -13,7 +13,10 @@
 namespace dem {
 namespace fs = std::filesystem;
 
-fs::path self_executable() { return fs::read_symlink("/proc/self/exe"); }
+// Not the file it was started from (read_symlink): a rebuild replaces that file while a study runs, and the path
+// then reads ".../silodem (deleted)" and cannot be run (exit 127). /proc/self/exe, opened in the forked child,
+// is the running image itself, so every member of an ensemble or a study runs the binary that started it.
+fs::path self_executable() { return "/proc/self/exe"; }
 
 namespace ensemble_detail {
 

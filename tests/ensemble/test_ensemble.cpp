@@ -149,6 +149,38 @@ TEST(Ensemble, SigintCheckpointsRunningMembersAndTheRerunContinuesThemBitwise) {
   fs::remove_all(ref);
 }
 
+// A rebuild while an ensemble runs replaces the binary's file: members started after it must still run (the
+// running image, not the file: a study failed here with "exit status 127" at its second case).
+TEST(Ensemble, MembersStartAfterTheBinaryFileIsGone) {
+  const fs::path dir = test::fresh_dir("ens_gone"), bin_dir = test::fresh_dir("ens_gone_bin");
+  fs::create_directories(bin_dir);
+  const fs::path bin = bin_dir / "silodem";
+  fs::copy_file(SILODEM_BINARY, bin);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::vector<std::string> args = {bin.string(), "ensemble", tiny_config(), "--runs", "3", "--jobs", "1", "--quiet",
+                                     "--out", dir.string(), "--set", "run.transient_steps=2000", "--set",
+                                     "run.steps=2000"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(dir / "member-000.tmp") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  fs::remove(bin);  // the first member is running; members 1 and 2 start after the file is gone
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  for (int k = 0; k < 3; ++k) EXPECT_TRUE(fs::exists(dir / member_name(k) / "summary.json")) << member_name(k);
+  fs::remove_all(dir);
+  fs::remove_all(bin_dir);
+}
+
 TEST(Ensemble, MemberSeedsAreDistinctAndSingleThreaded) {
   SimConfig base;
   base.run_seed = 7;
