@@ -148,6 +148,8 @@ const std::vector<KeySpec>& key_table() {
        "each further kick of the same clog (the arch held) is this many times faster than the one before"},
       {"clog.kick_max", &SimConfig::clog_kick_max, 1e-6, 1e3, "sqrt(g d)",
        "the kicks' speed stops growing here"},
+      {"clog.max_kicks", &SimConfig::clog_max_kicks, 0, 1e6, "1",
+       "kicks a clog gets; if it still holds, the region's grains are moved to the top instead; 0: kicks only"},
   };
   return table;
 }

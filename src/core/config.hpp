@@ -78,6 +78,7 @@ struct SimConfig {
                                       // uniform in the disk of this radius (from the run's RNG)
   double clog_kick_growth = 2.0;      // each further kick of the same clog is this many times faster ...
   double clog_kick_max = 8.0;         // [sqrt(g d)] ... up to this speed
+  int64_t clog_max_kicks = 6;         // kicks before the region's grains are moved to the top instead; 0: never
 
   // Derived checks against docs/MODEL.md (dt vs t_c, D < W, N fits); throws ConfigError naming the key.
   void validate() const;

@@ -80,13 +80,15 @@ std::string avalanches_csv(const std::vector<Avalanche>& avs, const Simulation& 
 std::string clogs_csv(const ClogState& st, const Simulation& sim) {
   const double dt = sim.config().time_dt;
   auto t = [&](int64_t step) { return step < 0 ? NAN : static_cast<double>(step - sim.open_step()) * dt; };
-  CsvWriter s({"clog", "t_start", "t_declared", "t_end", "duration", "kicks", "arch_grains", "exits_before"},
+  CsvWriter s({"clog", "t_start", "t_declared", "t_end", "duration", "kicks", "arch_grains", "exits_before",
+               "removals", "removed"},
               kAvalancheDigits);
   for (std::size_t k = 0; k < st.clogs.size(); ++k) {
     const ClogRecord& c = st.clogs[k];
     const double duration = c.end_step < 0 ? NAN : static_cast<double>(c.end_step - c.start_step) * dt;
     s.row({static_cast<double>(k), t(c.start_step), t(c.declared_step), t(c.end_step), duration,
-           static_cast<double>(c.kicks), static_cast<double>(c.arch_grains), static_cast<double>(c.exits_at)});
+           static_cast<double>(c.kicks), static_cast<double>(c.arch_grains), static_cast<double>(c.exits_at),
+           static_cast<double>(c.removals), static_cast<double>(c.removed)});
   }
   return s.str();
 }

@@ -14,7 +14,8 @@ ClogDetector::ClogDetector(const SimConfig& cfg)
       y_floor_(-cfg.particles_diameter_max),
       kick_speed_(cfg.clog_kick_speed),
       kick_growth_(cfg.clog_kick_growth),
-      kick_max_(cfg.clog_kick_max) {}
+      kick_max_(cfg.clog_kick_max),
+      max_kicks_(cfg.clog_max_kicks) {}
 
 ClogDetector::RegionEnergy ClogDetector::region_energy(const ParticleArrays& p) const {
   double e = 0.0;
@@ -50,6 +51,17 @@ void ClogDetector::kick(Simulation& sim, double speed) const {
   }
 }
 
+// In memory order; a moved grain lands in the band at the top, so it is not met again in this loop.
+int64_t ClogDetector::remove_region(Simulation& sim) const {
+  int64_t n = 0;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+    if (!in_region(sim.particles().x[i], sim.particles().y[i])) continue;
+    sim.reinsert_at_top(i);
+    ++n;
+  }
+  return n;
+}
+
 void ClogDetector::after_step(Simulation& sim, ClogState& st) const {
   const auto& exits = sim.exits();
   const int64_t step = sim.step_count();
@@ -62,8 +74,13 @@ void ClogDetector::after_step(Simulation& sim, ClogState& st) const {
     if (step - c.last_kick_step < window_steps_) return;
     const RegionEnergy r = region_energy(sim.particles());
     if (r.grains == 0 || r.mean_ke >= ke_threshold_) return;
-    ++c.kicks;
-    kick(sim, kick_speed(c.kicks));
+    if (max_kicks_ > 0 && c.kicks >= max_kicks_) {
+      ++c.removals;
+      c.removed += remove_region(sim);
+    } else {
+      ++c.kicks;
+      kick(sim, kick_speed(c.kicks));
+    }
     c.last_kick_step = step;
     return;
   }
@@ -71,7 +88,7 @@ void ClogDetector::after_step(Simulation& sim, ClogState& st) const {
   if (step - last_exit < window_steps_) return;
   const RegionEnergy r = region_energy(sim.particles());
   if (r.grains == 0 || r.mean_ke >= ke_threshold_) return;
-  st.clogs.push_back({last_exit, step, -1, step, 1, r.grains, exits.size()});
+  st.clogs.push_back({last_exit, step, -1, step, 1, r.grains, 0, 0, exits.size()});
   kick(sim, kick_speed(1));
 }
 

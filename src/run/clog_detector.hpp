@@ -1,5 +1,5 @@
 // Owns: ClogDetector, the rule that declares a clog (no exit for clog.window and the region above the orifice at
-// rest) and the protocol that breaks it (random kicks to the region's grains, from the run's RNG, each faster).
+// rest) and the protocol that breaks it (random kicks to the region's grains, each faster; then moving them up).
 // Not here: its state's layout (clog_state.hpp), avalanches and outputs (avalanches.hpp), when it runs (run_driver).
 #pragma once
 #include <cstdint>
@@ -16,7 +16,8 @@ class ClogDetector {
 
   // After every step with the orifice open (clogging on): closes the open clog at its first exit; declares a
   // clog (and kicks) when no grain has exited for window_steps and the region is at rest; kicks an open clog
-  // again when window_steps have passed since its last kick and the region is at rest again.
+  // again when window_steps have passed since its last kick and the region is at rest again, or, once it has
+  // had clog.max_kicks kicks, moves the region's grains to the top.
   void after_step(Simulation& sim, ClogState& st) const;
 
   int64_t window_steps() const { return window_steps_; }
@@ -34,9 +35,12 @@ class ClogDetector {
   // The speed of a clog's kick number `kick` (1 the first): kick_speed * kick_growth^(kick-1), at most kick_max.
   double kick_speed(int64_t kick) const;
   void kick(Simulation& sim, double speed) const;
+  // Moves every grain of the region to the top (Simulation::reinsert_at_top); returns how many.
+  int64_t remove_region(Simulation& sim) const;
 
   int64_t window_steps_;
   double ke_threshold_, radius_sq_, y_floor_, kick_speed_, kick_growth_, kick_max_;
+  int64_t max_kicks_;
 };
 
 }  // namespace dem

@@ -81,11 +81,15 @@ void Simulation::handle_exits() {
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (p_.y[i] >= y_exit) continue;
     exits_.push_back({step_, p_.id[i], p_.mass[i]});
-    if (cp_.k_t > 0.0) history_.forget_grain(p_, nl_, i);
-    reinsert_grain(p_, i, 0.5 * geom_.width, band_lo_, cfg_.insertion_band_height, cfg_.insertion_max_attempts,
-                   d_max_, rng_);
-    rebuild_pending_ = true;
+    reinsert_at_top(i);
   }
+}
+
+void Simulation::reinsert_at_top(std::size_t i) {
+  if (cp_.k_t > 0.0) history_.forget_grain(p_, nl_, i);
+  reinsert_grain(p_, i, 0.5 * geom_.width, band_lo_, cfg_.insertion_band_height, cfg_.insertion_max_attempts,
+                 d_max_, rng_);
+  rebuild_pending_ = true;
 }
 
 void Simulation::rebuild() {

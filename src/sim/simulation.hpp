@@ -65,6 +65,9 @@ class Simulation {
   int64_t open_step() const { return open_step_; }  // step at which the orifice opened
   Rng& rng() { return rng_; }
   void force_rebuild() { rebuild_pending_ = true; }
+  // Takes grain i (memory index) out of the pile and reinserts it in the band at the top, at rest, as an exited
+  // grain is, but without counting an exit (the clog protocol's last resort, run/clog_detector.hpp).
+  void reinsert_at_top(std::size_t i);
   // The tangential springs (contact.k_t > 0; empty otherwise), keyed by grain ids, and putting saved ones back
   // (throws std::invalid_argument for springs that do not fit these grains).
   ContactHistoryState contact_history() const { return history_.state(p_, nl_); }

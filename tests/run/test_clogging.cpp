@@ -164,6 +164,34 @@ TEST(ClogDetector, EachFurtherKickOfTheSameClogIsFasterUpToTheCap) {
   EXPECT_LE(max_same, speed);
 }
 
+TEST(ClogDetector, AfterMaxKicksTheRegionsGrainsAreMovedToTheTopWithoutAnExit) {
+  Simulation sim = resting_arch(0.0);
+  SimConfig cfg = sim.config();
+  cfg.clog_max_kicks = 1;
+  const ClogDetector det(cfg);
+  ClogState st;
+  while (!st.clogged()) {
+    sim.step();
+    det.after_step(sim, st);
+  }
+  ParticleArrays& p = sim.particles_mut();
+  for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = p.vy[i] = 0.0;  // the kick did not break it: at rest again
+  const int64_t kicked = sim.step_count();
+  while (st.clogs[0].removals == 0 && sim.step_count() < kicked + 2 * det.window_steps()) {
+    sim.step();
+    det.after_step(sim, st);
+  }
+  ASSERT_EQ(st.clogs[0].removals, 1) << "no removal a window after the last allowed kick";
+  EXPECT_EQ(sim.step_count(), kicked + det.window_steps());
+  EXPECT_EQ(st.clogs[0].kicks, 1) << "a removal instead of a second kick";
+  EXPECT_EQ(st.clogs[0].removed, 3);
+  EXPECT_TRUE(sim.exits().empty()) << "a moved grain is not an exit";
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_GE(p.y[i], sim.band_lo()) << "grain " << i << " is in the insertion band at the top";
+    EXPECT_FALSE(det.in_region(p.x[i], p.y[i]));
+  }
+}
+
 TEST(ClogDetector, MovingGrainsAreNotAClog) {
   Simulation sim = resting_arch(0.2);  // KE 0.5 * pi/4 * 0.04 = 0.016 > clog.ke_threshold
   const ClogDetector det(sim.config());
@@ -210,7 +238,10 @@ SimConfig friction_silo(double orifice_width) {
 }
 
 // clogs.csv's columns (docs/MODEL.md "Clogging and avalanches").
-enum ClogColumn { kClogTStart = 1, kClogTDeclared, kClogTEnd, kClogDuration, kClogKicks, kClogArch, kClogExitsBefore };
+enum ClogColumn {
+  kClogTStart = 1, kClogTDeclared, kClogTEnd, kClogDuration, kClogKicks, kClogArch, kClogExitsBefore, kClogRemovals,
+  kClogRemoved
+};
 
 // The exits of discharge.csv at times (since the opening) in (t0, t1].
 std::size_t exits_between(const fs::path& dir, double t0, double t1) {
@@ -262,6 +293,7 @@ TEST(CloggingWithFriction, ANegligibleKickLeavesTheArchInPlace) {
   SimConfig cfg = friction_silo(2.4);
   cfg.clog_kick_speed = 1e-6;  // the key's lower bound: the arch is at rest, so the flow can only restart by a kick
   cfg.clog_kick_growth = 1.0;  // and it stays negligible
+  cfg.clog_max_kicks = 0;      // kicks only
   const fs::path dir = test::fresh_dir("clog_friction_nokick");
   run_plain(cfg, dir);
   const auto clogs = csv_rows(dir / kClogsFileName);
@@ -269,6 +301,24 @@ TEST(CloggingWithFriction, ANegligibleKickLeavesTheArchInPlace) {
   EXPECT_TRUE(std::isnan(clogs[0][kClogTEnd])) << "the run ends clogged";
   EXPECT_GT(clogs[0][kClogKicks], 2) << "re-kicked after every window at rest";
   EXPECT_EQ(exits_after(dir, clogs[0][kClogTDeclared]), 0u);
+  fs::remove_all(dir);
+}
+
+TEST(CloggingWithFriction, MovingTheRegionToTheTopBreaksAnArchTheKicksCannot) {
+  SimConfig cfg = friction_silo(2.4);
+  cfg.clog_kick_speed = 1e-6;  // negligible kicks (above: they leave the arch in place) ...
+  cfg.clog_kick_growth = 1.0;
+  cfg.clog_max_kicks = 2;      // ... then the removal
+  const fs::path dir = test::fresh_dir("clog_friction_removal");
+  run_plain(cfg, dir);
+  const auto clogs = csv_rows(dir / kClogsFileName);
+  ASSERT_GE(clogs.size(), 1u);
+  const auto& c = clogs[0];
+  EXPECT_EQ(c[kClogKicks], 2);
+  EXPECT_GE(c[kClogRemovals], 1);
+  EXPECT_GE(c[kClogRemoved], 2) << "the arch's grains were in the region";
+  ASSERT_TRUE(std::isfinite(c[kClogTEnd])) << "the flow never came back after the removal";
+  EXPECT_GE(exits_after(dir, c[kClogTDeclared]), 2u);
   fs::remove_all(dir);
 }
 
@@ -335,8 +385,8 @@ TEST(Clogging, AvalanchesSplitTheExitsAtTheClogs) {
   std::vector<ExitEvent> exits;
   for (int k = 0; k < 7; ++k) exits.push_back({10 * k, k, 1.0 + k});
   ClogState st;
-  st.clogs.push_back({20, 40, 41, 40, 1, 3, 3});   // after exits 0..2
-  st.clogs.push_back({50, 70, -1, 70, 2, 4, 6});   // after exits 3..5, still open
+  st.clogs.push_back({20, 40, 41, 40, 1, 3, 0, 0, 3});   // after exits 0..2
+  st.clogs.push_back({50, 70, -1, 70, 2, 4, 0, 0, 6});   // after exits 3..5, still open
   const auto avs = avalanches_of(exits, st);
   ASSERT_EQ(avs.size(), 2u) << "a run that ends clogged has no avalanche after the last clog";
   EXPECT_EQ(avs[0].size, 3);
@@ -403,6 +453,7 @@ TEST(ClogConfig, BadValuesAreRefusedNamingTheKey) {
   EXPECT_TRUE(refused("region = -2\n", "clog.region"));
   EXPECT_TRUE(refused("kick_growth = 0.5\n", "clog.kick_growth"));
   EXPECT_TRUE(refused("kick_max = 0.1\n", "clog.kick_max")) << "below kick_speed (0.5)";
+  EXPECT_TRUE(refused("max_kicks = -1\n", "clog.max_kicks"));
   EXPECT_TRUE(refused("windw = 1\n", "clog.windw"));
   EXPECT_THROW(apply_override(cfg, "clog.window=0"), ConfigError);
   cfg.clog_enabled = true;
