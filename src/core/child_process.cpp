@@ -18,7 +18,7 @@ namespace dem {
 pid_t spawn_child(const ChildSpec& spec) {
   // Everything the child needs is built before fork: after it, only async-signal-safe calls until exec.
   const std::string exe = spec.exe.string(), log = spec.log.string(), cwd = spec.cwd.string();
-  std::vector<std::string> arg_s{exe};
+  std::vector<std::string> arg_s{spec.argv0.empty() ? exe : spec.argv0};
   arg_s.insert(arg_s.end(), spec.args.begin(), spec.args.end());
   std::vector<char*> argv;
   for (auto& a : arg_s) argv.push_back(a.data());

@@ -13,6 +13,7 @@ namespace dem {
 struct ChildSpec {
   std::filesystem::path exe;                  // absolute path of the program
   std::vector<std::string> args;              // argv[1..]
+  std::string argv0;                          // argv[0]; empty: exe
   std::filesystem::path log;                  // stdout + stderr go here (relative to cwd when cwd is set)
   bool append_log = false;                    // append (a resumed member) instead of truncating
   std::filesystem::path cwd;                  // empty: the parent's

@@ -26,6 +26,7 @@ pid_t spawn_member(const fs::path& exe, const fs::path& dir, int k, bool resume)
   const fs::path tmp = member_tmp(dir, k);
   ChildSpec spec;
   spec.exe = exe;
+  spec.argv0 = fs::read_symlink("/proc/self/exe").string();  // its command line names the program (summary.json)
   spec.args = resume ? std::vector<std::string>{"run", "--resume", tmp.string()}
                      : std::vector<std::string>{"run", (tmp / kMemberInputFileName).string(), "--out", tmp.string()};
   spec.log = member_log(dir, k);
