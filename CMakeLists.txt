@@ -143,6 +143,12 @@ if(SILODEM_BUILD_BENCHMARKS AND SILODEM_BENCH)
   target_include_directories(silodem_bench PRIVATE tests)
   target_compile_definitions(silodem_bench PRIVATE SILODEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()
+if(SILODEM_BUILD_BENCHMARKS)
+  # bench/compare_lammps_history.sh: silodem's contact law with history along prescribed paths (a plain program)
+  add_executable(silodem_history_pair bench/history_pair.cpp)
+  target_link_libraries(silodem_history_pair PRIVATE silodem_sim)
+  target_compile_options(silodem_history_pair PRIVATE -Wall -Wextra)
+endif()
 
 # cmake --install: the binary, every layer library, the headers (include/silodem/<layer>/...), the package
 # config (find_package(silodem) -> silodem::silodem, all layers) and the Python package where Debian's
