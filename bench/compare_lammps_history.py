@@ -1,6 +1,5 @@
-# Owns: the comparison of one scenario's two force series (silodem_history_pair's CSV, a LAMMPS dump of
-# bench/lammps/in.history_*): per-step normal and tangential force of disk 1, torques, and the agreement line.
-# Not here: running either program (bench/compare_lammps_history.sh), the decks, the law.
+# Owns: the comparison of one scenario's two force series (silodem_history_pair's CSV, a LAMMPS dump).
+# Not here: running either program (bench/compare_lammps_history.sh), the decks (bench/lammps/in.history_*), the law.
 #
 #   python3 bench/compare_lammps_history.py LABEL SILODEM.csv LAMMPS.dump pair|wall MU TOL
 # Prints one line: the largest |F_t(silodem) - F_t(LAMMPS)| over the run divided by the largest |F_t(LAMMPS)|,
@@ -91,7 +90,8 @@ def main():
     ok = max(r_ft, r_fn, r_tq) <= tol
     print("%-22s F_t %.2e  F_n %.2e  torque %.2e  (max|F_t| %.6g, max|F_n| %.6g; |dx| %.1e; %d of %d steps on the "
           "cone, F_t changed sign %d times)  %s"
-          % (label, r_ft, r_fn, r_tq, m_ft, m_fn, d_x, on_cone, len(steps), flips, "ok" if ok else "FAIL (tol %g)" % tol))
+          % (label, r_ft, r_fn, r_tq, m_ft, m_fn, d_x, on_cone, len(steps), flips,
+             "ok" if ok else "FAIL (tol %g)" % tol))
     return 0 if ok else 1
 
 

@@ -1,7 +1,8 @@
 #!/bin/bash
-# Owns: the check of silodem's tangential spring (contact.k_t > 0) against LAMMPS gran/hooke/history, contact by
-# contact: the scenarios, their parameters, and the tolerance. Not here: the decks (bench/lammps/in.history_*),
-# the silodem driver (bench/history_pair.cpp), the comparison (bench/compare_lammps_history.py), the law.
+# Owns: the check of silodem's tangential spring against LAMMPS gran/hooke/history: scenarios, parameters, tolerance.
+# Not here: the decks (bench/lammps/in.history_*), the driver (history_pair.cpp), the comparison (*.py), the law.
+#
+# compare_lammps_history.sh -- silodem's contact.k_t > 0 law and LAMMPS's, contact by contact, step by step.
 #
 # Usage: bench/compare_lammps_history.sh [path/to/silodem_history_pair]   (default build/silodem_history_pair;
 #   build it with: cmake --build build --target silodem_history_pair, SILODEM_BUILD_BENCHMARKS=ON)
@@ -13,6 +14,7 @@
 # positions, velocities and spins set each step, then one force evaluation with the spring advanced by dt) and
 # compares every step's force and torque, step 0 (the initial forces, no advance) included:
 #   slide  two equal disks (d = 1) at overlap 1e-3, the upper one moved along the tangent at 0.1 for 500 steps
+#          (a straight line: the overlap falls to 0.99e-3 at its far end)
 #          (sticks, then slides at |F_t| = mu F_n), then back for 500 (unloads, slides the other way)
 #   rotate disks d = 1 and 1.1 at overlap 0.01 turned rigidly about their midpoint, one turn in 2 time units
 #          (20000 steps), spinning with the pair: the contact points slip at overlap * omega, the spring turns
@@ -27,7 +29,8 @@ tol=${TOL:-1e-10}
 kernels=${KERNELS:-"scalar compact"}
 prog=$(realpath -e "$prog" 2>/dev/null || echo "$prog")  # the script changes directory
 [ -x "$prog" ] || { echo "compare_lammps_history.sh: no silodem_history_pair at $prog (pass its path)" >&2; exit 2; }
-command -v lmp >/dev/null || { echo "compare_lammps_history.sh: lmp not found (apt-get install -y lammps)" >&2; exit 2; }
+command -v lmp >/dev/null ||
+  { echo "compare_lammps_history.sh: lmp not found (apt-get install -y lammps)" >&2; exit 2; }
 work=$(mktemp -d /tmp/silodem_history_vs_lammps.XXXXXX)
 cd "$work"
 export OMP_NUM_THREADS=1

@@ -1,6 +1,8 @@
-// Owns: silodem_history_pair, the silodem half of bench/compare_lammps_history.sh: one contact (a grain pair
-// through a contact kernel's history_fn, or a disk on the base through add_wall_forces) driven along a prescribed
-// path, printed as a CSV time series. Not here: the law (contact_model.hpp), the comparison, the LAMMPS decks.
+// Owns: silodem_history_pair, the silodem half of bench/compare_lammps_history.sh: one contact driven along a path.
+// Not here: the law (contact_model.hpp), the walls (silo_geometry.cpp), the comparison, the LAMMPS decks.
+//
+// A grain pair goes through a contact kernel's history_fn, a disk on the base through add_wall_forces; each step's
+// forces and torques are printed as a CSV time series.
 //
 //   silodem_history_pair slide|rotate|wall [--kernel scalar|compact] [--set contact.KEY=VALUE ...] [--NAME VALUE ...]
 // The kinematics are those of bench/lammps/in.history_pair (slide, rotate) and in.history_wall (wall), NAMEs as
@@ -65,7 +67,9 @@ void place(ParticleArrays& p, const Path& path, int64_t n, double dt, const doub
 }
 
 int run(int argc, char** argv) {
-  if (argc < 2) throw std::invalid_argument("usage: silodem_history_pair slide|rotate|wall [--kernel K] [--set KEY=VALUE] [--NAME VALUE]");
+  if (argc < 2)
+    throw std::invalid_argument("usage: silodem_history_pair slide|rotate|wall [--kernel K] [--set KEY=VALUE] "
+                                "[--NAME VALUE]");
   Path path;
   path.scenario = argv[1];
   if (path.scenario != "slide" && path.scenario != "rotate" && path.scenario != "wall")
