@@ -4,8 +4,8 @@
 #   python3 bench/compare_lammps_history.py LABEL SILODEM.csv LAMMPS.dump pair|wall MU TOL
 # Prints one line: the largest |F_t(silodem) - F_t(LAMMPS)| over the run divided by the largest |F_t(LAMMPS)|,
 # the same for F_n and the torques, the largest position difference (the two paths must be the same), and what
-# the run went through (steps on the Coulomb cone, sign changes of F_t). Exit 1 when a ratio exceeds TOL or the
-# series do not cover the same steps. Pure Python (no numpy).
+# the run went through (steps on the Coulomb cone, steps apart: LAMMPS's force on disk 1 zero, sign changes of
+# F_t). Exit 1 when a ratio exceeds TOL or the series do not cover the same steps. Pure Python (no numpy).
 import math
 import sys
 
@@ -69,14 +69,16 @@ def main():
     steps = sorted({k[0] for k in s})
     d_ft = d_fn = d_tq = d_x = 0.0
     m_ft = m_fn = m_tq = 0.0
-    on_cone = flips = 0
+    on_cone = flips = apart = 0
     last_sign = 0
     for n in steps:
         fn_s, ft_s = normal_and_tangential(s, n, kind)
         fn_l, ft_l = normal_and_tangential(l, n, kind)
         d_ft, d_fn = max(d_ft, abs(ft_s - ft_l)), max(d_fn, abs(fn_s - fn_l))
         m_ft, m_fn = max(m_ft, abs(ft_l)), max(m_fn, abs(fn_l))
-        if abs(ft_l) >= mu * abs(fn_l) * (1.0 - 1e-9):
+        if fn_l == 0.0 and ft_l == 0.0:
+            apart += 1
+        elif abs(ft_l) >= mu * abs(fn_l) * (1.0 - 1e-9):
             on_cone += 1
         sign = (ft_l > 0) - (ft_l < 0)
         if sign and last_sign and sign != last_sign:
@@ -88,9 +90,9 @@ def main():
         d_x = max(d_x, abs(s[key]["x"] - l[key]["x"]), abs(s[key]["y"] - l[key]["y"]))
     r_ft, r_fn, r_tq = d_ft / m_ft, d_fn / m_fn, d_tq / m_tq
     ok = max(r_ft, r_fn, r_tq) <= tol
-    print("%-22s F_t %.2e  F_n %.2e  torque %.2e  (max|F_t| %.6g, max|F_n| %.6g; |dx| %.1e; %d of %d steps on the "
-          "cone, F_t changed sign %d times)  %s"
-          % (label, r_ft, r_fn, r_tq, m_ft, m_fn, d_x, on_cone, len(steps), flips,
+    print("%-22s F_t %.2e  F_n %.2e  torque %.2e  (max|F_t| %.6g, max|F_n| %.6g; |dx| %.1e; of %d steps %d on the "
+          "cone, %d apart; F_t changed sign %d times)  %s"
+          % (label, r_ft, r_fn, r_tq, m_ft, m_fn, d_x, len(steps), on_cone, apart, flips,
              "ok" if ok else "FAIL (tol %g)" % tol))
     return 0 if ok else 1
 

@@ -19,6 +19,8 @@
 #   rotate disks d = 1 and 1.1 at overlap 0.01 turned rigidly about their midpoint, one turn in 2 time units
 #          (20000 steps), spinning with the pair: the contact points slip at overlap * omega, the spring turns
 #          with the pair (LAMMPS's projection of xi into the tangent plane), sticks, then slides
+#   bounce as slide, without the reversal and spinning at -0.1, rising and falling by 2e-3 every 1000 steps
+#          (3 times): the contact opens (the spring forgotten) and forms again, with normal velocity (the dashpot)
 #   wall   a disk (d = 1) on the base at overlap 1e-3 spinning at 0.1, slid along it at 0.1 for 500 steps and
 #          back for 1000 (fix wall/gran hooke/history yplane; silodem's add_wall_forces on the closed base)
 # Parameters: silodem's defaults (k_n 1e6, e 0.9, mu 0.4, eta_t/eta_n 0.5, dt 1e-4) and k_t = 2/7 k_n.
@@ -43,6 +45,7 @@ law_lammps=(-var kn $kn -var kt $kt -var e $e -var ratio $ratio -var mu $mu -var
 scenarios=(
   "slide pair in.history_pair r1 0.5 r2 0.5 delta 1e-3 v 0.1 spin 0.0 n1 500 nrun 1000"
   "rotate pair in.history_pair r1 0.5 r2 0.55 delta 0.01 period 2.0 nrun 20000"
+  "bounce pair in.history_pair r1 0.5 r2 0.5 delta 1e-3 v 0.1 spin -0.1 period 0.1 nrun 3000"
   "wall wall in.history_wall r1 0.5 delta 1e-3 x0 5.0 v 0.1 spin 0.1 n1 500 nrun 1500"
 )
 echo "silodem: $prog; LAMMPS: $(lmp -h | sed -n 's/^Large-scale[^-]*- //p' | head -1); tolerance $tol"

@@ -4,8 +4,8 @@
 // A grain pair goes through a contact kernel's history_fn, a disk on the base through add_wall_forces; each step's
 // forces and torques are printed as a CSV time series.
 //
-//   silodem_history_pair slide|rotate|wall [--kernel scalar|compact] [--set contact.KEY=VALUE ...] [--NAME VALUE ...]
-// The kinematics are those of bench/lammps/in.history_pair (slide, rotate) and in.history_wall (wall), NAMEs as
+//   silodem_history_pair slide|rotate|bounce|wall [--kernel scalar|compact] [--set contact.KEY=VALUE] [--NAME VALUE]
+// The kinematics are those of bench/lammps/in.history_pair (slide, rotate, bounce) and in.history_wall, NAMEs as
 // their variables: r1 r2 delta v n1 period spin x0 nrun. Each step n = 0..nrun sets the disks' positions,
 // velocities and spins to their values at t = n dt and evaluates the forces once with the spring advanced by dt,
 // as Simulation::compute_forces does in a step (n = 0 is the initial force evaluation: dt = 0, no advance).
@@ -58,6 +58,16 @@ void place(ParticleArrays& p, const Path& path, int64_t n, double dt, const doub
     }
     return;
   }
+  if (path.scenario == "bounce") {  // grain 1 along +x over grain 2 at rest, rising and falling: y - y0 = delta (1 - cos)
+    const double w = 2.0 * std::numbers::pi / path["period"];
+    const double arg = w * (static_cast<double>(n) * dt);
+    p.x[0] = x_start[0][0] + path["v"] * dt * static_cast<double>(n);
+    p.y[0] = x_start[0][1] + path["delta"] * (1.0 - std::cos(arg));
+    p.vx[0] = path["v"];
+    p.vy[0] = path["delta"] * w * std::sin(arg);
+    p.omega[0] = path["spin"];
+    return;
+  }
   // slide (grain 1 over grain 2 at rest) and wall (the one disk over the base)
   p.x[0] = x_start[0][0] + path["v"] * dt * slide_steps(n, n1);
   p.y[0] = x_start[0][1];
@@ -68,12 +78,12 @@ void place(ParticleArrays& p, const Path& path, int64_t n, double dt, const doub
 
 int run(int argc, char** argv) {
   if (argc < 2)
-    throw std::invalid_argument("usage: silodem_history_pair slide|rotate|wall [--kernel K] [--set KEY=VALUE] "
+    throw std::invalid_argument("usage: silodem_history_pair slide|rotate|bounce|wall [--kernel K] [--set KEY=VALUE] "
                                 "[--NAME VALUE]");
   Path path;
   path.scenario = argv[1];
-  if (path.scenario != "slide" && path.scenario != "rotate" && path.scenario != "wall")
-    throw std::invalid_argument("scenario '" + path.scenario + "': expected slide, rotate or wall");
+  if (path.scenario != "slide" && path.scenario != "rotate" && path.scenario != "bounce" && path.scenario != "wall")
+    throw std::invalid_argument("scenario '" + path.scenario + "': expected slide, rotate, bounce or wall");
   SimConfig cfg;
   cfg.contact_k_t = 2.0 / 7.0 * cfg.contact_k_n;
   std::string kernel_name = "scalar";
@@ -101,7 +111,7 @@ int run(int argc, char** argv) {
   ParticleArrays p;
   const double L = path["r1"] + path["r2"] - path["delta"];
   double start[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
-  if (path.scenario == "slide") start[0][1] = L;  // grain 1 above grain 2 (at the origin)
+  if (path.scenario == "slide" || path.scenario == "bounce") start[0][1] = L;  // grain 1 above grain 2 (at 0, 0)
   if (path.scenario == "rotate") start[0][1] = 0.5 * L, start[1][1] = -0.5 * L;
   if (wall) start[0][0] = path["x0"], start[0][1] = path["r1"] - path["delta"];
   p.add(start[0][0], start[0][1], 2.0 * path["r1"], cfg.particles_density, 1);
