@@ -11,11 +11,13 @@
 // as Simulation::compute_forces does in a step (n = 0 is the initial force evaluation: dt = 0, no advance).
 // Contact parameters: the config's defaults with contact.k_t = 2/7 contact.k_n, then each --set (dt: time.dt).
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <map>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -29,10 +31,10 @@ namespace {
 
 using namespace dem;
 
-struct Path {  // the prescribed motion (the decks' variables of the same names)
+struct Path {  // the prescribed motion: the decks' variables of the same names (bench/compare_lammps_history.sh sets all)
   std::string scenario;
   std::map<std::string, double> v{{"r1", 0.5},  {"r2", 0.5},     {"delta", 1e-3}, {"v", 0.1},  {"n1", 500},
-                                  {"period", 2}, {"spin", 0.0},  {"x0", 0.0},     {"nrun", 1000}};
+                                  {"period", 2}, {"spin", 0.0},  {"x0", 5.0},     {"nrun", 1000}};
   double operator[](const char* k) const { return v.at(k); }
 };
 
@@ -58,7 +60,7 @@ void place(ParticleArrays& p, const Path& path, int64_t n, double dt, const doub
     }
     return;
   }
-  if (path.scenario == "bounce") {  // grain 1 along +x over grain 2 at rest, rising and falling: y - y0 = delta (1 - cos)
+  if (path.scenario == "bounce") {  // grain 1 along +x over grain 2 at rest, y - y0 = delta (1 - cos)
     const double w = 2.0 * std::numbers::pi / path["period"];
     const double arg = w * (static_cast<double>(n) * dt);
     p.x[0] = x_start[0][0] + path["v"] * dt * static_cast<double>(n);
@@ -131,11 +133,12 @@ int run(int argc, char** argv) {
   WallSprings springs;
   const std::vector<uint32_t> candidates{0};
 
-  std::printf("# silodem_history_pair %s: kernel %s, k_n %.17g k_t %.17g e_p %.17g e_w %.17g mu_p %.17g mu_w %.17g "
+  const std::string law = wall ? std::string("add_wall_forces") : "kernel " + std::string(kernel.name);
+  std::printf("# silodem_history_pair %s: %s, k_n %.17g k_t %.17g e_p %.17g e_w %.17g mu_p %.17g mu_w %.17g "
               "eta_t_ratio %.17g dt %.17g\n",
-              path.scenario.c_str(), std::string(kernel.name).c_str(), cfg.contact_k_n, cfg.contact_k_t,
+              path.scenario.c_str(), law.c_str(), cfg.contact_k_n, cfg.contact_k_t,
               cfg.contact_e_p, cfg.contact_e_w, cfg.contact_mu_p, cfg.contact_mu_w, cfg.contact_eta_t_ratio, dt);
-  std::printf("step,id,x,y,vx,vy,omega,fx,fy,torque\n");
+  std::printf("step,t,id,x,y,vx,vy,omega,fx,fy,torque\n");
   const int64_t nrun = static_cast<int64_t>(path["nrun"]);
   for (int64_t n = 0; n <= nrun; ++n) {
     place(p, path, n, dt, start);
@@ -146,8 +149,9 @@ int run(int argc, char** argv) {
     else
       kernel.history_fn(p, nl, cp, PairShear{shear_x, shear_y, step_dt}, nullptr, 1, scratch);
     for (std::size_t i = 0; i < p.size(); ++i)
-      std::printf("%lld,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(n), p.id[i],
-                  p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i], p.fx[i], p.fy[i], p.torque[i]);
+      std::printf("%lld,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(n),
+                  static_cast<double>(n) * dt, p.id[i], p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i], p.fx[i],
+                  p.fy[i], p.torque[i]);
   }
   return 0;
 }
