@@ -14,8 +14,8 @@
 # positions, velocities and spins set each step, then one force evaluation with the spring advanced by dt) and
 # compares every step's force and torque, step 0 (the initial forces, no advance) included:
 #   slide  two equal disks (d = 1) at overlap 1e-3, the upper one moved along the tangent at 0.1 for 500 steps
-#          (a straight line: the overlap falls to 0.99e-3 at its far end)
-#          (sticks, then slides at |F_t| = mu F_n), then back for 500 (unloads, slides the other way)
+#          (sticks, then slides at |F_t| = mu F_n), then back for 500 (unloads, slides the other way); the path
+#          is a straight line, so the overlap falls to 0.99e-3 at its far end
 #   rotate disks d = 1 and 1.1 at overlap 0.01 turned rigidly about their midpoint, one turn in 2 time units
 #          (20000 steps), spinning with the pair: the contact points slip at overlap * omega, the spring turns
 #          with the pair (LAMMPS's projection of xi into the tangent plane), sticks, then slides

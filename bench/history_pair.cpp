@@ -31,7 +31,8 @@ namespace {
 
 using namespace dem;
 
-struct Path {  // the prescribed motion: the decks' variables of the same names (bench/compare_lammps_history.sh sets all)
+// The prescribed motion: the decks' variables of the same names (bench/compare_lammps_history.sh sets them all).
+struct Path {
   std::string scenario;
   std::map<std::string, double> v{{"r1", 0.5},  {"r2", 0.5},     {"delta", 1e-3}, {"v", 0.1},  {"n1", 500},
                                   {"period", 2}, {"spin", 0.0},  {"x0", 5.0},     {"nrun", 1000}};
