@@ -125,14 +125,9 @@ TEST(ClogDetector, DeclaresAClogAfterTheWindowAtRestAndKicksTheRegion) {
   EXPECT_EQ(twin.particles().vx, sim.particles().vx);
 }
 
-// Declares the clog on the resting arch, lets it settle again (velocities zeroed, as damping would) and lets the
-// detector kick it a second time; returns the second kick's velocity increments (vx then vy of each grain).
-std::vector<double> second_kick(double growth, double max_speed) {
-  Simulation sim = resting_arch(0.0);
-  SimConfig cfg = sim.config();
-  cfg.clog_kick_growth = growth;
-  cfg.clog_kick_max = max_speed;
-  const ClogDetector det(cfg);
+// Steps the resting arch until `det` declares its clog (and kicks it), then stops the grains: the kick did not
+// break the arch and it is at rest again, as damping would leave it.
+ClogState declared_and_kicked_in_vain(Simulation& sim, const ClogDetector& det) {
   ClogState st;
   while (!st.clogged()) {
     sim.step();
@@ -140,6 +135,18 @@ std::vector<double> second_kick(double growth, double max_speed) {
   }
   ParticleArrays& p = sim.particles_mut();
   for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = p.vy[i] = 0.0;
+  return st;
+}
+
+// The detector's second kick of the resting arch: its velocity increments (vx then vy of each grain).
+std::vector<double> second_kick(double growth, double max_speed) {
+  Simulation sim = resting_arch(0.0);
+  SimConfig cfg = sim.config();
+  cfg.clog_kick_growth = growth;
+  cfg.clog_kick_max = max_speed;
+  const ClogDetector det(cfg);
+  ClogState st = declared_and_kicked_in_vain(sim, det);
+  const ParticleArrays& p = sim.particles();
   while (st.clogs[0].kicks < 2) {
     sim.step();
     det.after_step(sim, st);
@@ -169,13 +176,8 @@ TEST(ClogDetector, AfterMaxKicksTheRegionsGrainsAreMovedToTheTopWithoutAnExit) {
   SimConfig cfg = sim.config();
   cfg.clog_max_kicks = 1;
   const ClogDetector det(cfg);
-  ClogState st;
-  while (!st.clogged()) {
-    sim.step();
-    det.after_step(sim, st);
-  }
-  ParticleArrays& p = sim.particles_mut();
-  for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = p.vy[i] = 0.0;  // the kick did not break it: at rest again
+  ClogState st = declared_and_kicked_in_vain(sim, det);
+  const ParticleArrays& p = sim.particles();
   const int64_t kicked = sim.step_count();
   while (st.clogs[0].removals == 0 && sim.step_count() < kicked + 2 * det.window_steps()) {
     sim.step();
