@@ -49,6 +49,8 @@ FIXED = [
     ("docs/figures/sweep_outlet_contact.mu_p.png", "the friction sweep: v_o / v_o(0) against x_bar per mu_p"),
     ("docs/figures/sweep_centreline_contact.mu_p.png", "the friction sweep: centreline v(y) and I(y) per mu_p"),
     ("docs/figures/fig_hopper_v.png", "the hopper sweep: |v| at D = 10 for angles 0, 30, 45, 60 (funnel to mass flow)"),
+    ("docs/figures/fig_avalanche_sizes.png", "the clogging study: P(S >= s) of the avalanche sizes per D"),
+    ("docs/figures/fig_mean_avalanche.png", "the clogging study: mean avalanche size against D"),
     ("docs/ANALYSIS.md", "the analysis stage, its files and columns, the figures, ParaView files"),
     ("docs/HACKING.md", "this page"),
     ("docs/MODEL.md", "the model, the numerics, the analysis definitions, every config key"),
