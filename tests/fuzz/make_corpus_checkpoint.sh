@@ -7,6 +7,7 @@
 #   n3_recorded.bin      one taken in the recorded phase: both observers' states inside (analysis sums, frames)
 #   n3_fill_payload.bin  n3_fill.bin's payload behind an odd first byte (the target wraps it in header and checksum)
 #   truncated.bin        n3_fill.bin cut after its first 40 bytes
+#   n150_clogged.bin     one taken inside a clog of a silo with the tangential spring: springs and a clog record
 set -euo pipefail
 bin=$(realpath "${1:-build/silodem}")
 out=$(realpath tests/fuzz/corpus_checkpoint)
@@ -45,4 +46,35 @@ size=$(stat -c %s "$out/n3_fill.bin")
 # The payload: after the 24-byte header (magic, version, reserved, payload size), before the 8-byte checksum.
 { printf '\001'; tail -c +25 "$out/n3_fill.bin" | head -c $((size - 24 - 8)); } >"$out/n3_fill_payload.bin"
 head -c 40 "$out/n3_fill.bin" >"$out/truncated.bin"
+# tests/run/test_clogging.cpp's tiny friction silo (D = 2.4, seed 5): a clog declared at t = 3.9, open until 7.4;
+# coarse analysis bins keep the seed small.
+cat >n150.toml <<'EOF'
+[silo]
+width = 12.0
+orifice_width = 2.4
+exit_depth = 1.0
+[particles]
+count = 150
+[fill]
+min_steps = 2000
+ke_threshold = 1e-2
+[contact]
+k_t = 285714.2857142857
+[run]
+seed = 5
+transient_steps = 10000
+steps = 80000
+kernel = "scalar"
+[clog]
+enabled = true
+window = 0.5
+[analysis]
+bin_width = 6.0
+EOF
+"$bin" run n150.toml --out clog-full >/dev/null 2>&1
+fill=$(sed -n 's/.*"fill_steps": *\([0-9]*\).*/\1/p' clog-full/summary.json)
+status=0
+"$bin" run n150.toml --out clog-stop --stop-at-step $((fill + 45000)) >/dev/null 2>&1 || status=$?
+[ "$status" -eq 3 ] || { echo "make_corpus_checkpoint.sh: the clogged stop gave exit $status, not 3" >&2; exit 1; }
+cp clog-stop/checkpoint.bin "$out/n150_clogged.bin"
 ls -l "$out"

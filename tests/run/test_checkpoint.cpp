@@ -296,7 +296,8 @@ TEST_F(ObserverStateInCheckpoint, CliResumeOfACorruptObserverStateExitsTwoNaming
 
 // The fuzz seeds (tests/fuzz/make_corpus_checkpoint.sh) are checkpoints of this format: the fill one decodes,
 // its payload seed decodes once wrapped as the fuzz target wraps it, and the recorded one carries both observers'
-// states, which load (so the fuzz target's mutations start inside the observers' parsers).
+// states, which load (so the fuzz target's mutations start inside the observers' parsers); the clogged one holds
+// tangential springs and an open clog record (so they start inside those lists too).
 TEST(FuzzCorpus, SeedsAreCheckpointsOfTheCurrentFormat) {
   const fs::path dir = test::source_path("tests/fuzz/corpus_checkpoint");
   const CheckpointData fill = read_checkpoint(dir / "n3_fill.bin");
@@ -313,6 +314,9 @@ TEST(FuzzCorpus, SeedsAreCheckpointsOfTheCurrentFormat) {
   ASSERT_EQ(observers.size(), 2u) << "the analysis and the snapshot observer";
   EXPECT_NO_THROW(load_observer_states(rec, observers));
   EXPECT_NE(refusal_of(read_file(dir / "truncated.bin")).find("truncated"), std::string::npos);
+  const CheckpointData clogged = read_checkpoint(dir / "n150_clogged.bin");
+  EXPECT_TRUE(clogged.progress.clog.clogged()) << "the seed must hold an open clog";
+  EXPECT_FALSE(clogged.contact_history.pairs.empty()) << "and the springs of its contacts";
 }
 
 TEST(Checkpoint, OtherConfigIsRefusedNamingTheKeys) {
