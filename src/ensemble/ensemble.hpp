@@ -51,8 +51,13 @@ bool member_finished(const std::filesystem::path& dir, int k);
 // a member fails (its log stays in dir/member-NNN.tmp/log.txt).
 EnsembleResult run_ensemble(const SimConfig& base, const std::filesystem::path& dir, const EnsembleOptions& opts);
 
-// A path that executes the running silodem image (members are run as `silodem run` child processes), even after
-// its file was replaced or deleted (a rebuild while a study runs).
-std::filesystem::path self_executable();
+// How members are started (`silodem run` child processes): `path` executes the running silodem image even after
+// its file was replaced or deleted (a rebuild while a study runs); `name` is the file's path, read now (before
+// any such rebuild), for the members' argv[0] (their summary.json command_line).
+struct SelfExecutable {
+  std::filesystem::path path;
+  std::string name;
+};
+SelfExecutable self_executable();
 
 }  // namespace dem

@@ -44,7 +44,7 @@ std::string failure_report(int k, int status, const fs::path& dir) {
 
 void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int>& todo, int jobs,
                const EnsembleOptions& opts, ProgressLine& progress) {
-  const fs::path exe = self_executable();
+  const SelfExecutable exe = self_executable();  // before the first member: see ensemble.hpp
   struct Running {
     int k;
     Clock::time_point t0;

@@ -16,17 +16,21 @@ namespace fs = std::filesystem;
 // Not the file it was started from (read_symlink): a rebuild replaces that file while a study runs, and the path
 // then reads ".../silodem (deleted)" and cannot be run (exit 127). /proc/self/exe, opened in the forked child,
 // is the running image itself, so every member of an ensemble or a study runs the binary that started it.
-fs::path self_executable() { return "/proc/self/exe"; }
+SelfExecutable self_executable() {
+  std::error_code ec;
+  const std::string name = fs::read_symlink("/proc/self/exe", ec).string();
+  return {"/proc/self/exe", ec || name.empty() ? std::string("silodem") : name};
+}
 
 namespace ensemble_detail {
 
 constexpr std::size_t kLogTailChars = 600;  // of a failed member's log, in the ensemble's error message
 
-pid_t spawn_member(const fs::path& exe, const fs::path& dir, int k, bool resume) {
+pid_t spawn_member(const SelfExecutable& exe, const fs::path& dir, int k, bool resume) {
   const fs::path tmp = member_tmp(dir, k);
   ChildSpec spec;
-  spec.exe = exe;
-  spec.argv0 = fs::read_symlink("/proc/self/exe").string();  // its command line names the program (summary.json)
+  spec.exe = exe.path;
+  spec.argv0 = exe.name;
   spec.args = resume ? std::vector<std::string>{"run", "--resume", tmp.string()}
                      : std::vector<std::string>{"run", (tmp / kMemberInputFileName).string(), "--out", tmp.string()};
   spec.log = member_log(dir, k);

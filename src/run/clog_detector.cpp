@@ -1,4 +1,4 @@
-// Owns: the clog rule and the unclogging kick (clog_detector.hpp).
+// Owns: the clog rule and the unclogging protocol: the growing kicks, then the move to the top (clog_detector.hpp).
 // Not here: the avalanche table and statistics (avalanches.cpp), the checkpoint (checkpoint.cpp walks ClogState).
 #include "run/clog_detector.hpp"
 

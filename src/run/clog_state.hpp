@@ -16,7 +16,7 @@ struct ClogRecord {
   int64_t kicks = 0;          // kicks it took
   int64_t arch_grains = 0;    // grains in the region (at rest) when it was declared
   int64_t removals = 0;       // times the region's grains were moved to the top (after clog.max_kicks kicks)
-  int64_t removed = 0;        // grains so moved, in all (not exits)
+  int64_t removed = 0;        // grains so moved, in all (not exits; at least one a removal)
   uint64_t exits_at = 0;      // Simulation::exits().size() when declared (no exit between start and declaration)
 };
 
@@ -52,7 +52,7 @@ struct ClogState {
       const ClogRecord& c = clogs[k];
       if (c.start_step < 0 || c.declared_step < c.start_step || c.declared_step > step ||
           c.last_kick_step < c.declared_step || c.last_kick_step > step || c.kicks < 1 || c.arch_grains < 0 ||
-          c.removals < 0 || c.removed < 0)
+          c.removals < 0 || c.removed < c.removals)
         return "a clog's steps or counts are out of range";
       if (c.exits_at < prev_exits || c.exits_at > exits) return "a clog's exit index is out of range";
       if (c.end_step >= 0 ? c.end_step < c.declared_step || c.end_step > step : k + 1 != clogs.size())

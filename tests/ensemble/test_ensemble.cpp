@@ -161,7 +161,7 @@ TEST(Ensemble, MembersStartAfterTheBinaryFileIsGone) {
   if (pid == 0) {
     std::vector<std::string> args = {bin.string(), "ensemble", tiny_config(), "--runs", "3", "--jobs", "1", "--quiet",
                                      "--out", dir.string(), "--set", "run.transient_steps=2000", "--set",
-                                     "run.steps=2000"};
+                                     "run.steps=30000"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -169,14 +169,20 @@ TEST(Ensemble, MembersStartAfterTheBinaryFileIsGone) {
     ::_exit(127);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (!fs::exists(dir / "member-000.tmp") && std::chrono::steady_clock::now() < deadline)
+  while (!fs::exists(dir / "member-000.tmp") && !member_finished(dir, 0) && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  fs::remove(bin);  // the first member is running; members 1 and 2 start after the file is gone
+  const bool member1_started = fs::exists(dir / "member-001.tmp") || member_finished(dir, 1);
+  fs::remove(bin);  // the first member is running (~1 s); members 1 and 2 start after the file is gone
   int status = 0;
   ::waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_FALSE(member1_started) << "member 1 started before the binary was deleted: the test proved nothing";
   for (int k = 0; k < 3; ++k) EXPECT_TRUE(fs::exists(dir / member_name(k) / "summary.json")) << member_name(k);
+  const std::string command = nlohmann::json::parse(read_file(dir / member_name(2) / "summary.json"))
+                                  .at("command_line").get<std::string>();
+  EXPECT_EQ(command.rfind(bin.string() + " run ", 0), 0u) << "argv[0] names the binary, not its deleted file: "
+                                                           << command;
   fs::remove_all(dir);
   fs::remove_all(bin_dir);
 }

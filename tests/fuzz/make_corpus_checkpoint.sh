@@ -73,6 +73,7 @@ bin_width = 6.0
 EOF
 "$bin" run n150.toml --out clog-full >/dev/null 2>&1
 fill=$(sed -n 's/.*"fill_steps": *\([0-9]*\).*/\1/p' clog-full/summary.json)
+[ -n "$fill" ] || { echo "make_corpus_checkpoint.sh: no fill_steps in clog-full/summary.json" >&2; exit 1; }
 status=0
 "$bin" run n150.toml --out clog-stop --stop-at-step $((fill + 45000)) >/dev/null 2>&1 || status=$?
 [ "$status" -eq 3 ] || { echo "make_corpus_checkpoint.sh: the clogged stop gave exit $status, not 3" >&2; exit 1; }

@@ -321,7 +321,22 @@ TEST(CloggingWithFriction, MovingTheRegionToTheTopBreaksAnArchTheKicksCannot) {
   EXPECT_GE(c[kClogRemoved], 2) << "the arch's grains were in the region";
   ASSERT_TRUE(std::isfinite(c[kClogTEnd])) << "the flow never came back after the removal";
   EXPECT_GE(exits_after(dir, c[kClogTDeclared]), 2u);
+  // Stopped on the checkpoint grid after the removal (the at-rest region is kicked a window after the
+  // declaration, then moved a window later) and resumed: the same outputs, the removal counts in the checkpoint.
+  const double t_removed = c[kClogTDeclared] + 2 * cfg.clog_window;
+  const double t_stop = std::ceil((t_removed + 0.05) / (1000 * cfg.time_dt)) * 1000 * cfg.time_dt;
+  ASSERT_LT(t_stop, c[kClogTEnd]) << "the stop must fall between the removal and the clog's end";
+  const int64_t open = nlohmann::json::parse(read_file(dir / "summary.json"))["fill_steps"].get<int64_t>();
+  const fs::path resumed = dir.string() + "_resumed";
+  EXPECT_THROW(run_plain(cfg, resumed, nullptr, open + static_cast<int64_t>(std::llround(t_stop / cfg.time_dt))),
+               Interrupted);
+  const CheckpointData ck = read_checkpoint(resumed / kCheckpointFileName);
+  ASSERT_FALSE(ck.progress.clog.clogs.empty());
+  EXPECT_EQ(ck.progress.clog.clogs[0].removals, 1) << "the checkpoint holds the removal";
+  run_plain(cfg, resumed, &ck);
+  test::expect_same_outputs(dir, resumed);
   fs::remove_all(dir);
+  fs::remove_all(resumed);
 }
 
 TEST(CloggingWithFriction, ResumeInTheMiddleOfAClogIsBitwise) {
