@@ -12,43 +12,10 @@
 namespace dem::kernels::compact {
 namespace {
 
+// kHistory: also writes each contact's list entry ck, and zeroes the spring of every candidate that does not
+// touch (a select, not a branch: the spring of a touching one is rewritten with itself).
+template <bool kHistory>
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
-  uint32_t nc = 0;
-  for (uint32_t k = k0; k < k1; ++k) {
-    const uint32_t i = in.pair_i[k], j = in.pair_j[k];
-    const double dx = in.x[i] - in.x[j];
-    const double dy = in.y[i] - in.y[j];
-    const double rsum = in.radius[i] + in.radius[j];
-    const double rsq = dx * dx + dy * dy;
-    b.ci[nc] = i;
-    b.cj[nc] = j;
-    b.dx[nc] = dx;
-    b.dy[nc] = dy;
-    b.rsq[nc] = rsq;
-    nc += rsq < rsum * rsum ? 1u : 0u;
-  }
-  return nc;
-}
-
-void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
-  for (uint32_t c = 0; c < nc; ++c) {
-    const uint32_t i = b.ci[c], j = b.cj[c];
-    const double dist = std::sqrt(b.rsq[c]);
-    const double nx = b.dx[c] / dist, ny = b.dy[c] / dist;
-    const double m_eff = reduced_mass(in.mass[i], in.mass[j]);
-    const double w_sum = in.omega[i] * in.radius[i] + in.omega[j] * in.radius[j];
-    const ContactForce f = contact_force(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j],
-                                         in.vy[i] - in.vy[j], w_sum, m_eff, cp.beta_p, cp.mu_p, cp);
-    b.fx[c] = f.fx;
-    b.fy[c] = f.fy;
-    b.ti[c] = -in.radius[i] * f.t_cross;
-    b.tj[c] = -in.radius[j] * f.t_cross;
-  }
-}
-
-// With contact history: also writes each contact's list entry ck, and zeroes the spring of every candidate that
-// does not touch (a select, not a branch: the spring of a touching one is rewritten with itself).
-uint32_t find_contacts_history(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
   uint32_t nc = 0;
   for (uint32_t k = k0; k < k1; ++k) {
     const uint32_t i = in.pair_i[k], j = in.pair_j[k];
@@ -59,27 +26,37 @@ uint32_t find_contacts_history(const PairInputs& in, uint32_t k0, uint32_t k1, C
     const bool touching = rsq < rsum * rsum;
     b.ci[nc] = i;
     b.cj[nc] = j;
-    b.ck[nc] = k;
+    if constexpr (kHistory) b.ck[nc] = k;
     b.dx[nc] = dx;
     b.dy[nc] = dy;
     b.rsq[nc] = rsq;
-    in.shear_x[k] = touching ? in.shear_x[k] : 0.0;
-    in.shear_y[k] = touching ? in.shear_y[k] : 0.0;
+    if constexpr (kHistory) {
+      in.shear_x[k] = touching ? in.shear_x[k] : 0.0;
+      in.shear_y[k] = touching ? in.shear_y[k] : 0.0;
+    }
     nc += touching ? 1u : 0u;
   }
   return nc;
 }
 
-void contact_forces_history(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
+// kHistory: contact_force_history with the spring of list entry ck, else contact_force.
+template <bool kHistory>
+void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
   for (uint32_t c = 0; c < nc; ++c) {
-    const uint32_t i = b.ci[c], j = b.cj[c], k = b.ck[c];
+    const uint32_t i = b.ci[c], j = b.cj[c];
     const double dist = std::sqrt(b.rsq[c]);
     const double nx = b.dx[c] / dist, ny = b.dy[c] / dist;
     const double m_eff = reduced_mass(in.mass[i], in.mass[j]);
     const double w_sum = in.omega[i] * in.radius[i] + in.omega[j] * in.radius[j];
-    const ContactForce f =
-        contact_force_history(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j], in.vy[i] - in.vy[j],
-                              w_sum, m_eff, cp.beta_p, cp.mu_p, cp, in.dt, in.shear_x[k], in.shear_y[k]);
+    const double delta = in.radius[i] + in.radius[j] - dist;
+    const double vrx = in.vx[i] - in.vx[j], vry = in.vy[i] - in.vy[j];
+    const ContactForce f = [&] {
+      if constexpr (kHistory)
+        return contact_force_history(delta, nx, ny, vrx, vry, w_sum, m_eff, cp.beta_p, cp.mu_p, cp, in.dt,
+                                     in.shear_x[b.ck[c]], in.shear_y[b.ck[c]]);
+      else
+        return contact_force(delta, nx, ny, vrx, vry, w_sum, m_eff, cp.beta_p, cp.mu_p, cp);
+    }();
     b.fx[c] = f.fx;
     b.fy[c] = f.fy;
     b.ti[c] = -in.radius[i] * f.t_cross;
@@ -91,12 +68,12 @@ void contact_forces_history(const ForceInputs& in, const ContactParams& cp, Cont
 
 void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
              int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts, &contact_forces});
+  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts<false>, &contact_forces<false>});
 }
 
 void compute_history(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairShear shear,
                      std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts_history, &contact_forces_history},
+  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts<true>, &contact_forces<true>},
                     &shear);
 }
 
