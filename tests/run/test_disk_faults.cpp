@@ -44,13 +44,7 @@ std::string short_run_toml() {
 // limit holds for the children too, and silodem ignores SIGXFSZ: a write past it fails with EFBIG).
 test::CommandResult silodem_limited(int kib, const std::string& args) {
   const std::string limit = kib > 0 ? "ulimit -f " + std::to_string(kib) + "; " : "";
-  const std::string cmd = "bash -c '" + limit + "exec " + std::string(SILODEM_BINARY) + " " + args + "' 2>&1";
-  std::string out;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int rc = ::pclose(pipe);
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
+  return test::run_shell("bash -c '" + limit + "exec " + std::string(SILODEM_BINARY) + " " + args + "' 2>&1");
 }
 
 fs::path write_text(const fs::path& file, const std::string& text) {

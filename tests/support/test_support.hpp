@@ -31,14 +31,18 @@ struct CommandResult {
   std::string output;  // stdout + stderr
 };
 
-inline CommandResult run_silodem(const std::string& args) {
-  const std::string cmd = std::string(SILODEM_BINARY) + " " + args + " 2>&1";
+// A shell command with its exit status and its output (stdout and stderr: the command must redirect 2>&1).
+inline CommandResult run_shell(const std::string& cmd) {
   std::string out;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   char buf[4096];
   while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
   const int rc = ::pclose(pipe);
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
+}
+
+inline CommandResult run_silodem(const std::string& args) {
+  return run_shell(std::string(SILODEM_BINARY) + " " + args + " 2>&1");
 }
 
 inline std::filesystem::path fresh_dir(const std::string& name) {
