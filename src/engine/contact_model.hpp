@@ -47,15 +47,10 @@ inline double normal_damping(double m_eff, double beta, const ContactParams& p) 
   return 2.0 * beta * std::sqrt(m_eff * p.k_n);
 }
 
-// What both laws below share: the contact point's relative velocity split along the normal, the normal damping,
-// and the normal force (spring-dashpot, clipped at 0 where contact.clip_normal asks).
-struct NormalPart {
-  double vtx, vty;  // tangential relative velocity of the contact point
-  double eta_n;     // normal damping coefficient of this pair
-  double f_n;       // signed normal force magnitude
-};
-inline NormalPart normal_part(double delta, double nx, double ny, double vrx, double vry, double w_sum, double m_eff,
-                              double beta, const ContactParams& p) {
+// The whole force law for one contact. nx, ny: unit normal from j to i. vrx, vry: v_i - v_j.
+// w_sum = omega_i r_i + omega_j r_j. m_eff: reduced mass. beta, mu: per contact kind.
+inline ContactForce contact_force(double delta, double nx, double ny, double vrx, double vry, double w_sum,
+                                  double m_eff, double beta, double mu, const ContactParams& p) {
   // contact-point relative velocity
   const double ux = vrx + w_sum * ny;
   const double uy = vry - w_sum * nx;
@@ -63,14 +58,8 @@ inline NormalPart normal_part(double delta, double nx, double ny, double vrx, do
   const double eta_n = normal_damping(m_eff, beta, p);
   double f_n = p.k_n * delta - eta_n * vn;
   if (p.clip_normal && f_n < 0.0) f_n = 0.0;
-  return {ux - vn * nx, uy - vn * ny, eta_n, f_n};
-}
-
-// The whole force law for one contact. nx, ny: unit normal from j to i. vrx, vry: v_i - v_j.
-// w_sum = omega_i r_i + omega_j r_j. m_eff: reduced mass. beta, mu: per contact kind.
-inline ContactForce contact_force(double delta, double nx, double ny, double vrx, double vry, double w_sum,
-                                  double m_eff, double beta, double mu, const ContactParams& p) {
-  const auto [vtx, vty, eta_n, f_n] = normal_part(delta, nx, ny, vrx, vry, w_sum, m_eff, beta, p);
+  const double vtx = ux - vn * nx;
+  const double vty = uy - vn * ny;
   const double vt = std::sqrt(vtx * vtx + vty * vty);
   double ftx = 0.0, fty = 0.0;
   if (vt > 0.0) {
@@ -86,7 +75,14 @@ inline ContactForce contact_force(double delta, double nx, double ny, double vrx
 inline ContactForce contact_force_history(double delta, double nx, double ny, double vrx, double vry, double w_sum,
                                           double m_eff, double beta, double mu, const ContactParams& p, double dt,
                                           double& xi_x, double& xi_y) {
-  const auto [vtx, vty, eta_n, f_n] = normal_part(delta, nx, ny, vrx, vry, w_sum, m_eff, beta, p);
+  const double ux = vrx + w_sum * ny;
+  const double uy = vry - w_sum * nx;
+  const double vn = ux * nx + uy * ny;
+  const double eta_n = normal_damping(m_eff, beta, p);
+  double f_n = p.k_n * delta - eta_n * vn;
+  if (p.clip_normal && f_n < 0.0) f_n = 0.0;
+  const double vtx = ux - vn * nx;
+  const double vty = uy - vn * ny;
   double sx = xi_x + vtx * dt;
   double sy = xi_y + vty * dt;
   const double sn = sx * nx + sy * ny;
