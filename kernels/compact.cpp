@@ -48,15 +48,15 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     const double nx = b.dx[c] / dist, ny = b.dy[c] / dist;
     const double m_eff = reduced_mass(in.mass[i], in.mass[j]);
     const double w_sum = in.omega[i] * in.radius[i] + in.omega[j] * in.radius[j];
-    const double delta = in.radius[i] + in.radius[j] - dist;
-    const double vrx = in.vx[i] - in.vx[j], vry = in.vy[i] - in.vy[j];
-    const ContactForce f = [&] {
-      if constexpr (kHistory)
-        return contact_force_history(delta, nx, ny, vrx, vry, w_sum, m_eff, cp.beta_p, cp.mu_p, cp, in.dt,
-                                     in.shear_x[b.ck[c]], in.shear_y[b.ck[c]]);
-      else
-        return contact_force(delta, nx, ny, vrx, vry, w_sum, m_eff, cp.beta_p, cp.mu_p, cp);
-    }();
+    // (assigned in each branch rather than returned from a lambda: the lambda cost the k_t = 0 loop 2.5 % more
+    // instructions under callgrind)
+    ContactForce f;
+    if constexpr (kHistory)
+      f = contact_force_history(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j], in.vy[i] - in.vy[j],
+                                w_sum, m_eff, cp.beta_p, cp.mu_p, cp, in.dt, in.shear_x[b.ck[c]], in.shear_y[b.ck[c]]);
+    else
+      f = contact_force(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j], in.vy[i] - in.vy[j], w_sum,
+                        m_eff, cp.beta_p, cp.mu_p, cp);
     b.fx[c] = f.fx;
     b.fy[c] = f.fy;
     b.ti[c] = -in.radius[i] * f.t_cross;
