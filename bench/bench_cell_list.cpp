@@ -71,7 +71,7 @@ void traversal_bench(benchmark::State& st, const KernelInfo* k, std::size_t n, b
   KernelScratch scratch;
   for (auto _ : st) {  // the memory-order effect alone, one thread
     reset_forces(p, 1.0);
-    k->fn(p, nl, cp, nullptr, 1, scratch);
+    k->fn(ContactLaw::kViscous)(p, nl, cp, PairState{}, nullptr, 1, scratch);
     benchmark::DoNotOptimize(p.fx.data());
   }
   st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * static_cast<int64_t>(n));

@@ -22,13 +22,13 @@ void kernel_bench(benchmark::State& st, const KernelInfo* k, std::size_t n, int 
   for (auto _ : st) {
     reset_forces(p, 1.0);
     log.clear();
-    k->fn(p, s.nl, cp, with_log ? &log : nullptr, threads, scratch);
+    k->fn(ContactLaw::kViscous)(p, s.nl, cp, PairState{}, with_log ? &log : nullptr, threads, scratch);
     benchmark::DoNotOptimize(p.fx.data());
   }
   st.SetItemsProcessed(static_cast<int64_t>(st.iterations()) * static_cast<int64_t>(n));
   std::vector<PairContact> contacts;
   ParticleArrays q = s.dp.p;
-  k->fn(q, s.nl, cp, &contacts, 1, scratch);
+  k->fn(ContactLaw::kViscous)(q, s.nl, cp, PairState{}, &contacts, 1, scratch);
   st.counters["contacts_per_grain"] = static_cast<double>(contacts.size()) / static_cast<double>(n);
   st.counters["candidates_per_grain"] = static_cast<double>(s.nl.pair_count()) / static_cast<double>(n);
 }

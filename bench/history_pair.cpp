@@ -1,8 +1,8 @@
 // Owns: silodem_history_pair, the silodem half of bench/compare_lammps_history.sh: one contact driven along a path.
 // Not here: the law (contact_model.hpp), the walls (silo_geometry.cpp), the comparison, the LAMMPS decks.
 //
-// A grain pair goes through a contact kernel's history_fn, a disk on the base through add_wall_forces; each step's
-// forces and torques are printed as a CSV time series.
+// A grain pair goes through a contact kernel's spring-law entry, a disk on the base through add_wall_forces; each
+// step's forces and torques are printed as a CSV time series.
 //
 //   silodem_history_pair slide|rotate|bounce|wall [--kernel scalar|compact] [--set contact.KEY=VALUE] [--NAME VALUE]
 // The kinematics are those of bench/lammps/in.history_pair (slide, rotate, bounce) and in.history_wall, NAMEs as
@@ -126,7 +126,7 @@ int run(int argc, char** argv) {
   if (!wall) nl.neighbors.push_back(1), nl.pair_i.push_back(0);
   nl.builds = 1;
   double shear_x[1] = {0.0}, shear_y[1] = {0.0};
-  const KernelInfo& kernel = select_kernel(kernel_name, true);
+  const KernelInfo& kernel = select_kernel(kernel_name, ContactLaw::kSpring);
   KernelScratch scratch;
   // the wall: the closed base y = 0 of a silo wide enough that the side walls are far (a spring per base half:
   // the path must stay on one side of x = 0, as x0 = 5 does)
@@ -146,9 +146,10 @@ int run(int argc, char** argv) {
     for (std::size_t i = 0; i < p.size(); ++i) p.fx[i] = p.fy[i] = p.torque[i] = 0.0;
     const double step_dt = n == 0 ? 0.0 : dt;  // the initial forces advance no spring
     if (wall)
-      add_wall_forces(p, candidates, geom, cp, springs, step_dt, nullptr);
+      add_wall_forces(p, candidates, geom, cp, WallState{ContactLaw::kSpring, &springs, step_dt},
+                      nullptr);
     else
-      kernel.history_fn(p, nl, cp, PairShear{shear_x, shear_y, step_dt}, nullptr, 1, scratch);
+      kernel.fn(ContactLaw::kSpring)(p, nl, cp, PairState{shear_x, shear_y, step_dt}, nullptr, 1, scratch);
     for (std::size_t i = 0; i < p.size(); ++i)
       std::printf("%lld,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(n),
                   static_cast<double>(n) * dt, p.id[i], p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i], p.fx[i],

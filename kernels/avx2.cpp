@@ -138,14 +138,15 @@ struct Wide {
 
 }  // namespace
 
-void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
-             int threads, KernelScratch& scratch) {
+// The viscous law only (KernelInfo::laws): no state.
+void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState /*state*/,
+             std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
   run_pair_pipeline(p, nl, cp, log, threads, scratch,
                     PairStages{&find_contacts<false>, &simd_contact_forces<Wide>, /*pair_damping=*/true});
 }
 
-void compute_fast(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
-                  int threads, KernelScratch& scratch) {
+void compute_fast(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState /*state*/,
+                  std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
   run_pair_pipeline(p, nl, cp, log, threads, scratch,
                     PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
                                /*carry_radii=*/true});

@@ -7,15 +7,17 @@
 // a dense pile costs no mispredictions; the force law is contact_model.hpp's, called as the reference calls it.
 #include <cmath>
 
+#include "kernels/kernel_list.hpp"
 #include "kernels/pair_pipeline.hpp"
 
 namespace dem::kernels::compact {
 namespace {
 
-// kHistory: also writes each contact's list entry ck, and zeroes the spring of every candidate that does not
-// touch (a select, not a branch: the spring of a touching one is rewritten with itself).
-template <bool kHistory>
+// With a law that keeps state: also writes each contact's list entry ck, and zeroes the spring of every
+// candidate that does not touch (a select, not a branch: the spring of a touching one is rewritten with itself).
+template <ContactLaw kLaw>
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
+  constexpr bool kHistory = has_contact_state(kLaw);
   uint32_t nc = 0;
   for (uint32_t k = k0; k < k1; ++k) {
     const uint32_t i = in.pair_i[k], j = in.pair_j[k];
@@ -39,8 +41,8 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
   return nc;
 }
 
-// kHistory: contact_force_history with the spring of list entry ck, else contact_force.
-template <bool kHistory>
+// kSpring: contact_force_history with the spring of list entry ck; kViscous: contact_force.
+template <ContactLaw kLaw>
 void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc) {
   for (uint32_t c = 0; c < nc; ++c) {
     const uint32_t i = b.ci[c], j = b.cj[c];
@@ -51,7 +53,7 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     // (assigned in each branch rather than returned from a lambda: the lambda cost the k_t = 0 loop 2.5 % more
     // instructions under callgrind)
     ContactForce f;
-    if constexpr (kHistory)
+    if constexpr (kLaw == ContactLaw::kSpring)
       f = contact_force_history(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j], in.vy[i] - in.vy[j],
                                 w_sum, m_eff, cp.beta_p, cp.mu_p, cp, in.dt, in.shear_x[b.ck[c]], in.shear_y[b.ck[c]]);
     else
@@ -66,15 +68,21 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
 
 }  // namespace
 
-void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
-             int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts<false>, &contact_forces<false>});
+template <ContactLaw kLaw>
+void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
+             std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
+  const PairStages stages{&find_contacts<kLaw>, &contact_forces<kLaw>};
+  if constexpr (has_contact_state(kLaw)) {
+    const PairShear shear{state.shear_x, state.shear_y, state.dt};  // the pipeline's spelling of the state
+    run_pair_pipeline(p, nl, cp, log, threads, scratch, stages, &shear);
+  } else {
+    run_pair_pipeline(p, nl, cp, log, threads, scratch, stages);
+  }
 }
 
-void compute_history(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairShear shear,
-                     std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
-  run_pair_pipeline(p, nl, cp, log, threads, scratch, PairStages{&find_contacts<true>, &contact_forces<true>},
-                    &shear);
-}
+template void compute<ContactLaw::kViscous>(ParticleArrays&, const NeighborList&, const ContactParams&, PairState,
+                                            std::vector<PairContact>*, int, KernelScratch&);
+template void compute<ContactLaw::kSpring>(ParticleArrays&, const NeighborList&, const ContactParams&, PairState,
+                                           std::vector<PairContact>*, int, KernelScratch&);
 
 }  // namespace dem::kernels::compact

@@ -1,4 +1,4 @@
-// Owns: the signature every grain-grain contact-force kernel implements, and the registry API.
+// Owns: the signature every grain-grain contact-force kernel implements (one per contact law), and the registry API.
 // Not here: neighbour search (src/engine/cell_list.hpp), the force law (src/engine/contact_model.hpp), walls.
 #pragma once
 #include <cstdint>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/cell_list.hpp"
+#include "engine/contact_law.hpp"
 #include "engine/contact_model.hpp"
 #include "engine/particles.hpp"
 
@@ -44,22 +45,19 @@ class KernelScratch {
 };
 
 // Adds the grain-grain forces and torques of every pair in `nl` with overlap > 0 to p.fx, p.fy, p.torque
-// (the caller zeroes them and adds gravity). When `log` is non-null, appends every active contact
-// (in an order that is deterministic for a given kernel and thread count). threads: OpenMP threads this call
-// may use (its parallel regions say num_threads; nothing reads omp_get_max_threads()).
+// (the caller zeroes them and adds gravity), by the contact law the entry point is registered for
+// (KernelInfo::laws), whose state per list entry is `state` (empty for a law without state; see PairState).
+// When `log` is non-null, appends every active contact (in an order that is deterministic for a given kernel
+// and thread count). threads: OpenMP threads this call may use (its parallel regions say num_threads; nothing
+// reads omp_get_max_threads()).
 using ContactKernelFn = void (*)(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
-                                 std::vector<PairContact>* log, int threads, KernelScratch& scratch);
+                                 PairState state, std::vector<PairContact>* log, int threads, KernelScratch& scratch);
 
-// The shear displacement of each entry of `nl` (ContactHistory::pair_x/pair_y) and the time step it advances by.
+// The pair pipeline's view of the spring law's PairState (kernels/pair_pipeline.hpp); an entry point converts.
 struct PairShear {
   double *x, *y;
   double dt;  // 0 for a force evaluation that is not a step (the initial forces)
 };
-// The same contract with the tangential spring (cp.k_t > 0, contact_force_history): also advances the shear of
-// each touching entry in place and zeroes that of each entry whose pair does not touch (its contact opened).
-using ContactHistoryKernelFn = void (*)(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
-                                        PairShear shear, std::vector<PairContact>* log, int threads,
-                                        KernelScratch& scratch);
 
 namespace isa {
 constexpr uint32_t kAvx2Fma = 1u << 0;
@@ -71,22 +69,41 @@ constexpr uint32_t kAvx512 = 1u << 1;  // F + DQ + VL
 // (tests/kernels/test_fast_tier.cpp) and to the same flow (bench/compare_tiers.sh); deterministic per thread count.
 enum class KernelTier { kReference, kFast };
 
+// A kernel's entry point for each contact law; null for a law it does not implement. Rows name theirs
+// (.laws = {.viscous = &f, .spring = &g}); a new law is a new field and its case below.
+struct LawEntries {
+  ContactKernelFn viscous = nullptr;  // ContactLaw::kViscous
+  ContactKernelFn spring = nullptr;   // ContactLaw::kSpring
+  constexpr ContactKernelFn operator[](ContactLaw law) const {
+    switch (law) {
+      case ContactLaw::kViscous: return viscous;
+      case ContactLaw::kSpring: return spring;
+    }
+    return nullptr;
+  }
+};
+
+// One row of the table (registry.cpp), filled by designated initializers.
 struct KernelInfo {
   std::string_view name;         // "avx2"; also the value of --kernel and DEM_KERNEL
   std::string_view description;  // "AVX2+FMA, 4 doubles per register"
-  uint32_t required_isa;         // isa:: bitmask; 0 = runs anywhere
-  ContactKernelFn fn;
+  uint32_t required_isa = 0;     // isa:: bitmask; 0 = runs anywhere
   KernelTier tier = KernelTier::kReference;
-  ContactHistoryKernelFn history_fn = nullptr;  // the kernel with contact history (contact.k_t > 0); null: none
-  bool contact_history() const { return history_fn != nullptr; }
+  LawEntries laws;
+  ContactKernelFn fn(ContactLaw law) const { return laws[law]; }
+  bool implements(ContactLaw law) const { return laws[law] != nullptr; }
+  bool contact_history() const { return implements(ContactLaw::kSpring); }  // `silodem kernels`' history column
 };
 
 uint32_t cpu_isa();                              // isa:: bits this CPU (and OS) supports
 bool kernel_supported(const KernelInfo& k);
 std::span<const KernelInfo> available_kernels();  // every kernel, best first
-// "" or "auto": the DEM_KERNEL environment variable if set, else the first supported kernel (with
-// contact_history: the first supported one with a history_fn). Throws std::invalid_argument naming the kernel
-// when it is unknown or unsupported here, or (contact_history) named but without contact history.
-const KernelInfo& select_kernel(std::string_view requested, bool contact_history = false);
+// "" or "auto": the DEM_KERNEL environment variable if set, else the first supported kernel that implements
+// `law`. Throws std::invalid_argument naming the kernel when it is unknown or unsupported here, or named but
+// without `law` (missing_law's message).
+const KernelInfo& select_kernel(std::string_view requested, ContactLaw law = ContactLaw::kViscous);
+// "kernel 'avx2' has no contact history, which contact.k_t > 0 needs (kernels with it: compact, scalar; or
+// run.kernel = auto)": the refusal of a kernel k without law.
+std::string missing_law(const KernelInfo& k, ContactLaw law);
 
 }  // namespace dem

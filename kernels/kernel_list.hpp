@@ -1,25 +1,30 @@
-// Owns: the declarations of each kernel implementation's entry point (one namespace per file).
-// Not here: the table that orders them (registry.cpp).
+// Owns: the declarations of each kernel implementation's entry points (one namespace per file): a template on
+// the contact law for a kernel that implements more than one, instantiated in its file for each law it has.
+// Not here: the table that orders them and names each entry's law (registry.cpp).
 #pragma once
 #include "kernels/contact_kernel.hpp"
 
 namespace dem::kernels {
 namespace scalar {
-void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
-void compute_history(ParticleArrays&, const NeighborList&, const ContactParams&, PairShear, std::vector<PairContact>*, int,
-                     KernelScratch&);
+template <ContactLaw kLaw>
+void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
+             KernelScratch&);
 }  // namespace scalar
 namespace compact {
-void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
-void compute_history(ParticleArrays&, const NeighborList&, const ContactParams&, PairShear, std::vector<PairContact>*, int,
-                     KernelScratch&);
+template <ContactLaw kLaw>
+void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
+             KernelScratch&);
 }  // namespace compact
-namespace avx2 {
-void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
-void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+namespace avx2 {  // the viscous law only
+void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
+             KernelScratch&);
+void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
+                  int, KernelScratch&);
 }  // namespace avx2
-namespace avx512 {
-void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
-void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+namespace avx512 {  // the viscous law only
+void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
+             KernelScratch&);
+void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
+                  int, KernelScratch&);
 }  // namespace avx512
 }  // namespace dem::kernels

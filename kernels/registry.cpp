@@ -1,5 +1,5 @@
 // Owns: the kernel table (best first), CPU feature detection and the selection rule.
-// Not here: kernel code. A new kernel is one file plus one row here.
+// Not here: kernel code. A new kernel is one file plus one row here (its laws named in .laws).
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -16,19 +16,36 @@ namespace {
 // avx2. A CPU kind measured otherwise would get its own order here, keyed on cpu_isa() and the vendor and family,
 // not a run-time race (auto must pick the same kernel on every run, or results would change between runs).
 constexpr KernelInfo kKernels[] = {
-    {"avx512_fast", "fast tier, AVX-512: the avx512 pipeline with FMA, one division per normal and per F_t, radii "
-     "carried from the distance pass, row-window loads; OpenMP", isa::kAvx512, &kernels::avx512::compute_fast,
-     KernelTier::kFast},
-    {"avx2_fast", "fast tier, AVX2: the avx2 pipeline with FMA, one division per normal and per F_t, radii carried "
-     "from the distance pass; OpenMP", isa::kAvx2Fma, &kernels::avx2::compute_fast, KernelTier::kFast},
-    {"avx512", "reference tier, AVX-512: 8-wide distance pass + vcompress to dense contacts, 8-wide forces; OpenMP", isa::kAvx512,
-     &kernels::avx512::compute},
-    {"avx2", "reference tier, AVX2: 4-wide distance pass + table compress to dense contacts, 4-wide forces; OpenMP", isa::kAvx2Fma,
-     &kernels::avx2::compute},
-    {"compact", "reference tier, portable: branch-free compaction to dense contacts, scalar forces; OpenMP", 0,
-     &kernels::compact::compute, KernelTier::kReference, &kernels::compact::compute_history},
-    {"scalar", "reference tier, the oracle: plain loop over the half list, no intrinsics", 0, &kernels::scalar::compute,
-     KernelTier::kReference, &kernels::scalar::compute_history},
+    {.name = "avx512_fast",
+     .description = "fast tier, AVX-512: the avx512 pipeline with FMA, one division per normal and per F_t, radii "
+                    "carried from the distance pass, row-window loads; OpenMP",
+     .required_isa = isa::kAvx512,
+     .tier = KernelTier::kFast,
+     .laws = {.viscous = &kernels::avx512::compute_fast}},
+    {.name = "avx2_fast",
+     .description = "fast tier, AVX2: the avx2 pipeline with FMA, one division per normal and per F_t, radii carried "
+                    "from the distance pass; OpenMP",
+     .required_isa = isa::kAvx2Fma,
+     .tier = KernelTier::kFast,
+     .laws = {.viscous = &kernels::avx2::compute_fast}},
+    {.name = "avx512",
+     .description = "reference tier, AVX-512: 8-wide distance pass + vcompress to dense contacts, 8-wide forces; "
+                    "OpenMP",
+     .required_isa = isa::kAvx512,
+     .laws = {.viscous = &kernels::avx512::compute}},
+    {.name = "avx2",
+     .description = "reference tier, AVX2: 4-wide distance pass + table compress to dense contacts, 4-wide forces; "
+                    "OpenMP",
+     .required_isa = isa::kAvx2Fma,
+     .laws = {.viscous = &kernels::avx2::compute}},
+    {.name = "compact",
+     .description = "reference tier, portable: branch-free compaction to dense contacts, scalar forces; OpenMP",
+     .laws = {.viscous = &kernels::compact::compute<ContactLaw::kViscous>,
+              .spring = &kernels::compact::compute<ContactLaw::kSpring>}},
+    {.name = "scalar",
+     .description = "reference tier, the oracle: plain loop over the half list, no intrinsics",
+     .laws = {.viscous = &kernels::scalar::compute<ContactLaw::kViscous>,
+              .spring = &kernels::scalar::compute<ContactLaw::kSpring>}},
 };
 
 }  // namespace
@@ -46,25 +63,28 @@ bool kernel_supported(const KernelInfo& k) { return (k.required_isa & ~cpu_isa()
 
 std::span<const KernelInfo> available_kernels() { return kKernels; }
 
-const KernelInfo& select_kernel(std::string_view requested, bool contact_history) {
+std::string missing_law(const KernelInfo& k, ContactLaw law) {
+  const ContactLawNames says = contact_law_names(law);
+  std::string with;
+  for (const auto& h : kKernels)
+    if (h.implements(law)) with += (with.empty() ? "" : ", ") + std::string(h.name);
+  return "kernel '" + std::string(k.name) + "' has no " + std::string(says.kernel_part) + ", which " +
+         std::string(says.chosen_by) + " needs (kernels with it: " + with + "; or run.kernel = auto)";
+}
+
+const KernelInfo& select_kernel(std::string_view requested, ContactLaw law) {
   std::string want(requested);
   if (want.empty() || want == "auto") {
     if (const char* env = std::getenv("DEM_KERNEL"); env && *env) want = env;
   }
   if (want.empty() || want == "auto") {
     for (const auto& k : kKernels)
-      if (kernel_supported(k) && (!contact_history || k.contact_history())) return k;
+      if (kernel_supported(k) && k.implements(law)) return k;
   }
   for (const auto& k : kKernels) {
     if (k.name == want) {
       if (!kernel_supported(k)) throw std::invalid_argument("kernel '" + want + "' is not supported on this CPU");
-      if (contact_history && !k.contact_history()) {
-        std::string with;
-        for (const auto& h : kKernels)
-          if (h.contact_history()) with += (with.empty() ? "" : ", ") + std::string(h.name);
-        throw std::invalid_argument("kernel '" + want + "' has no contact history, which contact.k_t > 0 needs (kernels "
-                                    "with it: " + with + "; or run.kernel = auto)");
-      }
+      if (!k.implements(law)) throw std::invalid_argument(missing_law(k, law));
       return k;
     }
   }

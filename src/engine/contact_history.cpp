@@ -49,7 +49,7 @@ void WallSprings::finish_step() {
 }
 
 void WallSprings::forget_grain(int32_t id) {
-  std::erase_if(last_, [id](const ShearSpring& s) { return (s.key >> 8) == static_cast<uint32_t>(id); });
+  std::erase_if(last_, [id](const ShearSpring& s) { return wall_key_grain(s.key) == static_cast<uint32_t>(id); });
 }
 
 std::vector<ShearSpring> ContactHistory::keyed(const ParticleArrays& p, const NeighborList& nl) const {
@@ -90,9 +90,7 @@ void ContactHistory::forget_grain(const ParticleArrays& p, const NeighborList& n
   const int32_t id = p.id[i];
   walls_.forget_grain(id);
   if (!bound_) {
-    std::erase_if(keyed_, [id](const ShearSpring& s) {
-      return (s.key >> 32) == static_cast<uint32_t>(id) || (s.key & 0xffffffffu) == static_cast<uint32_t>(id);
-    });
+    std::erase_if(keyed_, [id](const ShearSpring& s) { return pair_key_has(s.key, id); });
     return;
   }
   for_each_entry(nl, [&](std::size_t row, std::size_t k) {
@@ -108,11 +106,11 @@ void ContactHistory::restore(ContactHistoryState s, std::size_t n) {
   check_sorted(s.pairs, "pair");
   check_sorted(s.walls, "wall");
   for (const ShearSpring& e : s.pairs) {
-    const uint64_t a = e.key >> 32, b = e.key & 0xffffffffu;
-    if (!(a < b && b < n)) throw std::invalid_argument("a pair spring names grains outside 0..N-1 or a grain twice");
+    const PairIds ids = pair_ids(e.key);
+    if (!(ids.lo < ids.hi && ids.hi < n)) throw std::invalid_argument("a pair spring names grains outside 0..N-1 or a grain twice");
   }
   for (const ShearSpring& e : s.walls)
-    if ((e.key >> 8) >= n) throw std::invalid_argument("a wall spring names a grain outside 0..N-1");
+    if (wall_key_grain(e.key) >= n) throw std::invalid_argument("a wall spring names a grain outside 0..N-1");
   keyed_ = std::move(s.pairs);
   walls_.set(std::move(s.walls));
   entry_x_.clear();

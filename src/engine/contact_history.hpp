@@ -18,12 +18,25 @@ struct ShearSpring {
   double x, y;
 };
 
+// The keys, built and read only here. A pair: the two grain ids, the lower in the high half.
+struct PairIds {
+  uint32_t lo, hi;  // lo < hi for a valid pair
+};
 inline uint64_t pair_key(int32_t id_a, int32_t id_b) {  // the pair, whichever grain comes first in memory
   const auto a = static_cast<uint32_t>(id_a), b = static_cast<uint32_t>(id_b);
   return a < b ? (uint64_t{a} << 32) | b : (uint64_t{b} << 32) | a;
 }
-// element: which wall the contact is on (wall_element in silo_geometry.cpp), below 256.
-inline uint64_t wall_key(int32_t id, uint32_t element) { return (uint64_t{static_cast<uint32_t>(id)} << 8) | element; }
+inline PairIds pair_ids(uint64_t key) { return {static_cast<uint32_t>(key >> 32), static_cast<uint32_t>(key)}; }
+inline bool pair_key_has(uint64_t key, int32_t id) {
+  const PairIds ids = pair_ids(key);
+  return ids.lo == static_cast<uint32_t>(id) || ids.hi == static_cast<uint32_t>(id);
+}
+// A wall contact: the grain id above the wall element (wall_element in silo_geometry.cpp), which is below 256.
+inline constexpr unsigned kWallElementBits = 8;
+inline uint64_t wall_key(int32_t id, uint32_t element) {
+  return (uint64_t{static_cast<uint32_t>(id)} << kWallElementBits) | element;
+}
+inline uint64_t wall_key_grain(uint64_t key) { return key >> kWallElementBits; }  // all the bits above: a check sees them
 
 // What the checkpoint saves: both lists, sorted by key. The walk lists the fields once for the Writer and the
 // Reader of src/run/checkpoint.cpp (value / list as there); ContactHistory::restore checks what it read.

@@ -82,30 +82,40 @@ const char* wall_part_name(WallPart w) {
   return "a wall";
 }
 
-void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
-                     const ContactParams& cp, std::vector<WallContact>* log) {
-  for (const uint32_t i : candidates)
-    for_each_wall_overlap(g, p.x[i], p.y[i], p.radius[i],
-                          [&](WallPart, double delta, double nx, double ny, double cx, double cy) {
-                            // the wall: normal n (unit, from wall to grain), overlap delta, at rest, infinite mass
-                            const ContactForce f = contact_force(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i],
-                                                                 p.mass[i], cp.beta_w, cp.mu_w, cp);
-                            add_wall_contact(p, i, f, cx, cy, log);
-                          });
-}
+namespace {
 
-void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
-                     const ContactParams& cp, WallSprings& springs, double dt, std::vector<WallContact>* log) {
+// The walls of one force evaluation under kLaw: kSpring finds each contact's spring by (grain id, wall element),
+// advances it, and drops those of contacts that opened (WallSprings::finish_step). Not inlined into the switch
+// below: one function per law, as two overloads were (inlined, the viscous loop ran 3 % more instructions).
+template <ContactLaw kLaw>
+[[gnu::noinline]] void add_wall_forces_of(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
+                        const ContactParams& cp, const WallState& s, std::vector<WallContact>* log) {
   for (const uint32_t i : candidates)
     for_each_wall_overlap(g, p.x[i], p.y[i], p.radius[i],
                           [&](WallPart part, double delta, double nx, double ny, double cx, double cy) {
-                            ShearSpring& xi = springs.find(wall_key(p.id[i], wall_element(part, cx)));
-                            const ContactForce f =
-                                contact_force_history(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i], p.mass[i],
-                                                      cp.beta_w, cp.mu_w, cp, dt, xi.x, xi.y);
+                            // the wall: normal n (unit, from wall to grain), overlap delta, at rest, infinite mass
+                            ContactForce f;
+                            if constexpr (kLaw == ContactLaw::kSpring) {
+                              ShearSpring& xi = s.springs->find(wall_key(p.id[i], wall_element(part, cx)));
+                              f = contact_force_history(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i],
+                                                        p.mass[i], cp.beta_w, cp.mu_w, cp, s.dt, xi.x, xi.y);
+                            } else {
+                              f = contact_force(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i], p.mass[i],
+                                                cp.beta_w, cp.mu_w, cp);
+                            }
                             add_wall_contact(p, i, f, cx, cy, log);
                           });
-  springs.finish_step();
+  if constexpr (kLaw == ContactLaw::kSpring) s.springs->finish_step();
+}
+
+}  // namespace
+
+void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
+                     const ContactParams& cp, const WallState& state, std::vector<WallContact>* log) {
+  switch (state.law) {
+    case ContactLaw::kViscous: return add_wall_forces_of<ContactLaw::kViscous>(p, candidates, g, cp, state, log);
+    case ContactLaw::kSpring: return add_wall_forces_of<ContactLaw::kSpring>(p, candidates, g, cp, state, log);
+  }
 }
 
 }  // namespace dem

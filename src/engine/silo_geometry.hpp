@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <vector>
+#include "engine/contact_law.hpp"
 #include "engine/contact_model.hpp"
 #include "engine/particles.hpp"
 
@@ -111,14 +112,10 @@ inline void for_each_wall_overlap(const SiloGeometry& g, double x, double y, dou
   }
 }
 
-// Adds grain-wall forces for the grains in `candidates` (indices into p) to p.fx/fy/torque.
-// When `log` is non-null every active contact is appended to it.
+// Adds grain-wall forces for the grains in `candidates` (indices into p) to p.fx/fy/torque, by state.law with
+// its wall state (ContactState::walls; a law without state needs only WallState{}). When `log` is non-null every
+// active contact is appended to it.
 void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
-                     const ContactParams& cp, std::vector<WallContact>* log);
-class WallSprings;
-// The same with the tangential spring (cp.k_t > 0, contact_force_history): each contact's shear displacement is
-// springs' one for (grain id, wall element), advanced by dt; the springs of contacts that opened are dropped.
-void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
-                     const ContactParams& cp, WallSprings& springs, double dt, std::vector<WallContact>* log);
+                     const ContactParams& cp, const WallState& state, std::vector<WallContact>* log);
 
 }  // namespace dem

@@ -16,7 +16,9 @@ ContactParams make_contact_params(const SimConfig& cfg) {
           cfg.contact_mu_w,  cfg.contact_eta_t_ratio,       cfg.contact_clip_normal,        cfg.contact_k_t};
 }
 
-const KernelInfo& kernel_for(const SimConfig& cfg) { return select_kernel(cfg.run_kernel, cfg.contact_k_t > 0.0); }
+const KernelInfo& kernel_for(const SimConfig& cfg) {
+  return select_kernel(cfg.run_kernel, contact_law(make_contact_params(cfg)));
+}
 
 Simulation::Simulation(const SimConfig& cfg) : Simulation(cfg, ParticleArrays{}) {
   p_ = random_fill(cfg_, rng_);
@@ -26,7 +28,8 @@ Simulation::Simulation(const SimConfig& cfg, ParticleArrays initial)
     : cfg_(cfg),
       cp_(make_contact_params(cfg)),
       geom_(SiloGeometry::of(cfg)),
-      kernel_(&kernel_for(cfg)),
+      contact_(dem::contact_law(cp_)),  // the run's law, chosen here once
+      kernel_(&select_kernel(cfg.run_kernel, contact_.law())),
       threads_(static_cast<int>(cfg.run_threads)),
       rng_(static_cast<uint64_t>(cfg.run_seed)),
       p_(std::move(initial)),
@@ -35,8 +38,7 @@ Simulation::Simulation(const SimConfig& cfg, ParticleArrays initial)
 }
 
 void Simulation::set_kernel(const KernelInfo& k) {
-  if (cp_.k_t > 0.0 && !k.contact_history())
-    throw std::invalid_argument("kernel '" + std::string(k.name) + "' has no contact history, which contact.k_t > 0 needs");
+  if (!k.implements(contact_.law())) throw std::invalid_argument(missing_law(k, contact_.law()));
   kernel_ = &k;
 }
 
@@ -86,16 +88,16 @@ void Simulation::handle_exits() {
 }
 
 void Simulation::reinsert_at_top(std::size_t i) {
-  if (cp_.k_t > 0.0) history_.forget_grain(p_, nl_, i);
+  contact_.forget_grain(p_, nl_, i);
   reinsert_grain(p_, i, 0.5 * geom_.width, band_lo_, cfg_.insertion_band_height, cfg_.insertion_max_attempts,
                  d_max_, rng_);
   rebuild_pending_ = true;
 }
 
 void Simulation::rebuild() {
-  if (cp_.k_t > 0.0) history_.unbind(p_, nl_);
+  contact_.unbind(p_, nl_);
   build_neighbor_list(p_, geom_, d_max_, cfg_.neighbor_skin, nl_, grid_);
-  if (cp_.k_t > 0.0) history_.bind(p_, nl_);
+  contact_.bind(p_, nl_);
   rebuild_pending_ = false;
 }
 
@@ -105,15 +107,9 @@ void Simulation::compute_forces(bool sample, bool reset) {
   wall_log_.clear();
   std::vector<PairContact>* pair_log = sample ? &pair_log_ : nullptr;
   std::vector<WallContact>* wall_log = sample ? &wall_log_ : nullptr;
-  if (cp_.k_t > 0.0) {  // the law with springs; the initial forces (reset) are no step: the springs stay put
-    const double dt = reset ? 0.0 : cfg_.time_dt;
-    kernel_->history_fn(p_, nl_, cp_, PairShear{history_.pair_x(), history_.pair_y(), dt}, pair_log, threads_,
-                        scratch_);
-    add_wall_forces(p_, nl_.wall_candidates, geom_, cp_, history_.walls(), dt, wall_log);
-  } else {
-    kernel_->fn(p_, nl_, cp_, pair_log, threads_, scratch_);
-    add_wall_forces(p_, nl_.wall_candidates, geom_, cp_, wall_log);
-  }
+  const double dt = reset ? 0.0 : cfg_.time_dt;  // the initial forces (reset) are no step: the law's state stays put
+  kernel_->fn(contact_.law())(p_, nl_, cp_, contact_.pairs(dt), pair_log, threads_, scratch_);
+  add_wall_forces(p_, nl_.wall_candidates, geom_, cp_, contact_.walls(dt), wall_log);
 }
 
 void Simulation::step() {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "engine/cell_list.hpp"
-#include "engine/contact_history.hpp"
+#include "engine/contact_state.hpp"
 #include "core/config.hpp"
 #include "kernels/contact_kernel.hpp"
 #include "engine/particles.hpp"
@@ -30,7 +30,7 @@ struct SampleView {
 };
 
 ContactParams make_contact_params(const SimConfig& cfg);
-// The kernel cfg runs: select_kernel of run.kernel, with contact history when contact.k_t > 0.
+// The kernel cfg runs: select_kernel of run.kernel for cfg's contact law (contact_law of its ContactParams).
 const KernelInfo& kernel_for(const SimConfig& cfg);
 
 class Simulation {
@@ -55,7 +55,7 @@ class Simulation {
   const KernelInfo& kernel() const { return *kernel_; }
   // Another kernel from the next step on (tests: one that is not registered, e.g. an emulated one). The caller
   // keeps k alive (results never depend on the kernel scratch it inherits). Throws std::invalid_argument for a
-  // kernel without contact history when contact.k_t > 0.
+  // kernel without the run's contact law (missing_law's message).
   void set_kernel(const KernelInfo& k);
   const NeighborList& neighbor_list() const { return nl_; }
   const std::vector<ExitEvent>& exits() const { return exits_; }
@@ -68,13 +68,14 @@ class Simulation {
   // Takes grain i (memory index) out of the pile and reinserts it in the band at the top, at rest, as an exited
   // grain is, but without counting an exit (the clog protocol's last resort, run/clog_detector.hpp).
   void reinsert_at_top(std::size_t i);
-  // The tangential springs (contact.k_t > 0; empty otherwise), keyed by grain ids, and putting saved ones back
-  // (throws std::invalid_argument for springs that do not fit these grains).
-  ContactHistoryState contact_history() const { return history_.state(p_, nl_); }
-  void restore_contact_history(ContactHistoryState s) { history_.restore(std::move(s), p_.size()); }
+  ContactLaw contact_law() const { return contact_.law(); }
+  // The law's state per contact (the tangential springs of contact.k_t > 0; empty otherwise), keyed by grain
+  // ids, and putting saved ones back (throws std::invalid_argument for springs that do not fit these grains).
+  ContactHistoryState contact_history() const { return contact_.saved(p_, nl_); }
+  void restore_contact_history(ContactHistoryState s) { contact_.restore(std::move(s), p_.size()); }
   // The fill schedule's knobs (run_driver.cpp): gravity along -y, and the contact parameters.
   void set_gravity(double g) { gravity_ = g; }
-  // cp.k_t must be the config's (the springs are kept only when it is > 0; std::invalid_argument otherwise).
+  // cp.k_t must be the config's (it chose the law, once; std::invalid_argument otherwise).
   void set_contact_params(const ContactParams& cp);
 
   // Restores counters for checkpoint resume (state arrays are restored through particles_mut()).
@@ -88,10 +89,10 @@ class Simulation {
   SimConfig cfg_;
   ContactParams cp_;
   SiloGeometry geom_;
+  ContactState contact_;     // the run's contact law and its state per contact (before kernel_: it picks by law)
   const KernelInfo* kernel_;
   int threads_;              // run.threads: passed to every parallel region of the step
   KernelScratch scratch_;    // the kernel's memory between steps
-  ContactHistory history_;   // the tangential springs; used only when cp_.k_t > 0
   Rng rng_;
   ParticleArrays p_;
   NeighborList nl_;

@@ -50,8 +50,8 @@ struct SprungPacking {
     KernelScratch scratch;
     std::vector<PairContact> log;
     reset_forces(dp.p, 0.0);
-    kernels::scalar::compute_history(dp.p, nl, spring_params(), PairShear{h.pair_x(), h.pair_y(), dt}, &log, 1,
-                                     scratch);
+    kernels::scalar::compute<ContactLaw::kSpring>(dp.p, nl, spring_params(), PairState{h.pair_x(), h.pair_y(), dt},
+                                                   &log, 1, scratch);
     std::vector<ShearSpring> by_pair;
     for (const PairContact& c : log) {
       const int32_t a = dp.p.id[c.i], b = dp.p.id[c.j];

@@ -128,7 +128,8 @@ struct LoadedPair {
   // One force evaluation; returns the force on grain 0 minus its normal part (F_t).
   std::pair<double, double> tangential() {
     reset_forces(p, 0.0);
-    kernels::scalar::compute_history(p, nl, cp, PairShear{xi_x.data(), xi_y.data(), dt}, nullptr, 1, scratch);
+    kernels::scalar::compute<ContactLaw::kSpring>(p, nl, cp, PairState{xi_x.data(), xi_y.data(), dt}, nullptr, 1,
+                                                   scratch);
     const double dx = p.x[0] - p.x[1], dy = p.y[0] - p.y[1], dist = std::hypot(dx, dy);
     const double nx = dx / dist, ny = dy / dist, fn = p.fx[0] * nx + p.fy[0] * ny;
     return {p.fx[0] - fn * nx, p.fy[0] - fn * ny};

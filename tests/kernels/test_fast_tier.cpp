@@ -51,7 +51,7 @@ Forces forces(const KernelInfo& k, const Case& c, int threads) {
   Forces f{c.dp.p, {}};
   KernelScratch scratch;
   reset_forces(f.p, 1.0);
-  k.fn(f.p, c.nl, make_contact_params(SimConfig{}), &f.log, threads, scratch);
+  k.fn(ContactLaw::kViscous)(f.p, c.nl, make_contact_params(SimConfig{}), PairState{}, &f.log, threads, scratch);
   return f;
 }
 

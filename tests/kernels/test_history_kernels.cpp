@@ -92,7 +92,7 @@ TEST(HistoryKernelSelection, AutoFallsBackToTheFirstSupportedKernelWithHistory) 
   for (const KernelInfo& k : available_kernels())
     if (kernel_supported(k) && k.contact_history() && !first) first = &k;
   ASSERT_NE(first, nullptr) << "scalar has history";
-  EXPECT_EQ(&select_kernel("auto", true), first);
+  EXPECT_EQ(&select_kernel("auto", ContactLaw::kSpring), first);
   SimConfig cfg;
   cfg.contact_k_t = 1e5;
   EXPECT_EQ(&kernel_for(cfg), first);
@@ -106,7 +106,7 @@ TEST(HistoryKernelSelection, ANamedKernelWithoutHistoryIsRefused) {
     if (kernel_supported(k) && !k.contact_history()) without = &k;
   if (!without) GTEST_SKIP() << "every kernel supported here has contact history";
   try {
-    select_kernel(without->name, true);
+    select_kernel(without->name, ContactLaw::kSpring);
     FAIL() << without->name << " was accepted for contact.k_t > 0";
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
@@ -114,7 +114,7 @@ TEST(HistoryKernelSelection, ANamedKernelWithoutHistoryIsRefused) {
     EXPECT_NE(m.find("contact.k_t"), std::string::npos) << m;
     EXPECT_NE(m.find("scalar"), std::string::npos) << "names the kernels that have it: " << m;
   }
-  EXPECT_NO_THROW(select_kernel(without->name, false));
+  EXPECT_NO_THROW(select_kernel(without->name, ContactLaw::kViscous));
   SimConfig cfg;
   cfg.contact_k_t = 1e5;
   cfg.run_kernel = std::string(without->name);

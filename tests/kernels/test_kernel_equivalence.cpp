@@ -51,7 +51,7 @@ ForceResult forces_with(const KernelInfo& k, const test::DensePacking& dp, const
   const ContactParams cp = default_params();
   KernelScratch scratch;
   reset_forces(r.p, 1.0);
-  k.fn(r.p, nl, cp, &r.pairs, threads, scratch);
+  k.fn(ContactLaw::kViscous)(r.p, nl, cp, PairState{}, &r.pairs, threads, scratch);
   return r;
 }
 
@@ -175,8 +175,8 @@ TEST_P(KernelEquivalence, KeptScratchFollowsTheContactLawAndTheList) {
     reset_forces(got, 1.0);
     reset_forces(want, 1.0);
     KernelScratch fresh;
-    select_kernel("scalar").fn(want, b.nl, cp, nullptr, 1, fresh);
-    k.fn(got, b.nl, cp, nullptr, threads, kept);
+    select_kernel("scalar").fn(ContactLaw::kViscous)(want, b.nl, cp, PairState{}, nullptr, 1, fresh);
+    k.fn(ContactLaw::kViscous)(got, b.nl, cp, PairState{}, nullptr, threads, kept);
     double f_max = 0.0;
     for (std::size_t i = 0; i < n; ++i) f_max = std::max({f_max, std::fabs(want.fx[i]), std::fabs(want.fy[i])});
     for (std::size_t i = 0; i < n; ++i) {
@@ -284,7 +284,7 @@ TEST(WallForces, DensePackingMatchesABruteForceOracle) {
     ParticleArrays got = b.dp.p;
     reset_forces(got, 0.0);
     std::vector<WallContact> log;
-    add_wall_forces(got, b.nl.wall_candidates, b.dp.g, cp, &log);
+    add_wall_forces(got, b.nl.wall_candidates, b.dp.g, cp, WallState{}, &log);
 
     ParticleArrays want = b.dp.p;
     reset_forces(want, 0.0);

@@ -44,7 +44,7 @@ TEST_P(KernelSelection, EnvConfigAndCliSelectIt) {
   SimConfig cfg = test::free_space_config();
   cfg.run_kernel = name;
   Simulation sim(cfg, test::dense_packing(200, 20, 0.0, 3).p);
-  EXPECT_EQ(sim.kernel().fn, k.fn);
+  EXPECT_EQ(sim.kernel().fn(ContactLaw::kViscous), k.fn(ContactLaw::kViscous));
   EXPECT_EQ(sim.kernel().name, k.name);
 
   // and so does the CLI, both ways, and says so in summary.json

@@ -59,10 +59,13 @@ inline simde__m512d i32gather_pd(simde__m256i idx, const void* base, int scale) 
 namespace dem::test {
 namespace {
 constexpr KernelInfo kEmulated[] = {
-    {"avx512_emulated", "kernels/avx512.cpp over SIMDe's portable AVX-512 (tests only)", 0,
-     &kernels::avx512_emulated::compute},
-    {"avx512_fast_emulated", "kernels/avx512.cpp's fast tier over SIMDe's portable AVX-512 (tests only)", 0,
-     &kernels::avx512_emulated::compute_fast, KernelTier::kFast},
+    {.name = "avx512_emulated",
+     .description = "kernels/avx512.cpp over SIMDe's portable AVX-512 (tests only)",
+     .laws = {.viscous = &kernels::avx512_emulated::compute}},
+    {.name = "avx512_fast_emulated",
+     .description = "kernels/avx512.cpp's fast tier over SIMDe's portable AVX-512 (tests only)",
+     .tier = KernelTier::kFast,
+     .laws = {.viscous = &kernels::avx512_emulated::compute_fast}},
 };
 }  // namespace
 std::span<const KernelInfo> emulated_kernels() { return kEmulated; }
