@@ -85,8 +85,10 @@ const char* wall_part_name(WallPart w) {
 namespace {
 
 // The walls of one force evaluation under kLaw: kSpring finds each contact's spring by (grain id, wall element),
-// advances it, and drops those of contacts that opened (WallSprings::finish_step). Not inlined into the switch
-// below: one function per law, as two overloads were (inlined, the viscous loop ran 3 % more instructions).
+// advances it, and drops those of contacts that opened (WallSprings::finish_step). One function per law, not
+// inlined into the switch below, and a const ContactForce in each branch, as the two overloads this replaced
+// had: inlined, callgrind counted 3 % more instructions in the viscous walls, with one ContactForce assigned in
+// either branch 0.4 % more (silo_tiny, compact).
 template <ContactLaw kLaw>
 [[gnu::noinline]] void add_wall_forces_of(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
                         const ContactParams& cp, const WallState& s, std::vector<WallContact>* log) {
@@ -94,16 +96,18 @@ template <ContactLaw kLaw>
     for_each_wall_overlap(g, p.x[i], p.y[i], p.radius[i],
                           [&](WallPart part, double delta, double nx, double ny, double cx, double cy) {
                             // the wall: normal n (unit, from wall to grain), overlap delta, at rest, infinite mass
-                            ContactForce f;
                             if constexpr (kLaw == ContactLaw::kSpring) {
                               ShearSpring& xi = s.springs->find(wall_key(p.id[i], wall_element(part, cx)));
-                              f = contact_force_history(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i],
+                              const ContactForce f =
+                                  contact_force_history(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i],
                                                         p.mass[i], cp.beta_w, cp.mu_w, cp, s.dt, xi.x, xi.y);
+                              add_wall_contact(p, i, f, cx, cy, log);
                             } else {
-                              f = contact_force(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i], p.mass[i],
-                                                cp.beta_w, cp.mu_w, cp);
+                              const ContactForce f = contact_force(delta, nx, ny, p.vx[i], p.vy[i],
+                                                                   p.omega[i] * p.radius[i], p.mass[i], cp.beta_w,
+                                                                   cp.mu_w, cp);
+                              add_wall_contact(p, i, f, cx, cy, log);
                             }
-                            add_wall_contact(p, i, f, cx, cy, log);
                           });
   if constexpr (kLaw == ContactLaw::kSpring) s.springs->finish_step();
 }
