@@ -8,7 +8,9 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "sim/guards.hpp"
 #include "core/io.hpp"
@@ -209,10 +211,49 @@ void load_observer_states(const CheckpointData& c, const std::vector<std::unique
   }
 }
 
-void check_checkpoint_config(const CheckpointData& c, const SimConfig& cfg, const std::string& source) {
-  const std::string now = cfg.to_toml();
-  if (fnv1a64(now) == c.config_hash && now == c.config_toml) return;
-  const std::string diff = config_differences(c.config_toml, now, "checkpoint");
+namespace {
+
+// run.kernel as the checkpoint's config spells it (none when that config does not parse: nothing is adopted).
+std::optional<std::string> checkpoint_kernel_spelling(const CheckpointData& c) {
+  try {
+    return parse_config(c.config_toml, "checkpoint").run_kernel;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// The kernel `spelling` picks here for cfg's law, or "" when it names none that runs here.
+std::string resolved_kernel(SimConfig cfg, const std::string& spelling) {
+  cfg.run_kernel = spelling;
+  try {
+    return std::string(kernel_for(cfg).name);
+  } catch (const std::invalid_argument&) {
+    return "";
+  }
+}
+
+}  // namespace
+
+void check_checkpoint_config(const CheckpointData& c, SimConfig& cfg, const std::string& source) {
+  const auto same = [&c](const SimConfig& now) {
+    const std::string text = now.to_toml();
+    return fnv1a64(text) == c.config_hash && text == c.config_toml;
+  };
+  if (same(cfg)) return;
+  const std::optional<std::string> ck_spelling = checkpoint_kernel_spelling(c);
+  const std::string now_kernel = resolved_kernel(cfg, cfg.run_kernel);
+  // run.kernel names the kernel it resolves to: another spelling of the kernel the checkpoint ran (auto that
+  // picks it here) is the same config, and the run goes on under the spelling it started with (config.toml, the
+  // next checkpoints and fields.h5 then read as an uninterrupted run's) unless that spelling picks another here.
+  if (ck_spelling && cfg.run_kernel != *ck_spelling && now_kernel == c.kernel &&
+      resolved_kernel(cfg, *ck_spelling) == c.kernel) {
+    cfg.run_kernel = *ck_spelling;
+    if (same(cfg)) return;
+  }
+  std::string diff = config_differences(c.config_toml, cfg.to_toml(), "checkpoint");
+  if (ck_spelling && cfg.run_kernel != *ck_spelling)
+    diff += "; the checkpoint ran kernel " + c.kernel + ", run.kernel '" + cfg.run_kernel + "' resolves to " +
+            (now_kernel.empty() ? std::string("no kernel that runs here") : now_kernel) + " here";
   throw CheckpointError(source + ": checkpoint was written for a different config: " +
                         (diff.empty() ? std::string("config hash differs") : diff));
 }

@@ -121,8 +121,10 @@ CheckpointData read_checkpoint(const std::filesystem::path& file);  // Checkpoin
 void save_observer_states(CheckpointData& c, const std::vector<std::unique_ptr<RunObserver>>& observers);
 void load_observer_states(const CheckpointData& c, const std::vector<std::unique_ptr<RunObserver>>& observers);
 
-// Refuses a checkpoint written for another config, naming the keys that differ.
-void check_checkpoint_config(const CheckpointData& c, const SimConfig& cfg, const std::string& source);
+// Refuses a checkpoint written for another config, naming the keys that differ. run.kernel is compared by the
+// kernel it resolves to (kernel_for): a spelling that picks the kernel the checkpoint ran (auto, or its name) is
+// accepted, and cfg takes the checkpoint's spelling; a refusal over run.kernel names both kernels.
+void check_checkpoint_config(const CheckpointData& c, SimConfig& cfg, const std::string& source);
 
 // Captures the simulation's state (everything but progress and observers, which the caller fills).
 CheckpointData capture_checkpoint(const Simulation& sim);

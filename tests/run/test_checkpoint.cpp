@@ -320,7 +320,7 @@ TEST(FuzzCorpus, SeedsAreCheckpointsOfTheCurrentFormat) {
 }
 
 TEST(Checkpoint, OtherConfigIsRefusedNamingTheKeys) {
-  const SimConfig cfg = small_silo();
+  SimConfig cfg = small_silo();
   Simulation sim(cfg);
   const CheckpointData c = capture_checkpoint(sim);
   EXPECT_NO_THROW(check_checkpoint_config(c, cfg, "ck"));
