@@ -1,7 +1,8 @@
 """Loaders for silodem's output folders: one run (or an ensemble's merged/) and a study.
 
 A run folder (`silodem run --out DIR`, an ensemble's `member-NNN/`, or its `merged/`) holds
-    fields.h5          coarse-grained fields, raw sums, per-member fields of a merge (format silodem-fields-1)
+    fields.h5          coarse-grained fields, raw sums, per-member fields and every field's standard error of a
+                       merge (format silodem-fields-1)
     summary.json       rates, timings, counts
     config.toml        the resolved config (members and single runs; a merge keeps member 0's in fields.h5)
     discharge.csv      one row per exit (members and single runs)
@@ -100,10 +101,21 @@ def _h5_attr(v: Any) -> Any:
     return v
 
 
+def _standard_error(f, name: str, field: np.ndarray, grid_var, path: Path) -> np.ndarray:
+    """/fields_se/<name> of a merge (sd / sqrt(M) over the members' own fields, NaN where fewer than 2 members
+    have the bin); all NaN for a file without /fields_se (a single run, or a merge written before it existed)."""
+    if "fields_se" not in f:
+        return np.full(field.shape, np.nan)
+    if name not in f["fields_se"]:
+        raise CorruptFileError(path, f"/fields_se has no {name} (every field of /fields has its standard error)")
+    return grid_var(f["fields_se"][name], ("y", "x"))
+
+
 def read_fields_h5(path: os.PathLike | str) -> tuple[xr.Dataset, xr.Dataset, xr.Dataset | None]:
     """(fields, accumulators, members) of a fields.h5. fields: every /fields/<name> on dims (y, x), with its
-    `units` attribute, NaN where the bin is untrusted (except n_samples and trusted); coordinates x, y [d]
-    (bin centres); the root attributes as Dataset attributes. accumulators: the raw sums, stream_quadrants on
+    `units` attribute, NaN where the bin is untrusted (except n_samples and trusted), and beside it <name>_se,
+    its standard error over a merge's members (/fields_se/<name>; same units; all NaN for a single run);
+    coordinates x, y [d] (bin centres); the root attributes as Dataset attributes. accumulators: the raw sums, stream_quadrants on
     (y, x, q). members: /members/* of a merge on (member, y, x) and discharge_rate on (member), else None."""
     import h5py
 
@@ -148,10 +160,13 @@ def read_fields_h5(path: os.PathLike | str) -> tuple[xr.Dataset, xr.Dataset, xr.
                 data_vars[name] = (("y", "x"), a, {"units": _h5_attr(ds.attrs.get("units", ""))})
             if "trusted" not in data_vars:
                 raise CorruptFileError(path, "no /fields/trusted")
+            for name, (dims, a, var_attrs) in list(data_vars.items()):
+                data_vars[f"{name}_se"] = (dims, _standard_error(f, name, a, grid_var, path), dict(
+                    var_attrs, long_name=f"standard error of {name} over the members"))
             fields = xr.Dataset(data_vars, coords=coords, attrs=attrs)
             trusted = fields["trusted"] > 0
             for name in fields.data_vars:
-                if name not in _ALWAYS_DEFINED:
+                if name.removesuffix("_se") not in _ALWAYS_DEFINED:
                     fields[name] = fields[name].where(trusted)
 
             acc_vars = {}
@@ -188,7 +203,9 @@ class Run:
     """One run folder (a single run, an ensemble member, or an ensemble's merged/).
 
     fields        xarray.Dataset on (y, x): every field of fields.h5 with its `units` attribute, NaN where the
-                  bin is untrusted; coordinates x, y in d; the file's root attributes in .attrs
+                  bin is untrusted, and NAME_se beside each NAME: its standard error over a merge's members
+                  (same units; NaN for a single run and where fewer than 2 members have the bin);
+                  coordinates x, y in d; the file's root attributes in .attrs
     accumulators  xarray.Dataset of the raw sums (stream_quadrants on (y, x, q))
     members       xarray.Dataset of a merge's per-member fields on (member, y, x), else None
     tables        {name: pandas.DataFrame}: tables/<name>.csv and the folder's own CSVs (discharge, snapshot)

@@ -39,7 +39,7 @@ def check_run_against_files(run: silodem.Run, d: Path) -> None:
         np.testing.assert_array_equal(run.fields["x"].values, f["x"][()])
         np.testing.assert_array_equal(run.fields["y"].values, f["y"][()])
         assert run.fields["x"].attrs["units"] == "d" and run.fields["y"].attrs["units"] == "d"
-        assert set(run.fields.data_vars) == set(f["fields"])
+        assert set(run.fields.data_vars) == set(f["fields"]) | {f"{n}_se" for n in f["fields"]}
         trusted = f["fields/trusted"][()] > 0
         assert trusted.any() and (~trusted).any()
         for name, ds in f["fields"].items():
@@ -50,11 +50,21 @@ def check_run_against_files(run: silodem.Run, d: Path) -> None:
             np.testing.assert_array_equal(da.values, ds[()], err_msg=name)  # NaN == NaN here
             if name not in ("n_samples", "trusted"):
                 assert np.isnan(da.values[~trusted]).all(), f"{name} is not NaN where untrusted"
+            se = run.fields[f"{name}_se"]
+            assert se.dims == ("y", "x") and se.attrs["units"] == da.attrs["units"], name
+            if "fields_se" in f:
+                want = f["fields_se"][name][()]
+                if name not in ("n_samples", "trusted"):
+                    want = np.where(trusted, want, np.nan)
+                np.testing.assert_array_equal(se.values, want, err_msg=f"{name}_se")
+            else:
+                assert np.isnan(se.values).all(), f"{name}_se of a single run"
         for name, ds in f["accumulators"].items():
             np.testing.assert_array_equal(run.accumulators[name].values, ds[()], err_msg=name)
         for k, v in f.attrs.items():
             got = run.fields.attrs[k]
             assert got == (v.decode() if isinstance(v, bytes) else v), k
+        assert ("fields_se" in f) == ("members" in f), "a merge has /fields_se, a single run none"
         if "members" in f:
             assert run.members is not None
             for name, ds in f["members"].items():
@@ -145,6 +155,23 @@ def test_unmerged_case_is_skipped_with_a_warning(tiny_study, tmp_path):
     with pytest.warns(UserWarning, match="D8-H10"):
         st = silodem.load_study(copy)
     assert st.skipped == ["D8-H10"] and len(st.cases) == 2
+
+
+def test_standard_errors_are_the_members_own_scatter(tiny_study):
+    """v_se, P_se, I_se, phi_se of a merge equal sd / sqrt(M) of the members' own fields (/members, M = 2: half
+    the members' difference), computed here with numpy, NaN where a member lacks the bin; NAME_se has NAME's units."""
+    run = silodem.load_study(tiny_study)["D8-H20"].merged
+    m = run.members
+    for name in ("v", "P", "gammadot", "I", "phi"):
+        a = m[name].values
+        both = np.isfinite(a).all(axis=0)
+        want = np.where(both, np.abs(a[0] - a[1]) / 2.0, np.nan)
+        got = run.fields[f"{name}_se"].values
+        np.testing.assert_allclose(got, np.where(np.isfinite(run.fields[name].values), want, np.nan), rtol=1e-12,
+                                   atol=1e-15, equal_nan=True, err_msg=name)
+        assert run.fields[f"{name}_se"].attrs["units"] == run.fields[name].attrs["units"]
+        assert (got[both] > 0).any() and np.isnan(got[~both]).all(), name
+    assert run.fields["v_se"].attrs["units"] == "sqrt(g d)"
 
 
 def test_units_and_nan_semantics(tiny_run):

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace dem::analysis {
 namespace {
@@ -33,6 +34,13 @@ std::vector<DerivedFields::Named> DerivedFields::named() const {
           {"tau", "rho g d", &tau},          {"mu", "1", &mu},                  {"dvx_dx", "sqrt(g/d)", &dvx_dx},
           {"dvx_dy", "sqrt(g/d)", &dvx_dy},  {"dvy_dx", "sqrt(g/d)", &dvy_dx},  {"dvy_dy", "sqrt(g/d)", &dvy_dy},
           {"gammadot", "sqrt(g/d)", &gammadot}, {"I", "1", &I},                 {"T", "g d", &T}};
+}
+
+std::vector<std::vector<double>*> DerivedFields::named_arrays() {
+  std::vector<std::vector<double>*> out;
+  // *this is not const: the cast only undoes named()'s read-only view, so the list of fields is written once.
+  for (const Named& n : std::as_const(*this).named()) out.push_back(const_cast<std::vector<double>*>(n.data));
+  return out;
 }
 
 DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params) {

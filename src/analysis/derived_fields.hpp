@@ -42,6 +42,7 @@ struct DerivedFields {
     const std::vector<double>* data;
   };
   std::vector<Named> named() const;  // every field, for fields.h5
+  std::vector<std::vector<double>*> named_arrays();  // the same fields, in named()'s order, to fill
 };
 
 DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params);

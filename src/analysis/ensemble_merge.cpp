@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/avalanche_merge.hpp"
+#include "analysis/field_errors.hpp"
 #include "analysis/fields_vti.hpp"
 #include "analysis/paper_quantities.hpp"
 #include "analysis/run_outputs.hpp"
@@ -25,7 +26,8 @@ void write_analysis_outputs(const std::filesystem::path& dir, const StoredFields
   else set.members = {member_fields(set.merged, stored.acc.grid)};
   ensure_directory(dir);
   write_fields_h5(dir / "fields.h5", stored, set.merged);
-  write_fields_vti(dir / "fields.vti", set.merged);  // the same fields for ParaView
+  // The same fields for ParaView, with a merge's standard errors.
+  write_fields_vti(dir / "fields.vti", set.merged, stored.field_se ? &*stored.field_se : nullptr);
   write_tables(dir, set);
 }
 
@@ -36,18 +38,23 @@ double summary_number(const nlohmann::json& j, const char* key, const std::files
   return j[key].get<double>();
 }
 
-}  // namespace
+double optional_number(const nlohmann::json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+}
 
-void merge_members(const std::vector<std::filesystem::path>& member_dirs, const std::filesystem::path& merged_dir) {
-  if (member_dirs.empty()) throw ConfigError(merged_dir.string() + ": no members to merge");
-  // Read and check everything first: a bad member leaves nothing written.
-  std::vector<StoredFields> members;
+// What the merge takes from each member folder, read and checked before anything is written.
+struct MemberRecords {
+  std::vector<StoredFields> fields;
   std::vector<double> rates, mass_rates, overheads;
   nlohmann::json resumes = nlohmann::json::object();  // member folder name -> the steps it resumed from
   bool clogging = false;  // the members ran with clogging on: their avalanches are pooled
+};
+
+MemberRecords read_members(const std::vector<std::filesystem::path>& member_dirs) {
+  MemberRecords rec;
   for (const auto& dir : member_dirs) {
-    members.push_back(read_fields_h5(dir / "fields.h5"));
-    if (members.back().members != 1)
+    rec.fields.push_back(read_fields_h5(dir / "fields.h5"));
+    if (rec.fields.back().members != 1)
       throw ConfigError((dir / "fields.h5").string() + ": holds a merged ensemble, not one member");
     const auto summary_path = dir / kSummaryFileName;
     nlohmann::json j;
@@ -56,22 +63,33 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
     } catch (const std::exception& e) {
       throw ConfigError(summary_path.string() + ": missing or not valid JSON (" + e.what() + ")");
     }
-    rates.push_back(summary_number(j, "discharge_rate", summary_path));
-    mass_rates.push_back(j.contains("discharge_mass_rate") && j["discharge_mass_rate"].is_number()
-                             ? j["discharge_mass_rate"].get<double>() : NAN);
-    overheads.push_back(j.contains("sampling_overhead") && j["sampling_overhead"].is_number()
-                            ? j["sampling_overhead"].get<double>() : NAN);
-    resumes[dir.filename().string()] = j.contains("resumes") ? j["resumes"] : nlohmann::json::array();
-    clogging = clogging || member_has_avalanches(j);
+    rec.rates.push_back(summary_number(j, "discharge_rate", summary_path));
+    rec.mass_rates.push_back(optional_number(j, "discharge_mass_rate"));
+    rec.overheads.push_back(optional_number(j, "sampling_overhead"));
+    rec.resumes[dir.filename().string()] = j.contains("resumes") ? j["resumes"] : nlohmann::json::array();
+    rec.clogging = rec.clogging || member_has_avalanches(j);
   }
+  return rec;
+}
+
+// The members' kernels, in first-seen order ("avx2" or "avx2, scalar").
+std::string kernels_of(const std::vector<StoredFields>& members) {
+  std::vector<std::string> kernels;
+  for (const auto& m : members)
+    if (std::find(kernels.begin(), kernels.end(), m.kernel) == kernels.end()) kernels.push_back(m.kernel);
+  std::string out;
+  for (const auto& k : kernels) out += (out.empty() ? "" : ", ") + k;
+  return out;
+}
+
+// The summed accumulators, and the per-member fields and standard errors that come from each member's own sums.
+StoredFields pool_members(const MemberRecords& rec, const std::vector<std::filesystem::path>& member_dirs) {
+  const auto& members = rec.fields;
   StoredFields merged;
   merged.acc = members.front().acc;
   merged.params = members.front().params;
   merged.config_toml = members.front().config_toml;
-  std::vector<std::string> kernels;  // the members' kernels, in first-seen order ("avx2" or "avx2, scalar")
-  for (const auto& m : members)
-    if (std::find(kernels.begin(), kernels.end(), m.kernel) == kernels.end()) kernels.push_back(m.kernel);
-  for (const auto& k : kernels) merged.kernel += (merged.kernel.empty() ? "" : ", ") + k;
+  merged.kernel = kernels_of(members);
   for (std::size_t k = 1; k < members.size(); ++k) {
     const auto& m = members[k];
     if (!merged.acc.grid.compatible(m.acc.grid) || m.params.min_samples != merged.params.min_samples ||
@@ -82,16 +100,21 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
     merged.acc.merge(m.acc);
   }
   merged.members = static_cast<int64_t>(members.size());
-  for (const auto& m : members)
-    merged.member_fields.push_back(member_fields(derive_fields(m.acc, m.params), merged.acc.grid));
-  merged.member_discharge_rates = rates;
+  std::vector<DerivedFields> own;  // each member's fields from its own sums
+  for (const auto& m : members) {
+    own.push_back(derive_fields(m.acc, m.params));
+    merged.member_fields.push_back(member_fields(own.back(), merged.acc.grid));
+  }
+  merged.field_se = field_standard_errors(own, merged.acc.grid);
+  merged.member_discharge_rates = rec.rates;
+  return merged;
+}
 
-  nlohmann::json pooled = nlohmann::json::object();  // before the fields: a bad avalanches.csv writes nothing else
-  if (clogging) pool_member_avalanches(member_dirs, merged_dir, pooled);
-  write_analysis_outputs(merged_dir, merged);
-  const MeanSe rate = mean_se(rates), mass = mean_se(mass_rates), over = mean_se(overheads);
+nlohmann::json merged_summary(const MemberRecords& rec, const StoredFields& merged,
+                              const std::vector<std::filesystem::path>& member_dirs) {
+  const MeanSe rate = mean_se(rec.rates), mass = mean_se(rec.mass_rates), over = mean_se(rec.overheads);
   auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
-  nlohmann::json summary = {{"members", members.size()},
+  nlohmann::json summary = {{"members", rec.fields.size()},
                             {"discharge_rate", num(rate.mean)},
                             {"discharge_rate_se", num(rate.se)},
                             {"discharge_mass_rate", num(mass.mean)},
@@ -104,7 +127,21 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
   summary["member_dirs"] = dirs;
   summary["kernel"] = merged.kernel;
   for (const auto& [key, value] : provenance_fields()) summary[key] = value;  // the merging process's
-  summary["resumes"] = resumes;
+  summary["resumes"] = rec.resumes;
+  return summary;
+}
+
+}  // namespace
+
+void merge_members(const std::vector<std::filesystem::path>& member_dirs, const std::filesystem::path& merged_dir) {
+  if (member_dirs.empty()) throw ConfigError(merged_dir.string() + ": no members to merge");
+  // Read and check everything first: a bad member leaves nothing written.
+  const MemberRecords rec = read_members(member_dirs);
+  const StoredFields merged = pool_members(rec, member_dirs);
+  nlohmann::json pooled = nlohmann::json::object();  // before the fields: a bad avalanches.csv writes nothing else
+  if (rec.clogging) pool_member_avalanches(member_dirs, merged_dir, pooled);
+  write_analysis_outputs(merged_dir, merged);
+  nlohmann::json summary = merged_summary(rec, merged, member_dirs);
   for (const auto& [key, value] : pooled.items()) summary[key] = value;
   write_file_atomic(merged_dir / kSummaryFileName, summary.dump(2) + "\n");
 }

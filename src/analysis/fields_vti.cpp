@@ -47,7 +47,7 @@ void array(std::ostringstream& s, const std::string& name, int components, const
 
 }  // namespace
 
-std::string fields_vti(const DerivedFields& f) {
+std::string fields_vti(const DerivedFields& f, const DerivedFields* se) {
   const BinGrid& g = f.grid;
   std::ostringstream s;
   s.precision(17);
@@ -67,12 +67,14 @@ std::string fields_vti(const DerivedFields& f) {
     vel[3 * b + 2] = 0.0;
   }
   array(s, "velocity [sqrt(g d)]", 3, vel);
+  if (se)
+    for (const auto& nf : se->named()) array(s, std::string(nf.name) + "_se [" + nf.units + "]", 1, *nf.data);
   s << "      </CellData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n";
   return s.str();
 }
 
-void write_fields_vti(const std::filesystem::path& path, const DerivedFields& f) {
-  write_file_atomic(path, fields_vti(f));
+void write_fields_vti(const std::filesystem::path& path, const DerivedFields& f, const DerivedFields* se) {
+  write_file_atomic(path, fields_vti(f, se));
 }
 
 }  // namespace dem::analysis

@@ -12,7 +12,8 @@ namespace dem::analysis {
 // bin corner, spacing the bin width, z one cell thick. Cell data: every field of DerivedFields::named(),
 // named "<name> [<units>]" (Float64, NaN where untrusted), and "velocity [sqrt(g d)]" (vx, vy, 0) for glyphs
 // and stream tracers. Arrays are base64 binary (UInt64 headers), so NaN survives. Written atomically.
-std::string fields_vti(const DerivedFields& f);
-void write_fields_vti(const std::filesystem::path& path, const DerivedFields& f);
+// se (a merge's standard errors, field_errors.hpp): after those, "<name>_se [<units>]" for each of its fields.
+std::string fields_vti(const DerivedFields& f, const DerivedFields* se = nullptr);
+void write_fields_vti(const std::filesystem::path& path, const DerivedFields& f, const DerivedFields* se = nullptr);
 
 }  // namespace dem::analysis
