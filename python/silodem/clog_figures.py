@@ -1,10 +1,10 @@
 # Owns: `python3 -m silodem.clog_figures DIR`, a thin command drawing only the clogging figures of a study.
-# Not here: the figures themselves (figures.py's fig_avalanche_sizes and fig_mean_avalanche, in its FIGURES).
+# Not here: the figures themselves (avalanche_figures.py, declared in figures.py's FIGURES).
 """The clogging figures of a study folder (configs/clogging.toml): `python3 -m silodem.clog_figures DIR`.
 
-The same as `python3 -m silodem.figures DIR --only fig_avalanche_sizes --only fig_mean_avalanche` (and `silodem
-figures` / `silodem report` draw them too, for any study whose cases pooled avalanches): DIR/figures/<name>.csv,
-.png and .pdf. Exit status 2 for a folder that is not a study or has no case with merged/avalanches.csv, 1 when
+The same as `python3 -m silodem.figures DIR --only fig_avalanche_sizes --only fig_mean_avalanche --only
+fig_avalanche_law --only fig_avalanche_collapse` (and `silodem figures` / `silodem report` draw them too, for any
+study whose cases pooled avalanches): DIR/figures/<name>.csv, .png and .pdf, and fits.json (its avalanche_laws). Exit status 2 for a folder that is not a study or has no case with merged/avalanches.csv, 1 when
 matplotlib is missing (the CSVs are written all the same).
 """
 
@@ -16,7 +16,7 @@ from pathlib import Path
 from . import figures
 from .errors import OutputWriteError, SilodemDataError
 
-FIGURES = ("fig_avalanche_sizes", "fig_mean_avalanche")
+FIGURES = ("fig_avalanche_sizes", "fig_mean_avalanche", "fig_avalanche_law", "fig_avalanche_collapse")
 
 
 def render(study_dir, log=None) -> dict:

@@ -17,12 +17,17 @@ import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import BinaryIO, Callable
+from typing import Callable
 
 import numpy as np
 
+from .avalanche_figures import (AVALANCHE_KEYS, fig_avalanche_collapse, fig_avalanche_law,  # noqa: F401
+                                fig_avalanche_sizes, fig_mean_avalanche)
 from .data import Case, Study, load_study, read_csv, read_toml
 from .errors import MissingFileError, OutputWriteError, SilodemDataError
+from .figure_kit import (DPI, MARKERS, TEX, XBAR, Figure, SweepRows, _cell, _colours, _g,  # noqa: F401
+                         _log_minor_labels, _no_data, _numbers, _series, _style, dlabel, each_value, hlabel, ilabel,
+                         per_value, sweep_rows, write_atomic)
 from .sweeps import load_sweep, sweep_keys
 
 MATCH_TOL = 1e-6      # [1] tolerance when a figure selects rows by I* or x_bar (values are decimal)
@@ -37,200 +42,6 @@ FIG6B_Y = (6, 8, 10, 15, 20, 30)
 EQUI_COLS = ("h_e", "h_e_se", "v_e", "v_e_se", "v_hat_e", "v_bar_e", "v_r", "v_hat_r", "v_bar_r")
 I_QUASI_STATIC = 1e-3  # [1] da Cruz et al. 2005: quasi-static I <= 1e-3 < dense <= 0.1 < rapid
 I_RAPID = 0.1
-DPI = 150
-
-# The paper's notation (mathtext).
-XBAR = r"$\bar{x}$"
-TEX = {"v_o": r"$v_o$", "v_bar_o": r"$\bar{v}_o$", "v_bar": r"$\bar{v}$", "h_e": r"$h_e$", "v_e": r"$v_e$",
-       "v_hat_e": r"$\hat{v}_e$", "v_bar_e": r"$\bar{v}_e$", "v_hat_r": r"$\hat{v}_r$", "v_bar_r": r"$\bar{v}_r$",
-       "I": r"$I$", "mu": r"$\mu = \tau/P$", "W": r"$W$", "D": r"$D$", "x": r"$x$", "y": r"$y$"}
-
-
-def _g(v: float) -> str:
-    return f"{v:g}"
-
-
-def dlabel(D: float) -> str:
-    return rf"$D = {_g(D)}$"
-
-
-def hlabel(H: float) -> str:
-    return rf"$H = {_g(H)}$"
-
-
-def ilabel(i: float) -> str:
-    return rf"$I = {_g(i)}$"
-
-
-# ---------------------------------------------------------------- the CSVs
-
-
-def _cell(v: float) -> str:
-    """As `silodem figures` has always written them: 10 significant digits, NaN for a missing value."""
-    v = float(v)
-    return "%.10g" % v if math.isfinite(v) else "NaN"
-
-
-def write_atomic(path: Path, content: str | bytes | Callable[[BinaryIO], None]) -> None:
-    """Writes `content` (text, bytes, or a function that writes into the open binary file) to a temporary file
-    beside `path`, fsyncs it and renames it over `path`: a reader sees the old file or the whole new one. A
-    failed write (a full disk, an exception in the function) removes the temporary file and re-raises; an OSError
-    as OutputWriteError naming `path`."""
-    tmp = path.with_name(f"{path.name}.tmp.{os.getpid()}")
-    try:
-        with open(tmp, "w" if isinstance(content, str) else "wb") as f:
-            if callable(content):
-                content(f)
-            else:
-                f.write(content)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise OutputWriteError(path, e.strerror or str(e)) from e
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
-@dataclass
-class Figure:
-    """What a figure's function makes: its CSV (columns, rows) and how to draw it from those rows. Its name and
-    caption are in its declaration (FIGURES)."""
-
-    columns: list[str]
-    rows: list[list[float]]
-    draw: Callable  # draw(plt, data) -> matplotlib Figure; data: {column: np.ndarray}
-
-    def csv(self) -> str:
-        lines = [",".join(self.columns)]
-        lines += [",".join(_cell(v) for v in r) for r in self.rows]
-        return "\n".join(lines) + "\n"
-
-    def data(self) -> dict[str, np.ndarray]:
-        a = np.asarray(self.rows, dtype=float).reshape(len(self.rows), len(self.columns))
-        return {c: a[:, i] for i, c in enumerate(self.columns)}
-
-
-# ---------------------------------------------------------------- a sweep's rows
-
-
-@dataclass
-class SweepRows:
-    """A sweep's points in long form: columns (the swept quantity, then the table's columns), rows (each case's
-    table rows, led by the case's value) and values (the value of every case that has the table, in sweep
-    order: one series each)."""
-
-    columns: list[str]
-    rows: list[list[float]]
-    values: list[float]
-
-
-def _numbers(t, name: str) -> np.ndarray:
-    return t[name].to_numpy(dtype=float)
-
-
-def sweep_rows(cases: list[Case], key: str, table: str, columns, *, keep: Callable | None = None,
-               optional=(), needs=(), value: Callable[[Case], float] | None = None) -> SweepRows:
-    """merged/tables/<table>.csv of every case of a sweep, gathered: each kept row as [value, *columns].
-    key names the swept quantity's column ("D", "H"); a case's value is getattr(case, key) unless `value` gives
-    it (a sweep over another config key). keep(t): the mask of the table's rows to keep. A column of
-    `optional` that a table lacks is NaN; a case without the table, or whose table lacks a column of `needs`,
-    is left out."""
-    value = value or (lambda c: getattr(c, key))
-    rows, values = [], []
-    for c in cases:
-        t = c.table(table)
-        if t is None or any(n not in t for n in needs):
-            continue
-        if keep is not None:
-            with np.errstate(invalid="ignore"):
-                t = t[keep(t)]
-        v = value(c)
-        values.append(v)
-        cols = [np.full(len(t), np.nan) if n in optional and n not in t else _numbers(t, n) for n in columns]
-        rows += [[v, *r] for r in np.column_stack(cols)]
-    return SweepRows([key, *columns], rows, values)
-
-
-# ---------------------------------------------------------------- drawing helpers
-
-
-def _colours(n: int):
-    import matplotlib
-
-    cmap = matplotlib.colormaps["viridis"]
-    return [cmap(v) for v in (np.linspace(0.0, 0.88, n) if n > 1 else [0.35])]
-
-
-MARKERS = "osD^vP<>Xh"
-
-
-def _no_data(ax) -> None:
-    ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center", color="0.4", fontsize=12)
-
-
-def _series(ax, x, y, err=None, *, colour, marker, label, logx=False, logy=False, ms=4.5, lw=1.3, ls="-"):
-    """Line with markers, broken where y is NaN (no line across a gap); error bars where err is finite.
-    Returns whether anything was drawn."""
-    ok = np.isfinite(x) & np.isfinite(y)
-    if logx:
-        ok &= x > 0
-    if logy:
-        ok &= y > 0
-    if not ok.any():
-        return False
-    order = np.argsort(x, kind="stable")
-    x, y = x[order], y[order]
-    ok = ok[order]
-    yy = np.where(ok, y, np.nan)
-    ax.plot(x, yy, ls=ls, lw=lw, color=colour, marker=marker, ms=ms, label=label, mec="white", mew=0.4)
-    if err is not None:
-        e = err[order]
-        good = ok & np.isfinite(e) & (e > 0)
-        if good.any():
-            ax.errorbar(x[good], y[good], yerr=e[good], fmt="none", ecolor=colour, elinewidth=1.0, capsize=2.5,
-                        capthick=1.0, alpha=0.9)
-    return True
-
-
-def each_value(values) -> list[tuple[float, tuple, str]]:
-    """(value, colour, marker) of each series of a sweep, in sweep order: where every figure's values get
-    their colours and markers."""
-    return [(v, c, MARKERS[i % len(MARKERS)]) for i, (v, c) in enumerate(zip(values, _colours(len(values))))]
-
-
-def per_value(ax, d: dict, key: str, values, x: str, y: str, err: str | None = None, *, where=None,
-              tol: float | None = None, label: Callable[[float], str] | None = None, **style) -> bool:
-    """One series per value of column `key` (one per D, per H, per height): d[y] against d[x] (+- d[err]) over
-    the rows with d[key] == value (within `tol` when given) and `where`, labelled label(value); style: _series's
-    keywords. Returns whether any series drew a point."""
-    drawn = False
-    for v, colour, marker in each_value(values):
-        m = np.abs(d[key] - v) < tol if tol is not None else d[key] == v
-        if where is not None:
-            m = m & where
-        drawn |= _series(ax, d[x][m], d[y][m], d[err][m] if err else None, colour=colour, marker=marker,
-                         label=label(v) if label else None, **style)
-    return drawn
-
-
-def _log_minor_labels(axis) -> None:
-    """Labels on some minor ticks of a log axis that spans less than two decades (else one label or two)."""
-    from matplotlib.ticker import LogFormatterSciNotation
-
-    axis.set_minor_formatter(LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
-
-
-def _style(plt) -> None:
-    plt.rcParams.update({
-        "font.size": 10, "axes.titlesize": 10.5, "axes.labelsize": 11, "legend.fontsize": 8.5,
-        "axes.grid": True, "grid.color": "0.9", "grid.linewidth": 0.6, "axes.axisbelow": True,
-        "mathtext.fontset": "dejavusans", "figure.dpi": DPI, "figure.constrained_layout.use": True,
-        "legend.frameon": True, "legend.framealpha": 0.9, "legend.edgecolor": "0.8",
-    })
-
 
 # ---------------------------------------------------------------- the figures
 
@@ -317,15 +128,85 @@ def _grid_of(x: np.ndarray, y: np.ndarray):
     return xs, ys, iy, ix
 
 
-def fig3(st: Study, fits: dict) -> Figure | None:
+def _base_case_map(st: Study):
+    """The base case and its field.csv rows with -1 <= y <= MAP_TOP (Fig. 3's window), or (None, None)."""
     base = st.base()
-    if base is None:
-        return None
-    t = base.table("field")
+    t = base.table("field") if base is not None else None
     if t is None:
-        return None
+        return None, None
     t = t[(t["y"] <= MAP_TOP) & (t["y"] >= -1.0)]
-    if len(t) == 0:
+    return (base, t) if len(t) else (None, None)
+
+
+def _map_axes(plt, d):
+    """Two map panels side by side, sized to the window of the rows d (x, y), labelled; returns (fig, a, b)."""
+    ratio = (np.ptp(d["y"]) + 1) / (np.ptp(d["x"]) + 1) if len(d["x"]) else 1.0
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, float(np.clip(4.0 * ratio + 0.9, 3.5, 12))))
+    for ax in (a, b):
+        ax.set_xlabel(TEX["x"])
+        ax.set_ylabel(TEX["y"])
+        ax.grid(False)
+    return fig, a, b
+
+
+def _map_planes(d, grid, axes, *cols):
+    """The bin edges (xe, ye) and each column of d as a (ny, nx) plane (NaN where no row), with every axis of
+    `axes` set to the grid's window at equal aspect."""
+    xs, ys, iy, ix = grid
+    w = xs[1] - xs[0]
+    planes = []
+    for col in cols:
+        p = np.full((ys.size, xs.size), np.nan)
+        p[iy, ix] = d[col]
+        planes.append(p)
+    xe = np.concatenate([xs - w / 2, [xs[-1] + w / 2]])
+    ye = np.concatenate([ys - w / 2, [ys[-1] + w / 2]])
+    for ax in axes:
+        ax.set_xlim(xe[0], xe[-1])
+        ax.set_ylim(-0.5 if ye[0] < -0.5 else ye[0], ye[-1])
+        ax.set_aspect("equal")
+    return xe, ye, planes
+
+
+def _speed_panel(fig, ax, xe, ye, V) -> bool:
+    """|v| as a map with its colour bar; False (and nothing drawn) when no bin has a value."""
+    if not np.isfinite(V).any():
+        return False
+    m = ax.pcolormesh(xe, ye, np.ma.masked_invalid(V), cmap="viridis", shading="flat", vmin=0,
+                      vmax=float(np.nanmax(V)))
+    fig.colorbar(m, cax=ax.inset_axes([1.03, 0.0, 0.045, 1.0]), label=r"$|\mathbf{v}|\ [\sqrt{gd}]$")
+    return True
+
+
+def _base_lines(axes, xe, D) -> None:
+    for ax in axes:  # the base and the orifice
+        ax.plot([xe[0], -D / 2], [0, 0], color="black", lw=2.5, solid_capstyle="butt")
+        ax.plot([D / 2, xe[-1]], [0, 0], color="black", lw=2.5, solid_capstyle="butt")
+
+
+def _inertial_panel(fig, b, xe, ye, I, D) -> None:
+    from matplotlib.colors import LogNorm
+
+    Ipos = np.where(I > 0, I, np.nan)
+    if not np.isfinite(Ipos).any():
+        _no_data(b)
+        return
+    m = b.pcolormesh(xe, ye, np.ma.masked_invalid(Ipos), cmap="cividis", shading="flat",
+                     norm=LogNorm(vmin=1e-4, vmax=1.0))
+    cb = fig.colorbar(m, cax=b.inset_axes([1.03, 0.0, 0.045, 1.0]), label=r"$I$")
+    for lim in (I_QUASI_STATIC, I_RAPID):
+        cb.ax.axhline(lim, color="white", lw=1.5)
+    for text, lo, hi in (("quasi-static", 1e-4, I_QUASI_STATIC), ("dense", I_QUASI_STATIC, I_RAPID),
+                         ("rapid", I_RAPID, 1.0)):
+        cb.ax.text(0.5, math.sqrt(lo * hi), text, rotation=90, ha="center", va="center", fontsize=7,
+                   color="white" if lo < 1e-2 else "black", transform=cb.ax.get_yaxis_transform())
+    for xd in (-D / 2, D / 2):
+        b.axvline(xd, color="white", ls="--", lw=1.1)
+
+
+def fig3(st: Study, fits: dict) -> Figure | None:
+    base, t = _base_case_map(st)
+    if base is None:
         return None
     x, y, v = (t[c].to_numpy(dtype=float) for c in ("x", "y", "v"))
     with np.errstate(invalid="ignore"):
@@ -335,41 +216,17 @@ def fig3(st: Study, fits: dict) -> Figure | None:
     D = base.D
 
     def draw(plt, d):
-        from matplotlib.colors import LogNorm
-
         grid = _grid_of(d["x"], d["y"])
-        ratio = (np.ptp(d["y"]) + 1) / (np.ptp(d["x"]) + 1) if len(d["x"]) else 1.0
-        fig, (a, b) = plt.subplots(1, 2, figsize=(11, float(np.clip(4.0 * ratio + 0.9, 3.5, 12))))
-        for ax in (a, b):
-            ax.set_xlabel(TEX["x"])
-            ax.set_ylabel(TEX["y"])
-            ax.grid(False)
+        fig, a, b = _map_axes(plt, d)
         a.set_title(rf"(a) $|\mathbf{{v}}|$ and streamlines, {base.name}")
         b.set_title(r"(b) inertial number $I$")
         if grid is None:
             _no_data(a)
             _no_data(b)
             return fig
-        xs, ys, iy, ix = grid
-        w = xs[1] - xs[0]
-        shape = (ys.size, xs.size)
-
-        def plane(col):
-            p = np.full(shape, np.nan)
-            p[iy, ix] = d[col]
-            return p
-
-        V, VX, VY, I = plane("v"), plane("vx"), plane("vy"), plane("I")
-        xe = np.concatenate([xs - w / 2, [xs[-1] + w / 2]])
-        ye = np.concatenate([ys - w / 2, [ys[-1] + w / 2]])
-        for ax in (a, b):
-            ax.set_xlim(xe[0], xe[-1])
-            ax.set_ylim(-0.5 if ye[0] < -0.5 else ye[0], ye[-1])
-            ax.set_aspect("equal")
-        if np.isfinite(V).any():
-            m = a.pcolormesh(xe, ye, np.ma.masked_invalid(V), cmap="viridis", shading="flat",
-                             vmin=0, vmax=float(np.nanmax(V)))
-            fig.colorbar(m, cax=a.inset_axes([1.03, 0.0, 0.045, 1.0]), label=r"$|\mathbf{v}|\ [\sqrt{gd}]$")
+        xs, ys = grid[0], grid[1]
+        xe, ye, (V, VX, VY, I) = _map_planes(d, grid, (a, b), "v", "vx", "vy", "I")
+        if _speed_panel(fig, a, xe, ye, V):
             U, Vy = np.ma.masked_invalid(VX), np.ma.masked_invalid(VY)
             mask = U.mask | Vy.mask
             U = np.ma.array(U.filled(0.0), mask=mask)
@@ -378,27 +235,58 @@ def fig3(st: Study, fits: dict) -> Figure | None:
                          arrowsize=0.8, broken_streamlines=True)
         else:
             _no_data(a)
-        Ipos = np.where(I > 0, I, np.nan)
-        if np.isfinite(Ipos).any():
-            m = b.pcolormesh(xe, ye, np.ma.masked_invalid(Ipos), cmap="cividis", shading="flat",
-                             norm=LogNorm(vmin=1e-4, vmax=1.0))
-            cb = fig.colorbar(m, cax=b.inset_axes([1.03, 0.0, 0.045, 1.0]), label=r"$I$")
-            for lim in (I_QUASI_STATIC, I_RAPID):
-                cb.ax.axhline(lim, color="white", lw=1.5)
-            for text, lo, hi in (("quasi-static", 1e-4, I_QUASI_STATIC), ("dense", I_QUASI_STATIC, I_RAPID),
-                                 ("rapid", I_RAPID, 1.0)):
-                cb.ax.text(0.5, math.sqrt(lo * hi), text, rotation=90, ha="center", va="center", fontsize=7,
-                           color="white" if lo < 1e-2 else "black", transform=cb.ax.get_yaxis_transform())
-            for xd in (-D / 2, D / 2):
-                b.axvline(xd, color="white", ls="--", lw=1.1)
-        else:
-            _no_data(b)
-        for ax in (a, b):  # the base and the orifice
-            ax.plot([xe[0], -D / 2], [0, 0], color="black", lw=2.5, solid_capstyle="butt")
-            ax.plot([D / 2, xe[-1]], [0, 0], color="black", lw=2.5, solid_capstyle="butt")
+        _inertial_panel(fig, b, xe, ye, I, D)
+        _base_lines((a, b), xe, D)
         return fig
 
     return Figure(["x", "y", "v", "vx", "vy", "I", "arrow"], rows, draw)
+
+
+REL_ERROR_RANGE = (1e-3, 1.0)  # [1] the colour range of Fig. 3's relative error map (0.1 % to 100 %)
+
+
+def fig3_v_error(st: Study, fits: dict) -> Figure | None:
+    """Beside Fig. 3's mean |v|: its relative standard error v_se / |v| over the members (fields.h5's
+    /fields_se/v), on the same window. None for a base case of one member (no standard error)."""
+    base, t = _base_case_map(st)
+    if base is None:
+        return None
+    f = base.merged.fields
+    win = f.sel(y=slice(-1.0, MAP_TOP))
+    v, se = win["v"].values, win["v_se"].values
+    if not np.isfinite(se).any():
+        return None
+    X, Y = np.meshgrid(win["x"].values, win["y"].values)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rel = np.where(v > 0, se / v, np.nan)
+    rows = np.column_stack([X.ravel(), Y.ravel(), v.ravel(), se.ravel(), rel.ravel()]).tolist()
+    D, members = base.D, base.members
+
+    def draw(plt, d):
+        from matplotlib.colors import LogNorm
+
+        grid = _grid_of(d["x"], d["y"])
+        fig, a, b = _map_axes(plt, d)
+        a.set_title(rf"(a) mean $|\mathbf{{v}}|$, {base.name}")
+        b.set_title(rf"(b) relative standard error $v_\mathrm{{se}} / |\mathbf{{v}}|$ ({members} members)")
+        if grid is None:
+            _no_data(a)
+            _no_data(b)
+            return fig
+        xe, ye, (V, R) = _map_planes(d, grid, (a, b), "v", "v_rel_se")
+        if not _speed_panel(fig, a, xe, ye, V):
+            _no_data(a)
+        Rpos = np.where(R > 0, R, np.nan)
+        if np.isfinite(Rpos).any():
+            m = b.pcolormesh(xe, ye, np.ma.masked_invalid(Rpos), cmap="magma", shading="flat",
+                             norm=LogNorm(*REL_ERROR_RANGE))
+            fig.colorbar(m, cax=b.inset_axes([1.03, 0.0, 0.045, 1.0]), label=r"$v_\mathrm{se} / |\mathbf{v}|$")
+        else:
+            _no_data(b)
+        _base_lines((a, b), xe, D)
+        return fig
+
+    return Figure(["x", "y", "v", "v_se", "v_rel_se"], rows, draw)
 
 
 def fig4(st: Study, fits: dict) -> Figure | None:
@@ -515,9 +403,11 @@ def fig6(st: Study, fits: dict) -> Figure | None:
     return Figure(["y", "x_bar", "I"], rows, draw)
 
 
-def _equi_rows(st: Study) -> SweepRows:
-    """equi_inertial.csv over the D sweep; a column a table lacks is NaN."""
-    return sweep_rows(st.d_sweep(), "D", "equi_inertial", ["I_star", "x_bar", *EQUI_COLS], optional=EQUI_COLS)
+def _equi_rows(st: Study, extra=()) -> SweepRows:
+    """equi_inertial.csv over the D sweep: EQUI_COLS, then `extra` (a figure's own error columns, after the
+    columns every equi-inertial figure has always written); a column a table lacks is NaN."""
+    cols = (*EQUI_COLS, *extra)
+    return sweep_rows(st.d_sweep(), "D", "equi_inertial", ["I_star", "x_bar", *cols], optional=cols)
 
 
 def _equi_panel(ax, d, ds, istar, col, err, letter, legend):
@@ -550,10 +440,12 @@ def _legend_from(fig, axes, ds, ax_for_legend):
 
 
 def equi_figure(istars, top, top_err, bottom, bottom_err=None):
-    """The function of a 2-row figure of equi_inertial.csv: `top` (+- top_err) over `bottom`, at each I* of istars."""
+    """The function of a 2-row figure of equi_inertial.csv: `top` (+- top_err) over `bottom` (+- bottom_err), at
+    each I* of istars. An error column not in EQUI_COLS is added to the figure's CSV after them."""
+    extra = tuple(e for e in (top_err, bottom_err) if e is not None and e not in EQUI_COLS)
 
     def make(st: Study, fits: dict) -> Figure | None:
-        sw = _equi_rows(st)
+        sw = _equi_rows(st, extra)
         ds = sw.values
         if not ds:
             return None
@@ -572,8 +464,11 @@ def equi_figure(istars, top, top_err, bottom, bottom_err=None):
     return make
 
 
+FIG9_ERRORS = ("v_hat_r_se", "v_bar_r_se")
+
+
 def fig9(st: Study, fits: dict) -> Figure | None:
-    sw = _equi_rows(st)
+    sw = _equi_rows(st, FIG9_ERRORS)
     ds = sw.values
     if not ds:
         return None
@@ -583,7 +478,7 @@ def fig9(st: Study, fits: dict) -> Figure | None:
         fig, axes = plt.subplots(1, n, figsize=(3.9 * n + 1.2, 4.6))
         for i, istar in enumerate(MAIN_I):
             ax = axes[i]
-            drawn = _equi_panel(ax, d, ds, istar, "v_hat_r", None, chr(ord("a") + i), False)
+            drawn = _equi_panel(ax, d, ds, istar, "v_hat_r", "v_hat_r_se", chr(ord("a") + i), False)
             if not drawn:
                 continue
             # Room for the inset at the top: the main curves use the lower 55 %.
@@ -592,7 +487,7 @@ def fig9(st: Study, fits: dict) -> Figure | None:
             bottom = min(0.0, float(np.nanmin(np.where(m, d["v_hat_r"], np.nan))))
             ax.set_ylim(bottom, bottom + (top - bottom) * 1.85)
             inset = ax.inset_axes([0.2, 0.6, 0.6, 0.36])
-            ok = per_value(inset, d, "D", ds, "x_bar", "v_bar_r", where=m, ms=2.5, lw=0.9)
+            ok = per_value(inset, d, "D", ds, "x_bar", "v_bar_r", "v_bar_r_se", where=m, ms=2.5, lw=0.9)
             inset.set_xlim(-1.1, 1.1)
             inset.tick_params(labelsize=7)
             inset.set_ylabel(TEX["v_bar_r"], fontsize=8, labelpad=1)
@@ -690,87 +585,6 @@ def fig_mu_i(st: Study, fits: dict) -> Figure | None:
         return fig
 
     return Figure(sw.columns, sw.rows, draw)
-
-
-# ---------------------------------------------------------------- clogging ([clog]: merged/avalanches.csv)
-
-
-def _avalanche_cases(st: Study) -> list[tuple[Case, np.ndarray]]:
-    """The D sweep's cases whose merge pooled avalanches (merged/avalanches.csv: member,size), each with its
-    pooled sizes sorted; [] for a study without clogging."""
-    out = []
-    for c in st.d_sweep():
-        t = c.table("avalanches")
-        if t is not None and "size" in t:
-            out.append((c, np.sort(_numbers(t, "size"))))
-    return out
-
-
-def fig_avalanche_sizes(st: Study, fits: dict) -> Figure | None:
-    """The survival function P(S >= s) of the pooled avalanche sizes s per D, log-linear axes (an exponential
-    tail, as in 2-D experiments, is a straight line)."""
-    cases = _avalanche_cases(st)
-    if not cases:
-        return None
-    rows, counts = [], {}
-    for c, s in cases:
-        counts[c.D] = len(s)
-        for k, v in enumerate(s):
-            if k == 0 or v != s[k - 1]:
-                rows.append([c.D, v, (len(s) - k) / len(s)])
-    values = [c.D for c, _ in cases]
-
-    def draw(plt, d):
-        fig, ax = plt.subplots(figsize=(5.0, 3.8))
-        drawn = False
-        for D, col, _ in each_value(values):
-            m = d["D"] == D
-            if m.any():
-                ax.step(d["size"][m], d["survival"][m], where="post", color=col,
-                        label=f"{dlabel(D)} (n = {counts[D]})")
-                drawn = True
-        if not drawn:
-            _no_data(ax)
-        ax.set_yscale("log")
-        ax.set_xlabel("avalanche size $s$ [grains]")
-        ax.set_ylabel(r"$P(S \geq s)$")
-        ax.set_title("avalanche sizes, pooled over members")
-        if drawn:
-            ax.legend(fontsize=8)
-        return fig
-
-    return Figure(["D", "size", "survival"], rows, draw)
-
-
-AVALANCHE_KEYS = ("avalanches", "mean_avalanche_size", "mean_avalanche_size_se", "clogging_probability",
-                  "clogging_probability_se")
-
-
-def fig_mean_avalanche(st: Study, fits: dict) -> Figure | None:
-    """The mean avalanche size <s> +- s.e. against D on a log axis (merged/summary.json's keys; 1/<s> is the
-    clogging probability per grain)."""
-    cases = _avalanche_cases(st)
-    if not cases:
-        return None
-
-    def num(summary, key):
-        v = summary.get(key)
-        return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
-
-    rows = [[c.D, *(num(c.merged.summary, k) for k in AVALANCHE_KEYS)] for c, _ in cases]
-
-    def draw(plt, d):
-        fig, ax = plt.subplots(figsize=(5.0, 3.8))
-        if not _series(ax, d["D"], d["mean_avalanche_size"], d["mean_avalanche_size_se"], colour="k", marker="o",
-                       label=None, logy=True):
-            _no_data(ax)
-        ax.set_yscale("log")
-        ax.set_xlabel(r"orifice width $D$ [d]")
-        ax.set_ylabel(r"mean avalanche size $\langle s \rangle$ [grains]")
-        ax.set_title(r"mean avalanche size ($\pm$ s.e.)")
-        return fig
-
-    return Figure(["D", *AVALANCHE_KEYS], rows, draw)
 
 
 # ---------------------------------------------------------------- the sweeps of other config keys ([study.sweeps])
@@ -951,14 +765,16 @@ FIGURES: list[Declared | PerSweep] = [
     Declared("fig1", "Fig. 1: snapshot of the base case's first member (reinserted grains green).", fig1),
     Declared("fig2", "Fig. 2: outlet velocity profiles v_o(x̄) for each fill height H.", fig2),
     Declared("fig3", "Fig. 3: (a) |v| with streamlines, (b) inertial number I, base case, y ≤ 50.", fig3),
+    Declared("fig3_v_error", "Beside Fig. 3: (a) the mean |v|, (b) its relative standard error over the members "
+             "v_se/|v| (fields.h5's fields_se), base case, y ≤ 50.", fig3_v_error),
     Declared("fig4", "Fig. 4: v_o(x̄) with the fitted self-similar profile, and v̄_o(x̄) = v_o/√(gD), each D.", fig4),
     Declared("fig5", "Fig. 5: v̄(y) at x̄ = 0 for each D, inset y ≤ 5.", fig5),
     Declared("fig6", "Fig. 6: I(x̄) in the central domain at several heights.", fig6),
-    Declared("fig7", "Fig. 7: h_e (± s.e.) and v_e for I = 0.0015, 0.1, 0.3.",
-             equi_figure(MAIN_I, "h_e", "h_e_se", "v_e")),
-    Declared("fig8", "Fig. 8: v̂_e = v_e/√(g h_e) and v̄_e = v_e/√(gD).",
-             equi_figure(MAIN_I, "v_hat_e", None, "v_bar_e")),
-    Declared("fig9", "Fig. 9: v̂_r(x̄) with v̄_r insets.", fig9),
+    Declared("fig7", "Fig. 7: h_e and v_e (± s.e. over members) for I = 0.0015, 0.1, 0.3.",
+             equi_figure(MAIN_I, "h_e", "h_e_se", "v_e", "v_e_se")),
+    Declared("fig8", "Fig. 8: v̂_e = v_e/√(g h_e) and v̄_e = v_e/√(gD) (± s.e. over members).",
+             equi_figure(MAIN_I, "v_hat_e", "v_hat_e_se", "v_bar_e", "v_bar_e_se")),
+    Declared("fig9", "Fig. 9: v̂_r(x̄) with v̄_r insets (± s.e. over members).", fig9),
     Declared("fig10", "Fig. 10: v̂_r at x̄ = 0 against I.", fig10),
     Declared("figS1", "Fig. S1: v̂_r and v̄_r for I = 0.0025, 0.005, 0.01.",
              equi_figure(S1_I, "v_hat_r", None, "v_bar_r")),
@@ -970,6 +786,11 @@ FIGURES: list[Declared | PerSweep] = [
              "studies: the members' avalanches pooled).", fig_avalanche_sizes),
     Declared("fig_mean_avalanche", "Mean avalanche size ⟨s⟩ ± s.e. against D, log axis (clogging studies).",
              fig_mean_avalanche),
+    Declared("fig_avalanche_law", "⟨s⟩ ± s.e. against D (the censored mean: open avalanches counted) with an "
+             "exponential in D, in D² and a power law (D_c − D)^−γ fitted, AIC saying which the data prefer "
+             "(clogging studies; fits.json's avalanche_laws).", fig_avalanche_law),
+    Declared("fig_avalanche_collapse", "P(S ≥ x) against x/⟨s⟩ for every D on one plot: an exponential law "
+             "collapses onto e^(−x/⟨s⟩) (clogging studies).", fig_avalanche_collapse),
     PerSweep("sweep_rate", "Discharge rate ± s.e. against {sweep}, the study's sweep of that key around its base "
              "case.", sweep_rate, _sweep_keys),
     PerSweep("sweep_outlet", "Scaled outlet profile v_o/v_o(0) against x̄ for each value of {sweep} (does the "

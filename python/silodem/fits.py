@@ -11,6 +11,9 @@
   weighted by v_o_se the same way, except that each standard error is floored at the median of the
   profile's: a standard error from two members can be ~0 by chance, and one such bin would pin the curve.
 
+A clogging study's <s>(D) laws (exponential in D, in D^2, power law) are silodem.avalanche_laws's, with the
+same fitting.
+
 Both report chi2/dof and `errors_scaled` = errors x sqrt(max(1, chi2/dof)) (the Birge ratio): when the
 points scatter more than their standard errors say (few members, or a law that does not hold exactly),
 those are the honest uncertainties; the figures quote them.
@@ -189,7 +192,8 @@ def _grid_constants(case) -> tuple[float, float]:
 
 
 def study_fits(study) -> dict:
-    """Both fits for a study: {"beverloo": {...}, "outlet_profile": {"D<D>": {...}}} (JSON-ready)."""
+    """Both fits for a study: {"beverloo": {...}, "outlet_profile": {"D<D>": {...}}} (JSON-ready), and for a
+    clogging study "avalanche_laws" (silodem.avalanche_laws: the three laws of <s>(D) and which the data prefer)."""
     out: dict = {}
     pts = beverloo_points(study)
     g, d = _grid_constants(study.d_sweep()[0]) if study.d_sweep() else (1.0, 1.0)
@@ -214,4 +218,9 @@ def study_fits(study) -> dict:
         "model": "v_o(x_bar) = v_max (1 - x_bar^2)^nu (Janda et al. 2012), bins with |x_bar| < 1 of the y = 0 row",
         "cases": prof,
     }
+    from .avalanche_laws import study_avalanche_laws  # it imports this module's fitting
+
+    laws = study_avalanche_laws(study)
+    if laws is not None:  # a clogging study; any other study's fits.json is what it was
+        out["avalanche_laws"] = laws
     return out

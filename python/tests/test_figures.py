@@ -16,18 +16,20 @@ import numpy as np
 import pytest
 
 import silodem
-from silodem import figures
+from silodem import clog_figures, figures
 from conftest import python_env
 from test_load import parse_csv
 
 EQUI = "D,I_star,x_bar,h_e,h_e_se,v_e,v_e_se,v_hat_e,v_bar_e,v_r,v_hat_r,v_bar_r"
 HEADERS = {
     "fig1": "x,y,r,reinserted", "fig2": "H,x_bar,v_o,v_o_se", "fig3": "x,y,v,vx,vy,I,arrow",
+    "fig3_v_error": "x,y,v,v_se,v_rel_se",
     "fig4": "D,x_bar,v_o,v_o_se,v_bar_o,v_bar_o_se", "fig5": "D,y,v_bar,v,v_se", "fig6": "y,x_bar,I",
-    "fig7": EQUI, "fig8": EQUI, "fig9": EQUI, "fig10": "D,I_star,v_hat_r,v_bar_r", "figS1": EQUI, "figS2": EQUI,
+    "fig7": EQUI, "fig8": EQUI + ",v_hat_e_se,v_bar_e_se", "fig9": EQUI + ",v_hat_r_se,v_bar_r_se",
+    "fig10": "D,I_star,v_hat_r,v_bar_r", "figS1": EQUI, "figS2": EQUI,
     "fig_beverloo": "D,W,W_se,W_fit", "fig_mu_I": "D,I,mu",
 }
-CLOGGING = ("fig_avalanche_sizes", "fig_mean_avalanche")
+CLOGGING = clog_figures.FIGURES
 
 
 def test_every_figure_renders(rendered):
@@ -66,6 +68,19 @@ def test_csvs_hold_the_tables(rendered):
     eq = st["D8-H20"].table("equi_inertial")
     rows = fig7[fig7[:, 0] == 8.0]
     np.testing.assert_allclose(rows[:, 3], eq["h_e"], rtol=1e-9, equal_nan=True)
+    # fig8, fig9: their error bars are the table's standard errors over members.
+    for name, cols in (("fig8", ("v_hat_e_se", "v_bar_e_se")), ("fig9", ("v_hat_r_se", "v_bar_r_se"))):
+        _, f = parse_csv(figs / f"{name}.csv")
+        rows = f[f[:, 0] == 8.0]
+        np.testing.assert_allclose(rows[:, -2:], eq[list(cols)], rtol=1e-9, equal_nan=True, err_msg=name)
+        assert np.isfinite(rows[:, -2:]).any(), name
+    # fig3_v_error: v_se / |v| of the base case's fields_se over the same window as fig3.
+    _, rel = parse_csv(figs / "fig3_v_error.csv")
+    f = st.base().merged.fields.sel(y=slice(-1.0, 50.0))
+    np.testing.assert_allclose(rel[:, 3], f["v_se"].values.ravel(), rtol=1e-9, equal_nan=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        np.testing.assert_allclose(rel[:, 4], rel[:, 3] / rel[:, 2], rtol=1e-9, equal_nan=True)
+    assert np.isfinite(rel[:, 4]).sum() > len(rel) // 4
     # fig3: the base case's bins with -1 <= y <= 50, arrows on the even lattice.
     _, fig3 = parse_csv(figs / "fig3.csv")
     field = st.base().table("field")
