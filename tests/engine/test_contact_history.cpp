@@ -1,7 +1,8 @@
 // Owns: the bookkeeping of the tangential springs (engine/contact_history.hpp): kept by grain ids across a list
 // rebuild and a reordering of memory (bit for bit, signs following the pair's orientation), forgotten for a
 // reinserted grain and for a contact that opened (pairs and walls), restore's refusals; through the Simulation,
-// a forced rebuild every step follows the ordinary schedule.
+// a forced rebuild every step follows the ordinary schedule; the keys' decoding; ContactState's no-op for the
+// viscous law.
 // Not here: the law (test_tangential_spring.cpp), kernels against scalar (tests/kernels).
 #include <gtest/gtest.h>
 
@@ -12,6 +13,7 @@
 
 #include "engine/cell_list.hpp"
 #include "engine/contact_history.hpp"
+#include "engine/contact_state.hpp"
 #include "engine/integrator.hpp"
 #include "kernels/contact_kernel.hpp"
 #include "kernels/kernel_list.hpp"
@@ -145,6 +147,49 @@ TEST(ContactHistory, RestoreRefusesSpringsThatDoNotFit) {
   EXPECT_THROW(h.restore({{{pair_key(2, 2), 0.1, 0.0}}, {}}, 4), std::invalid_argument);
   EXPECT_THROW(h.restore({{}, {{wall_key(7, 0), 0.1, 0.0}}}, 4), std::invalid_argument);
   EXPECT_NO_THROW(h.restore({{{pair_key(0, 3), 0.1, 0.0}}, {{wall_key(3, 0), 0.1, 0.0}}}, 4));
+}
+
+// The keys are built and read in contact_history.hpp alone: what pair_key and wall_key put in, pair_ids and
+// wall_key_grain give back, and a wall key whose grain bits do not fit an id (a corrupt checkpoint) is refused,
+// not read as the id its low bits name.
+TEST(ContactHistory, KeysGiveBackTheirGrains) {
+  const PairIds ids = pair_ids(pair_key(70000, 5));
+  EXPECT_EQ(ids.lo, 5u);
+  EXPECT_EQ(ids.hi, 70000u);
+  EXPECT_EQ(pair_ids(pair_key(5, 70000)).lo, 5u) << "whichever comes first in memory";
+  EXPECT_TRUE(pair_key_has(pair_key(3, 9), 9));
+  EXPECT_FALSE(pair_key_has(pair_key(3, 9), 4));
+  EXPECT_EQ(wall_key_grain(wall_key(123456, 7)), 123456u);
+  ContactHistory h;
+  EXPECT_THROW(h.restore({{}, {{(uint64_t{1} << 40) | wall_key(2, 0), 0.1, 0.0}}}, 4), std::invalid_argument);
+}
+
+// The step's view of the law's state: for the viscous law the rebuild, reinsertion and checkpoint calls keep
+// nothing and the kernels and walls get empty views; for the spring law bind gives each list entry a spring.
+TEST(ContactHistory, ContactStateKeepsStateOnlyForALawWithIt) {
+  SprungPacking s;
+  ContactState viscous(contact_law(make_contact_params(SimConfig{})));
+  ASSERT_EQ(viscous.law(), ContactLaw::kViscous);
+  viscous.bind(s.dp.p, s.nl);
+  EXPECT_EQ(viscous.pairs(1e-4).shear_x, nullptr);
+  EXPECT_EQ(viscous.walls(1e-4).springs, nullptr);
+  EXPECT_TRUE(viscous.saved(s.dp.p, s.nl).pairs.empty());
+  ContactState spring(contact_law(spring_params()));
+  ASSERT_EQ(spring.law(), ContactLaw::kSpring);
+  spring.restore(s.h.state(s.dp.p, s.nl), s.dp.p.size());
+  spring.bind(s.dp.p, s.nl);
+  const PairState pairs = spring.pairs(1e-4);
+  ASSERT_NE(pairs.shear_x, nullptr);
+  EXPECT_EQ(pairs.dt, 1e-4);
+  EXPECT_EQ(spring.walls(1e-4).law, ContactLaw::kSpring);
+  EXPECT_NE(spring.walls(1e-4).springs, nullptr);
+  const std::vector<ShearSpring> want = s.h.state(s.dp.p, s.nl).pairs, got = spring.saved(s.dp.p, s.nl).pairs;
+  ASSERT_GT(want.size(), 50u);
+  ASSERT_EQ(got.size(), want.size()) << "the springs, bound and read back";
+  for (std::size_t q = 0; q < want.size(); ++q) {
+    EXPECT_EQ(got[q].key, want[q].key);
+    EXPECT_EQ(got[q].x, want[q].x);
+  }
 }
 
 // The step pipeline: forcing a rebuild every step (each sorts memory into cells again and moves every spring)
