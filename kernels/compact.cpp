@@ -56,9 +56,11 @@ void contact_forces(const ForceInputs& in, const ContactParams& cp, ContactBlock
     if constexpr (kLaw == ContactLaw::kSpring)
       f = contact_force_history(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j], in.vy[i] - in.vy[j],
                                 w_sum, m_eff, cp.beta_p, cp.mu_p, cp, in.dt, in.shear_x[b.ck[c]], in.shear_y[b.ck[c]]);
-    else
+    else {
+      static_assert(kLaw == ContactLaw::kViscous, "compact.cpp: a contact law without its branch");
       f = contact_force(in.radius[i] + in.radius[j] - dist, nx, ny, in.vx[i] - in.vx[j], in.vy[i] - in.vy[j], w_sum,
                         m_eff, cp.beta_p, cp.mu_p, cp);
+    }
     b.fx[c] = f.fx;
     b.fy[c] = f.fy;
     b.ti[c] = -in.radius[i] * f.t_cross;

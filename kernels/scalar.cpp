@@ -33,8 +33,10 @@ void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
       if constexpr (kLaw == ContactLaw::kSpring)
         f = contact_force_history(delta, nx, ny, vrx, vry, w_sum, m_eff, cp.beta_p, cp.mu_p, cp, s.dt, s.shear_x[k],
                                   s.shear_y[k]);
-      else
+      else {
+        static_assert(kLaw == ContactLaw::kViscous, "scalar.cpp: a contact law without its branch");
         f = contact_force(delta, nx, ny, vrx, vry, w_sum, m_eff, cp.beta_p, cp.mu_p, cp);
+      }
       p.fx[i] += f.fx;
       p.fy[i] += f.fy;
       p.fx[j] -= f.fx;

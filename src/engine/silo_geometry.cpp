@@ -103,6 +103,7 @@ template <ContactLaw kLaw>
                                                         p.mass[i], cp.beta_w, cp.mu_w, cp, s.dt, xi.x, xi.y);
                               add_wall_contact(p, i, f, cx, cy, log);
                             } else {
+                              static_assert(kLaw == ContactLaw::kViscous, "a contact law without its wall branch");
                               const ContactForce f = contact_force(delta, nx, ny, p.vx[i], p.vy[i],
                                                                    p.omega[i] * p.radius[i], p.mass[i], cp.beta_w,
                                                                    cp.mu_w, cp);
