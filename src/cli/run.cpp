@@ -1,17 +1,10 @@
 // Owns: `silodem run [CONFIG] [--out DIR] [--resume DIR] [--set k=v]... [--seed S] [--threads N] [--kernel K]
 // [--stop-at-step S]`: resolving and checking the config (and the checkpoint) before anything is written.
 // One process per run folder (core/folder_lock.hpp). Not here: the run itself (run_driver.cpp), the checkpoint format.
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -26,20 +19,7 @@
 #include "run/signals.hpp"
 
 namespace dem::cli {
-namespace {
-
 namespace fs = std::filesystem;
-
-
-// Temporary files a killed process left behind (write_file_atomic's NAME.tmp.PID); never a result.
-void remove_stale_temporaries(const fs::path& dir) {
-  static const std::regex kTmp(R"(.*\.tmp\.[0-9]+)");
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.is_regular_file(ec) && std::regex_match(e.path().filename().string(), kTmp)) fs::remove(e.path(), ec);
-}
-
-}  // namespace
 
 void register_run(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("run", "Run one silo discharge member from a TOML config, or resume one");
@@ -108,8 +88,7 @@ void register_run(CLI::App& app, Action& action) {
       try {
         const auto summary = run_member(cfg, out, opts, default_observers(cfg));
         std::printf("discharge_rate = %.4g grains per unit time, %.3g particle-steps/s, state_hash %s -> %s\n",
-                    summary["discharge_rate"].get<double>(), summary["particle_steps_per_second"].get<double>(),
-                    summary["state_hash"].get<std::string>().c_str(), out.c_str());
+                    summary.discharge_rate, summary.particle_steps_per_second, summary.state_hash.c_str(), out.c_str());
       } catch (const Interrupted& e) {
         std::fprintf(stderr, "silodem: %s\n", e.what());
         return exit_status_of(e);

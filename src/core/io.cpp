@@ -1,5 +1,5 @@
-// Owns: atomic writes and directory creation with clear errors.
-// Not here: what is written.
+// Owns: atomic writes, directory creation and sync, publishing a folder, sweeping stale temporaries, whole-file
+// reads, each with clear errors. Not here: what is written.
 #include "core/io.hpp"
 
 #include <fcntl.h>
@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <regex>
 
 namespace dem {
 
@@ -46,15 +47,35 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
     throw OutputError(path.string() + ": cannot rename into place: " + std::strerror(err));
   }
   // The rename lives in the directory: sync it too, or a power loss can bring back the old file (or none).
-  const std::filesystem::path parent = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
-  const int dfd = ::open(parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) throw OutputError(parent.string() + ": cannot open directory to sync it: " + std::strerror(errno));
+  sync_directory(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path(),
+                 "after writing " + path.filename().string());
+}
+
+void sync_directory(const std::filesystem::path& dir, std::string_view after) {
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) throw OutputError(dir.string() + ": cannot open directory to sync it: " + std::strerror(errno));
   const int rc = ::fsync(dfd);
   const int err = errno;
   ::close(dfd);
   if (rc != 0 && err != EINVAL && err != EROFS)  // EINVAL/EROFS: a file system without directory sync
-    throw OutputError(parent.string() + ": cannot sync directory after writing " + path.filename().string() + ": " +
-                      std::strerror(err));
+    throw OutputError(dir.string() + ": cannot sync directory " + std::string(after) + ": " + std::strerror(err));
+}
+
+void publish_folder(const std::filesystem::path& tmp, const std::filesystem::path& final_dir, std::string_view what) {
+  std::filesystem::remove_all(final_dir);
+  std::error_code ec;
+  std::filesystem::rename(tmp, final_dir, ec);
+  if (ec) throw OutputError(final_dir.string() + ": cannot rename " + std::string(what) + " into place: " + ec.message());
+  sync_directory(final_dir.parent_path().empty() ? std::filesystem::path(".") : final_dir.parent_path(),
+                 "after renaming " + final_dir.filename().string() + " into place");
+}
+
+void remove_stale_temporaries(const std::filesystem::path& dir) {
+  static const std::regex kTmp(R"(.*\.tmp\.[0-9]+)");
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.is_regular_file(ec) && std::regex_match(e.path().filename().string(), kTmp))
+      std::filesystem::remove(e.path(), ec);
 }
 
 std::optional<std::string> try_read_file(const std::filesystem::path& path, std::string_view what, std::string& error) {

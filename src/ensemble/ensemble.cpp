@@ -25,18 +25,8 @@ EnsembleResult run_ensemble(const SimConfig& base, const fs::path& dir, const En
   const MpiWorld& world = opts.world;
 
   // Rank 0 owns the folder's identity; every rank learns whether it may go on.
-  std::string refusal;
-  if (world.rank == 0) {
-    try {
-      claim_ensemble_folder(base, dir, !world.active);
-    } catch (const std::exception& e) {
-      refusal = e.what();
-    }
-  }
-  if (!mpi_all_ok(refusal.empty())) {
-    if (!refusal.empty()) throw ConfigError(refusal);
-    throw ConfigError(dir.string() + ": refused by rank 0 (see its message)");
-  }
+  all_ranks_agree<ConfigError>(failure_of(world.rank == 0, [&] { claim_ensemble_folder(base, dir, !world.active); }),
+                               dir.string() + ": refused by rank 0 (see its message)");
 
   // This rank's share: members k with k % size == rank (static round robin), minus the finished ones.
   EnsembleResult result;
@@ -56,20 +46,13 @@ EnsembleResult run_ensemble(const SimConfig& base, const fs::path& dir, const En
   if (world.active) label += (label.empty() ? "" : " ") + std::string("rank ") + std::to_string(world.rank);
   ProgressLine progress(label, mine, result.reused, jobs, opts.quiet);
 
-  std::string failure;
-  try {
-    if (world.active) {
+  const std::string failure = failure_of(true, [&] {
+    if (world.active)
       run_in_process(base, dir, todo, opts, progress);
-    } else {
+    else
       run_local(base, dir, todo, jobs, opts, progress);
-    }
-  } catch (const std::exception& e) {
-    failure = e.what();
-  }
-  if (!mpi_all_ok(failure.empty())) {
-    if (!failure.empty()) throw RunError(failure);
-    throw RunError("a member failed on another rank (see its message); rerun to resume");
-  }
+  });
+  all_ranks_agree<RunError>(failure, "a member failed on another rank (see its message); rerun to resume");
   result.computed = static_cast<int>(todo.size());
 
   if (opts.merge && world.rank == 0) {

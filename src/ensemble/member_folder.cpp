@@ -2,9 +2,6 @@
 // Not here: the processes that run members (member_process.cpp), the ensemble folder's identity.
 #include "ensemble/member_folder.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <string>
 
@@ -83,17 +80,7 @@ void publish_member(const fs::path& dir, int k) {
                    ")");
   fs::remove(tmp / kMemberInputFileName);
   fs::remove(tmp / kCheckpointFileName);  // a resume point, not a result
-  const fs::path final_dir = member_dir(dir, k);
-  fs::remove_all(final_dir);  // only an unfinished folder can be here (finished ones are never rerun)
-  std::error_code ec;
-  fs::rename(tmp, final_dir, ec);
-  if (ec) throw OutputError(final_dir.string() + ": cannot rename member into place: " + ec.message());
-  // Make the rename durable before the member counts as finished.
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
+  publish_folder(tmp, member_dir(dir, k), "member");  // durable before the member counts as finished
 }
 
 void drop_member_checkpoint(const fs::path& dir, int k) { fs::remove(member_tmp(dir, k) / kCheckpointFileName); }

@@ -2,16 +2,12 @@
 // start checkpoint from a pile. Not here: the fill loop (run_driver.cpp fill_pile), which members share (study.cpp).
 #include "ensemble/piles.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <mutex>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -34,22 +30,6 @@ constexpr const char* kKeyFileName = "pile.toml";      // the pile's key, as tex
 constexpr const char* kConfigFileName = "config.toml";  // the member config it was filled with (its D is one of many)
 
 fs::path pile_tmp(const fs::path& piles_dir, const std::string& id) { return piles_dir / (id + ".tmp"); }
-
-// Temporary files a killed process left behind (write_file_atomic's NAME.tmp.PID); never a result.
-void remove_stale_temporaries(const fs::path& dir) {
-  static const std::regex kTmp(R"(.*\.tmp\.[0-9]+)");
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.is_regular_file(ec) && std::regex_match(e.path().filename().string(), kTmp)) fs::remove(e.path(), ec);
-}
-
-void fsync_dir(const fs::path& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
-}
 
 // Fills one pile to the end (resuming its tmp folder's checkpoint when it is this pile's) and publishes it.
 void fill_one(const PileJob& job, const fs::path& piles_dir) {
@@ -98,10 +78,7 @@ void fill_one(const PileJob& job, const fs::path& piles_dir) {
   };
   write_file_atomic(tmp / "pile.json", info.dump(2) + "\n");
   remove_stale_temporaries(tmp);
-  fs::remove_all(final_dir);  // only an unfinished folder can be here (finished piles are never refilled)
-  fs::rename(tmp, final_dir, ec);
-  if (ec) throw OutputError(final_dir.string() + ": cannot rename the pile into place: " + ec.message());
-  fsync_dir(piles_dir);
+  publish_folder(tmp, final_dir, "the pile");  // only an unfinished folder can be there: finished piles are kept
 }
 
 }  // namespace
@@ -145,21 +122,14 @@ bool pile_finished(const fs::path& piles_dir, const std::string& id) {
 
 int make_piles(const std::vector<PileJob>& jobs, const fs::path& piles_dir, const PileOptions& opts) {
   const MpiWorld& world = opts.world;
-  std::string failure;
-  std::vector<const PileJob*> todo;
-  try {
-    if (world.rank == 0) ensure_directory(piles_dir);
-  } catch (const std::exception& e) {
-    failure = e.what();
-  }
-  if (!mpi_all_ok(failure.empty())) throw OutputError(failure.empty() ? piles_dir.string() + ": refused by rank 0" : failure);
+  all_ranks_agree<OutputError>(failure_of(world.rank == 0, [&] { ensure_directory(piles_dir); }),
+                               piles_dir.string() + ": refused by rank 0");
   if (!world.active) lock_folder(piles_dir / kLockFileName, "study is filling piles");  // ConfigError: another does
-  try {
+  std::vector<const PileJob*> todo;
+  std::string failure = failure_of(true, [&] {
     for (std::size_t j = world.rank; j < jobs.size(); j += world.size)
       if (!pile_finished(piles_dir, jobs[j].id)) todo.push_back(&jobs[j]);
-  } catch (const std::exception& e) {
-    failure = e.what();
-  }
+  });
   int workers = opts.jobs > 0 ? opts.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (world.active) workers = 1;
   workers = std::max(1, std::min<int>(workers, static_cast<int>(todo.size())));
@@ -203,10 +173,8 @@ int make_piles(const std::vector<PileJob>& jobs, const fs::path& piles_dir, cons
     failure = std::string("stopped by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a stop request") +
               "; filled piles are kept and interrupted fills resume from their checkpoints: rerun the same command";
   }
-  if (!mpi_all_ok(failure.empty())) {
-    if (!failure.empty()) throw RunError("piles: " + failure);
-    throw RunError("piles: a fill failed on another rank (see its message); rerun to resume");
-  }
+  all_ranks_agree<RunError>(failure.empty() ? failure : "piles: " + failure,
+                            "piles: a fill failed on another rank (see its message); rerun to resume");
   return done.load();
 }
 

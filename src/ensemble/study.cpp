@@ -255,16 +255,11 @@ void run_study(const StudyPlan& plan, const fs::path& out, const StudyOptions& o
   const bool root_rank = opts.world.rank == 0;
   const auto cases = plan.cases();
   // Before anything is filled: a case folder of another config is refused now, not after its piles.
-  std::string refusal;
-  if (root_rank) {
-    try {
-      for (const auto& c : cases) check_ensemble_config(plan.case_config(c), out / c.name());
-    } catch (const std::exception& e) {
-      refusal = e.what();
-    }
-  }
-  if (!mpi_all_ok(refusal.empty()))
-    throw ConfigError(refusal.empty() ? out.string() + ": refused by rank 0 (see its message)" : refusal);
+  const auto check_case_folders = [&] {
+    for (const auto& c : cases) check_ensemble_config(plan.case_config(c), out / c.name());
+  };
+  all_ranks_agree<ConfigError>(failure_of(root_rank, check_case_folders),
+                               out.string() + ": refused by rank 0 (see its message)");
   const StudyFills fills = study_fills(plan);
   std::map<std::string, const StudyPile*> pile_by_id;
   int shared = 0, sharing_members = 0;

@@ -254,8 +254,8 @@ class MemberRun {
   }
 
   // The observers' outputs, discharge.csv and summary.json; then the checkpoint (up to MBs per member) is of
-  // no further use. Returns summary.json's content.
-  nlohmann::json finish() {
+  // no further use. Returns the run's summary (summary.json holds it and the observers' keys).
+  RunSummary finish() {
     const RunSummary run = summarize();
     nlohmann::json added = nlohmann::json::object();
     for (auto& o : observers_) o->on_finish(sim_, out_dir_, run, added);
@@ -265,7 +265,7 @@ class MemberRun {
     write_file_atomic(out_dir_ / kSummaryFileName, summary.dump(2) + "\n");
     std::error_code ec;
     std::filesystem::remove(out_dir_ / kCheckpointFileName, ec);
-    return summary;
+    return run;
   }
 
  private:
@@ -334,8 +334,8 @@ int64_t settle_fill(Simulation& sim, bool quiet) {
   return fill_loop(sim, 0, quiet, [](int64_t) {});
 }
 
-nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
-                          std::vector<std::unique_ptr<RunObserver>> observers) {
+RunSummary run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
+                      std::vector<std::unique_ptr<RunObserver>> observers) {
   MemberRun run(cfg, out_dir, opts, std::move(observers));
   run.announce();
   try {

@@ -35,10 +35,11 @@ constexpr double kCheckpointWallSeconds = 600.0;  // [s] interval when run.check
 inline constexpr const char* kRunConfigFileName = "config.toml";    // the resolved config, written first
 inline constexpr const char* kDischargeFileName = "discharge.csv";  // one row per exit
 
-// Runs cfg into out_dir (created); returns summary.json's content. Throws RunError / OutputError, and
-// Interrupted after writing a checkpoint on SIGINT/SIGTERM (when a StopSignalScope is alive).
-nlohmann::json run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
-                          std::vector<std::unique_ptr<RunObserver>> observers);
+// Runs cfg into out_dir (created); returns its summary (out_dir/summary.json holds it and the keys the observers
+// add). Throws RunError / OutputError, and Interrupted after writing a checkpoint on SIGINT/SIGTERM (when a
+// StopSignalScope is alive).
+RunSummary run_member(const SimConfig& cfg, const std::filesystem::path& out_dir, const RunOptions& opts,
+                      std::vector<std::unique_ptr<RunObserver>> observers);
 
 // A study's shared fill (ensemble/piles.cpp): the fill phase of run_member for cfg, with its checkpoints in
 // work_dir/checkpoint.bin (resumable: opts.resume), its guards and stop requests (Interrupted), then the settled

@@ -60,7 +60,8 @@ nlohmann::json run_plain(const SimConfig& cfg, const fs::path& dir, const Checkp
   o.quiet = true;
   o.resume = resume;
   o.stop_at_step = stop_at;
-  return run_member(cfg, dir, o, {});
+  run_member(cfg, dir, o, {});
+  return nlohmann::json::parse(read_file(dir / kSummaryFileName));  // with the keys the observers added
 }
 
 // The rows of a CSV file as numbers (header dropped).

@@ -72,7 +72,8 @@ nlohmann::json run_quiet(const SimConfig& cfg, const fs::path& dir, const Checkp
   o.quiet = true;
   o.resume = &from;
   o.stop_at_step = stop_at;
-  return run_member(cfg, dir, o, default_observers(cfg));
+  run_member(cfg, dir, o, default_observers(cfg));
+  return test::read_json(dir / kSummaryFileName);  // with the keys the observers added
 }
 
 struct Case {

@@ -9,6 +9,7 @@
 
 #include "cli/default_observers.hpp"
 #include "core/config.hpp"
+#include "core/io.hpp"
 #include "run/checkpoint.hpp"
 #include "run/run_driver.hpp"
 
@@ -39,14 +40,16 @@ inline SimConfig small_silo(const std::string& kernel = "scalar", int64_t thread
   return cfg;
 }
 
-// run_member with progress off and the default observers; stop_at >= 0 stops there with a checkpoint.
+// run_member with progress off and the default observers; stop_at >= 0 stops there with a checkpoint. Returns
+// the run's summary.json.
 inline nlohmann::json run_quiet(const SimConfig& cfg, const std::filesystem::path& dir,
                                 const CheckpointData* resume = nullptr, int64_t stop_at = -1) {
   RunOptions o;
   o.quiet = true;
   o.resume = resume;
   o.stop_at_step = stop_at;
-  return run_member(cfg, dir, o, default_observers(cfg));
+  run_member(cfg, dir, o, default_observers(cfg));
+  return nlohmann::json::parse(read_file(dir / kSummaryFileName));  // with the keys the observers added
 }
 
 }  // namespace dem::test
