@@ -25,7 +25,7 @@ struct ClogState {
 
   bool clogged() const { return !clogs.empty() && clogs.back().end_step < 0; }
 
-  // The checkpoint's description of this state, in the style of checkpoint.cpp's walk_checkpoint: V has
+  // The checkpoint's description of this state, in the style of CheckpointData::walk (checkpoint.cpp): V has
   // value(name, T&) and list(name, std::vector<E>&, min bytes per entry, each).
   template <class V>
   void walk(V& v) {
