@@ -4,8 +4,9 @@
 
 The same as `python3 -m silodem.figures DIR --only fig_avalanche_sizes --only fig_mean_avalanche --only
 fig_avalanche_law --only fig_avalanche_collapse` (and `silodem figures` / `silodem report` draw them too, for any
-study whose cases pooled avalanches): DIR/figures/<name>.csv, .png and .pdf, and fits.json (its avalanche_laws). Exit status 2 for a folder that is not a study or has no case with merged/avalanches.csv, 1 when
-matplotlib is missing (the CSVs are written all the same).
+study whose cases pooled avalanches): DIR/figures/<name>.csv, .png and .pdf, and fits.json (its avalanche_laws).
+Exit status 2 for a folder that is not a study or has no case with merged/avalanches.csv, 1 when matplotlib is
+missing (the CSVs are written all the same).
 """
 
 from __future__ import annotations

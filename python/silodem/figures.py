@@ -138,15 +138,22 @@ def _base_case_map(st: Study):
     return (base, t) if len(t) else (None, None)
 
 
-def _map_axes(plt, d):
-    """Two map panels side by side, sized to the window of the rows d (x, y), labelled; returns (fig, a, b)."""
+def _map_axes(plt, d, title_a: str, title_b: str):
+    """Two map panels side by side, sized to the window of the rows d (x, y), labelled and titled, and the grid
+    the rows lie on: (fig, a, b, grid); grid None (both panels say "no data") when the rows are not one."""
+    grid = _grid_of(d["x"], d["y"])
     ratio = (np.ptp(d["y"]) + 1) / (np.ptp(d["x"]) + 1) if len(d["x"]) else 1.0
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, float(np.clip(4.0 * ratio + 0.9, 3.5, 12))))
     for ax in (a, b):
         ax.set_xlabel(TEX["x"])
         ax.set_ylabel(TEX["y"])
         ax.grid(False)
-    return fig, a, b
+    a.set_title(title_a)
+    b.set_title(title_b)
+    if grid is None:
+        _no_data(a)
+        _no_data(b)
+    return fig, a, b, grid
 
 
 def _map_planes(d, grid, axes, *cols):
@@ -216,13 +223,9 @@ def fig3(st: Study, fits: dict) -> Figure | None:
     D = base.D
 
     def draw(plt, d):
-        grid = _grid_of(d["x"], d["y"])
-        fig, a, b = _map_axes(plt, d)
-        a.set_title(rf"(a) $|\mathbf{{v}}|$ and streamlines, {base.name}")
-        b.set_title(r"(b) inertial number $I$")
+        fig, a, b, grid = _map_axes(plt, d, rf"(a) $|\mathbf{{v}}|$ and streamlines, {base.name}",
+                                    r"(b) inertial number $I$")
         if grid is None:
-            _no_data(a)
-            _no_data(b)
             return fig
         xs, ys = grid[0], grid[1]
         xe, ye, (V, VX, VY, I) = _map_planes(d, grid, (a, b), "v", "vx", "vy", "I")
@@ -265,13 +268,9 @@ def fig3_v_error(st: Study, fits: dict) -> Figure | None:
     def draw(plt, d):
         from matplotlib.colors import LogNorm
 
-        grid = _grid_of(d["x"], d["y"])
-        fig, a, b = _map_axes(plt, d)
-        a.set_title(rf"(a) mean $|\mathbf{{v}}|$, {base.name}")
-        b.set_title(rf"(b) relative standard error $v_\mathrm{{se}} / |\mathbf{{v}}|$ ({members} members)")
+        fig, a, b, grid = _map_axes(plt, d, rf"(a) mean $|\mathbf{{v}}|$, {base.name}", r"(b) relative standard "
+                                    rf"error $v_\mathrm{{se}} / |\mathbf{{v}}|$ ({members} members)")
         if grid is None:
-            _no_data(a)
-            _no_data(b)
             return fig
         xe, ye, (V, R) = _map_planes(d, grid, (a, b), "v", "v_rel_se")
         if not _speed_panel(fig, a, xe, ye, V):
