@@ -1,5 +1,5 @@
 # Owns: the laws of the mean avalanche size <s>(D) of a clogging study, their fits and which the data prefer.
-# Not here: the curve_fit wrapper and FitResult (fits.py), the figures (avalanche_figures.py).
+# Not here: the curve_fit wrapper and FitResult (fits.py), the figures (figures/clogging.py).
 """Three laws of the mean avalanche size <s> against the orifice width D, fitted with their standard errors:
 
 - ``exp_D``:  <s> = A exp(a D)               (an exponential in D)

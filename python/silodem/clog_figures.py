@@ -1,5 +1,5 @@
 # Owns: `python3 -m silodem.clog_figures DIR`, a thin command drawing only the clogging figures of a study.
-# Not here: the figures themselves (avalanche_figures.py, declared in figures.py's FIGURES).
+# Not here: the figures themselves (figures/clogging.py, declared in figures/__init__.py's FIGURES).
 """The clogging figures of a study folder (configs/clogging.toml): `python3 -m silodem.clog_figures DIR`.
 
 The same as `python3 -m silodem.figures DIR --only fig_avalanche_sizes --only fig_mean_avalanche --only

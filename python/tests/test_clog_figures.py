@@ -1,4 +1,4 @@
-# Owns: tests of the clogging figures (figures.py's fig_avalanche_sizes, fig_mean_avalanche) and the thin
+# Owns: tests of the clogging figures (figures/clogging.py's fig_avalanche_sizes, fig_mean_avalanche) and the thin
 # `python3 -m silodem.clog_figures` command, on the tiny study given pooled avalanches by hand.
 # Not here: the pooling itself (tests/run/test_clogging.cpp), the paper's figures (test_figures.py).
 import json

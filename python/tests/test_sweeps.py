@@ -1,6 +1,6 @@
 # Owns: tests of silodem.sweeps on a real tiny sweep study (a mu_p sweep made by the silodem binary once per module):
 # the swept key as a dimension, every variable equal to its case's files, the fallback without study.json, skips; the
-# sweep figures (figures.py's PerSweep declarations) against the loader, and in the report.
+# sweep figures (figures/sweeps.py, PerSweep declarations) against the loader, and in the report.
 # Not here: the study's D and H cases (test_load.py), the C++ side of the sweeps (tests/ensemble/test_sweeps.cpp).
 from __future__ import annotations
 

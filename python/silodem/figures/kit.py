@@ -1,6 +1,6 @@
 # Owns: what every figure family draws with: the paper's notation, a Figure (its CSV rows and how to draw them),
 # a sweep's rows, the series/error-bar helpers, the colours and markers, the style, the atomic file write.
-# Not here: the figures themselves (figures.py, avalanche_figures.py) and the driver (figures.render).
+# Not here: the figures themselves (paper.py, maps.py, sweeps.py, clogging.py), the driver (__init__.py).
 """The kit of silodem's figures: Figure, sweep_rows, _series / per_value / each_value, labels, write_atomic."""
 
 from __future__ import annotations
@@ -13,10 +13,12 @@ from typing import BinaryIO, Callable
 
 import numpy as np
 
-from .data import Case
-from .errors import OutputWriteError
+from ..data import Case
+from ..errors import OutputWriteError
 
 DPI = 150
+MATCH_TOL = 1e-6      # [1] tolerance when a figure selects rows by I* or x_bar (values are decimal)
+CENTRELINE_TOP = 60.0  # [d] Fig. 5's y range (and the sweeps' centreline figures')
 
 # The paper's notation (mathtext).
 XBAR = r"$\bar{x}$"

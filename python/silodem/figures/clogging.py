@@ -1,6 +1,6 @@
 # Owns: the clogging study's figures: the avalanche size distribution per D, the mean size against D, the three
 # laws of <s>(D) fitted to it, the distributions scaled by their means. Not here: the fits (avalanche_laws.py),
-# the driver and the declarations (figures.py's render and FIGURES), the thin command (clog_figures.py).
+# the driver and the declarations (figures/__init__.py's render and FIGURES), the thin command (clog_figures.py).
 """The clogging figures (studies whose merges pooled avalanches, [clog] enabled: merged/avalanches.csv)."""
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
-from .avalanche_laws import LAWS, avalanche_points, law_value
-from .data import Case, Study
-from .figure_kit import Figure, _no_data, _numbers, _series, dlabel, each_value
+from ..avalanche_laws import LAWS, avalanche_points, law_value
+from ..data import Case, Study
+from .kit import Figure, _no_data, _numbers, _series, dlabel, each_value
 
 LAW_STYLE = {"exp_D": ("tab:blue", "--"), "exp_D2": ("tab:red", "-"), "power": ("tab:green", ":")}
 LAW_TEX = {"exp_D": r"$A\,e^{aD}$", "exp_D2": r"$A\,e^{bD^2}$", "power": r"$A\,(D_c - D)^{-\gamma}$"}
