@@ -43,21 +43,15 @@ std::vector<std::vector<double>*> DerivedFields::named_arrays() {
   return out;
 }
 
-DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params) {
-  using S = CgAccumulators;
-  DerivedFields f;
+namespace {
+
+using S = CgAccumulators;
+
+// Pass 1: counts, trust, mean velocity (the bilinear mean field of pass 2 needs every bin's mean first).
+void mean_velocity_pass(const CgAccumulators& acc, const FieldParams& params, DerivedFields& f) {
   const BinGrid& g = acc.grid;
-  f.grid = g;
-  f.samples = acc.samples;
-  const std::size_t nb = g.size();
-  for (auto* vec : {&f.n_samples, &f.trusted, &f.phi, &f.vx, &f.vy, &f.v, &f.sc_xx, &f.sc_xy, &f.sc_yx, &f.sc_yy,
-                    &f.ss_xx, &f.ss_xy, &f.ss_yy, &f.s_xx, &f.s_xy, &f.s_yx, &f.s_yy, &f.P, &f.tau, &f.mu,
-                    &f.dvx_dx, &f.dvx_dy, &f.dvy_dx, &f.dvy_dy, &f.gammadot, &f.I, &f.T})
-    vec->assign(nb, kNaN);
   const double samples = static_cast<double>(acc.samples);
   const double min_n = static_cast<double>(params.min_samples);
-
-  // Pass 1: counts, trust, mean velocity (the bilinear mean field needs every bin's mean first).
   for (int iy = 0; iy < g.ny; ++iy)
     for (int ix = 0; ix < g.nx; ++ix) {
       const std::size_t b = g.index(ix, iy);
@@ -71,8 +65,47 @@ DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params
       f.vy[b] = acc.sum(S::kUy, b) / n;
       f.v[b] = std::hypot(f.vx[b], f.vy[b]);
     }
+}
 
-  // Pass 2: stresses.
+// sum m u'u' of bin (ix, iy) against the bilinear mean field (see cg_accumulators.hpp): xx, xy, yy. A node
+// outside the grid or untrusted takes this bin's own mean: constant extrapolation, which keeps the sums exact.
+void streaming_sums(const CgAccumulators& acc, const DerivedFields& f, int ix, int iy, double& xx, double& xy,
+                    double& yy) {
+  const BinGrid& g = acc.grid;
+  const std::size_t b = g.index(ix, iy);
+  xx = acc.sum(S::kMuxux, b);
+  xy = acc.sum(S::kMuxuy, b);
+  yy = acc.sum(S::kMuyuy, b);
+  for (int q = 0; q < 4; ++q) {
+    const double* w = acc.quad_of(b) + q * kQuadPerQuadrant;
+    double nvx[4], nvy[4];
+    for (int a = 0; a < 4; ++a) {
+      const int jx = ix + quad_node_dx(q, a), jy = iy + quad_node_dy(q, a);
+      const bool in = jx >= 0 && jx < g.nx && jy >= 0 && jy < g.ny && f.trusted[g.index(jx, jy)] > 0.0;
+      const std::size_t nbin = in ? g.index(jx, jy) : b;
+      nvx[a] = f.vx[nbin];
+      nvy[a] = f.vy[nbin];
+    }
+    for (int a = 0; a < 4; ++a) {
+      const double px = w[kQuadPairs + 2 * a], py = w[kQuadPairs + 2 * a + 1];
+      xx -= 2.0 * px * nvx[a];
+      yy -= 2.0 * py * nvy[a];
+      xy -= px * nvy[a] + nvx[a] * py;
+    }
+    for (int k = 0; k < kQuadPairs; ++k) {
+      const int a = kQuadPairNodes[k][0], c = kQuadPairNodes[k][1];
+      const double m = a == c ? w[k] : 2.0 * w[k];  // off-diagonal pairs appear twice in sum_ab
+      xx += m * nvx[a] * nvx[c];
+      yy += m * nvy[a] * nvy[c];
+      xy += 0.5 * m * (nvx[a] * nvy[c] + nvx[c] * nvy[a]);
+    }
+  }
+}
+
+// Pass 2: area fraction, collisional and streaming stresses, P, tau, mu, T.
+void stress_pass(const CgAccumulators& acc, DerivedFields& f) {
+  const BinGrid& g = acc.grid;
+  const double samples = static_cast<double>(acc.samples);
   for (int iy = 0; iy < g.ny; ++iy)
     for (int ix = 0; ix < g.nx; ++ix) {
       const std::size_t b = g.index(ix, iy);
@@ -83,33 +116,8 @@ DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params
       f.sc_xy[b] = acc.sum(S::kCxy, b) / at;
       f.sc_yx[b] = acc.sum(S::kCyx, b) / at;
       f.sc_yy[b] = acc.sum(S::kCyy, b) / at;
-      // sum m u'u' against the bilinear mean field (see cg_accumulators.hpp). A node outside the grid or
-      // untrusted takes this bin's own mean: constant extrapolation, which keeps the sums exact.
-      double xx = acc.sum(S::kMuxux, b), xy = acc.sum(S::kMuxuy, b), yy = acc.sum(S::kMuyuy, b);
-      for (int q = 0; q < 4; ++q) {
-        const double* w = acc.quad_of(b) + q * kQuadPerQuadrant;
-        double nvx[4], nvy[4];
-        for (int a = 0; a < 4; ++a) {
-          const int jx = ix + quad_node_dx(q, a), jy = iy + quad_node_dy(q, a);
-          const bool in = jx >= 0 && jx < g.nx && jy >= 0 && jy < g.ny && f.trusted[g.index(jx, jy)] > 0.0;
-          const std::size_t nbin = in ? g.index(jx, jy) : b;
-          nvx[a] = f.vx[nbin];
-          nvy[a] = f.vy[nbin];
-        }
-        for (int a = 0; a < 4; ++a) {
-          const double px = w[kQuadPairs + 2 * a], py = w[kQuadPairs + 2 * a + 1];
-          xx -= 2.0 * px * nvx[a];
-          yy -= 2.0 * py * nvy[a];
-          xy -= px * nvy[a] + nvx[a] * py;
-        }
-        for (int k = 0; k < kQuadPairs; ++k) {
-          const int a = kQuadPairNodes[k][0], c = kQuadPairNodes[k][1];
-          const double m = a == c ? w[k] : 2.0 * w[k];  // off-diagonal pairs appear twice in sum_ab
-          xx += m * nvx[a] * nvx[c];
-          yy += m * nvy[a] * nvy[c];
-          xy += 0.5 * m * (nvx[a] * nvy[c] + nvx[c] * nvy[a]);
-        }
-      }
+      double xx, xy, yy;
+      streaming_sums(acc, f, ix, iy, xx, xy, yy);
       f.ss_xx[b] = xx / at;
       f.ss_xy[b] = xy / at;
       f.ss_yy[b] = yy / at;
@@ -123,8 +131,10 @@ DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params
       f.tau[b] = std::hypot(0.5 * (f.s_xx[b] - f.s_yy[b]), sym_xy);
       if (f.P[b] > 0.0) f.mu[b] = f.tau[b] / f.P[b];
     }
+}
 
-  // Pass 3: gradients over trusted bins only, shear rate, inertial number.
+// Pass 3: gradients over trusted bins only, shear rate, inertial number.
+void gradient_pass(const BinGrid& g, const FieldParams& params, DerivedFields& f) {
   const std::ptrdiff_t sx = 1, sy = g.nx;
   for (int iy = 0; iy < g.ny; ++iy)
     for (int ix = 0; ix < g.nx; ++ix) {
@@ -138,6 +148,18 @@ DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params
       f.gammadot[b] = std::hypot(f.dvx_dx[b] - f.dvy_dy[b], f.dvx_dy[b] + f.dvy_dx[b]);
       if (f.P[b] > 0.0) f.I[b] = f.gammadot[b] * params.diameter / std::sqrt(f.P[b] / params.density);
     }
+}
+
+}  // namespace
+
+DerivedFields derive_fields(const CgAccumulators& acc, const FieldParams& params) {
+  DerivedFields f;
+  f.grid = acc.grid;
+  f.samples = acc.samples;
+  for (auto* vec : f.named_arrays()) vec->assign(acc.grid.size(), kNaN);
+  mean_velocity_pass(acc, params, f);
+  stress_pass(acc, f);
+  gradient_pass(acc.grid, params, f);
   return f;
 }
 
