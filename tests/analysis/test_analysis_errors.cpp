@@ -23,9 +23,9 @@ struct Visit {
 
 // A member of `samples` samples on a W = 12, D = 4 grid (bins of 1, centres on integers), each sample one grain at
 // every visit.
-StoredFields member(int samples, std::initializer_list<Visit> visits) {
+StoredFields member(int samples, std::initializer_list<Visit> visits, double y_top = 6.0) {
   StoredFields st;
-  st.acc.reset(BinGrid::make(1.0, 12.0, 4.0, 1.0, 6.0));
+  st.acc.reset(BinGrid::make(1.0, 12.0, 4.0, 1.0, y_top));
   for (int s = 0; s < samples; ++s)
     for (const Visit& v : visits) st.acc.add_grain(v.x, v.y, v.ux, 0.0, 0.45, 1.0);
   st.acc.samples = samples;
@@ -74,6 +74,27 @@ TEST(FieldErrors, ThreeMemberStandardErrorsEqualTheHandComputedOnes) {
   for (int k = 0; k < 3; ++k) fs::remove_all(dir / ("member-" + std::to_string(k)));
   analyze_directory(dir / "merged");
   EXPECT_TRUE(read_file(dir / "merged" / "fields.h5") == h5);
+  fs::remove_all(dir);
+}
+
+// Members differ in their top row (their fill heights): a member's grid that stops below a bin counts as missing
+// there. Bin (0, 5): members 0 and 1 (ux = 1, 3: se 1); member 2's grid ends at y = 3.
+TEST(FieldErrors, AMemberWhoseGridEndsBelowABinDoesNotCountThere) {
+  const fs::path dir = test::fresh_dir("field_errors_heights");
+  const StoredFields m[3] = {member(10, {{0, 5, 1.0}, {0, 1, 1.0}}), member(10, {{0, 5, 3.0}, {0, 1, 2.0}}),
+                             member(10, {{0, 1, 6.0}}, 3.0)};
+  ASSERT_LT(m[2].acc.grid.ny, m[0].acc.grid.ny);
+  for (int k = 0; k < 3; ++k) {
+    const fs::path md = dir / ("member-" + std::to_string(k));
+    write_analysis_outputs(md, m[k]);
+    write_file_atomic(md / "summary.json", R"({"discharge_rate": 1.0})");
+  }
+  analyze_directory(dir);
+  const StoredFields merged = read_fields_h5(dir / "merged" / "fields.h5");
+  const BinGrid& g = merged.acc.grid;
+  ASSERT_EQ(g.ny, m[0].acc.grid.ny);
+  EXPECT_NEAR(at(merged.field_se->v, g, 0, 5), 1.0, 1e-12);
+  EXPECT_NEAR(at(merged.field_se->v, g, 0, 1), std::sqrt(7.0 / 3.0), 1e-12);  // 1, 2, 6: sd^2 = 7, se = sqrt(7/3)
   fs::remove_all(dir);
 }
 
