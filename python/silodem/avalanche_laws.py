@@ -93,8 +93,9 @@ def fit_law(law: str, D, s, s_se) -> FitResult:
     """Fits one law of LAWS to ln s with sigma = s_se / s (NaN s.e.: unweighted, errors NaN)."""
     spec = LAWS[law]
     names = spec["params"]
-    if len(D) < 2:
-        return _nan_result(names, len(D), f"{law}: {len(D)} orifice width(s) with a mean avalanche size")
+    if len(D) < len(names):
+        return _nan_result(names, len(D), f"{law}: {len(D)} orifice width(s) with a mean avalanche size, "
+                                          f"{len(names)} parameters")
     ln_s = np.log(s)
     sigma = s_se / s if s_se is not None else None
     w = 1.0 / sigma**2 if sigma is not None and np.all(np.isfinite(sigma)) and np.all(sigma > 0) else np.ones_like(D)

@@ -132,13 +132,13 @@ def fig_mean_avalanche(st: Study, fits: dict) -> Figure | None:
 def _law_label(law: str, fit: dict, laws: dict) -> str:
     """The legend entry of one fitted law: its form, chi^2/dof, dAIC, and whether the data prefer it."""
     txt = LAW_TEX[law]
+    if fit.get("dof", 0) <= 0:
+        return txt + ": not ranked (no degree of freedom)"
     if fit.get("weighted") and fit.get("chi2") is not None:
         txt += rf": $\chi^2$ = {fit['chi2']:.2f} ({fit['dof']} dof)"
     da = (laws.get("delta_aic") or {}).get(law)
     if da is not None:
         txt += " (preferred)" if laws.get("preferred") == law else rf", $\Delta$AIC = {da:.1f}"
-    elif fit.get("dof", 0) <= 0:
-        txt += " (not ranked: no dof)"
     return txt
 
 
