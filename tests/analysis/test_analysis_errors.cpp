@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <span>
 
 #include "analysis/ensemble_merge.hpp"
 #include "analysis/run_outputs.hpp"
@@ -34,6 +35,17 @@ StoredFields member(int samples, std::initializer_list<Visit> visits, double y_t
   return st;
 }
 
+// The members written as member-<k>/ folders of dir, merged as `silodem analyze dir` does; the merged fields.h5.
+StoredFields merge_on_disk(const fs::path& dir, std::span<const StoredFields> members) {
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const fs::path md = dir / ("member-" + std::to_string(k));
+    write_analysis_outputs(md, members[k]);
+    write_file_atomic(md / "summary.json", R"({"discharge_rate": 1.0})");
+  }
+  analyze_directory(dir);
+  return read_fields_h5(dir / "merged" / "fields.h5");
+}
+
 double at(const std::vector<double>& f, const BinGrid& g, double x, double y) {
   return f[g.index(g.column_of(x), g.row_of(y))];
 }
@@ -49,13 +61,7 @@ TEST(FieldErrors, ThreeMemberStandardErrorsEqualTheHandComputedOnes) {
   const fs::path dir = test::fresh_dir("field_errors");
   const StoredFields m[3] = {member(10, {{0, 2, 1.0}, {3, 2, 1.0}}), member(30, {{0, 2, 2.0}, {3, 2, 3.0}}),
                              member(20, {{0, 2, 4.0}, {-3, 4, 5.0}})};
-  for (int k = 0; k < 3; ++k) {
-    const fs::path md = dir / ("member-" + std::to_string(k));
-    write_analysis_outputs(md, m[k]);
-    write_file_atomic(md / "summary.json", R"({"discharge_rate": 1.0})");
-  }
-  analyze_directory(dir);
-  const StoredFields merged = read_fields_h5(dir / "merged" / "fields.h5");
+  const StoredFields merged = merge_on_disk(dir, m);
   ASSERT_TRUE(merged.field_se.has_value());
   const DerivedFields& se = *merged.field_se;
   const BinGrid& g = merged.acc.grid;
@@ -84,13 +90,7 @@ TEST(FieldErrors, AMemberWhoseGridEndsBelowABinDoesNotCountThere) {
   const StoredFields m[3] = {member(10, {{0, 5, 1.0}, {0, 1, 1.0}}), member(10, {{0, 5, 3.0}, {0, 1, 2.0}}),
                              member(10, {{0, 1, 6.0}}, 3.0)};
   ASSERT_LT(m[2].acc.grid.ny, m[0].acc.grid.ny);
-  for (int k = 0; k < 3; ++k) {
-    const fs::path md = dir / ("member-" + std::to_string(k));
-    write_analysis_outputs(md, m[k]);
-    write_file_atomic(md / "summary.json", R"({"discharge_rate": 1.0})");
-  }
-  analyze_directory(dir);
-  const StoredFields merged = read_fields_h5(dir / "merged" / "fields.h5");
+  const StoredFields merged = merge_on_disk(dir, m);
   const BinGrid& g = merged.acc.grid;
   ASSERT_EQ(g.ny, m[0].acc.grid.ny);
   EXPECT_NEAR(at(merged.field_se->v, g, 0, 5), 1.0, 1e-12);
