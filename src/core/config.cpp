@@ -4,6 +4,7 @@
 #include "core/config_keys.hpp"
 
 #include "core/damping.hpp"
+#include "core/particle_sizes.hpp"
 
 #include "core/io.hpp"
 
@@ -56,6 +57,23 @@ const std::vector<KeySpec>& key_table() {
        "largest diameter"},
       {"particles.density", &SimConfig::particles_density, 1e-6, 1e6, "rho",
        "grain density per unit area"},
+      {"particles.distribution", &SimConfig::particles_distribution, 0, 0, "name",
+       "grain sizes: \"uniform\" in [diameter_min, diameter_max], \"bidisperse\" (diameter_small, diameter_large, "
+       "fraction_small), \"gaussian\" (gaussian_mean, gaussian_sd, truncated to [diameter_min, diameter_max]) or "
+       "\"monodisperse\" (diameter); bidisperse and monodisperse set diameter_min/max to their extremes"},
+      {"particles.diameter_small", &SimConfig::particles_diameter_small, 0.1, 10.0, "d",
+       "bidisperse: the small diameter (below diameter_large)"},
+      {"particles.diameter_large", &SimConfig::particles_diameter_large, 0.1, 10.0, "d",
+       "bidisperse: the large diameter, the largest grain (cell size, contact cutoffs, fill lattice)"},
+      {"particles.fraction_small", &SimConfig::particles_fraction_small, 0.0, 1.0, "1",
+       "bidisperse: number fraction of small grains (each grain small with this probability)"},
+      {"particles.gaussian_mean", &SimConfig::particles_gaussian_mean, 0.1, 10.0, "d",
+       "gaussian: mean of the normal distribution before truncation"},
+      {"particles.gaussian_sd", &SimConfig::particles_gaussian_sd, 0.0, 10.0, "d",
+       "gaussian: standard deviation before truncation (> 0); draws outside [diameter_min, diameter_max] are "
+       "redrawn"},
+      {"particles.diameter", &SimConfig::particles_diameter, 0.1, 10.0, "d",
+       "monodisperse: every grain's diameter"},
       {"contact.k_n", &SimConfig::contact_k_n, 1.0, 1e12, "rho g d",
        "normal spring stiffness (linear spring-dashpot, no tangential spring)"},
       {"contact.e_p", &SimConfig::contact_e_p, 1e-3, 1.0, "1",
@@ -258,6 +276,10 @@ SimConfig parse_config(const std::string& text, const std::string& source_name) 
   }
   SimConfig cfg;
   apply_table(cfg, root, source_name);
+  std::vector<std::string> given_particle_keys;  // bidisperse and monodisperse derive diameter_min/max
+  if (const toml::table* t = root["particles"].as_table())
+    for (const auto& [key, value] : *t) given_particle_keys.push_back("particles." + std::string(key.str()));
+  resolve_particle_sizes(cfg, given_particle_keys, source_name + ": ");
   cfg.validate();
   return cfg;
 }
@@ -325,10 +347,11 @@ void apply_override(SimConfig& cfg, const std::string& assignment) {
     throw ConfigError("--set: key '" + key + "': value '" + assignment.substr(eq + 1) + "' is not a TOML value");
   }
   assign(cfg, *spec, *t.get("v"), "--set");
+  resolve_particle_sizes(cfg, {key}, "--set: ");
 }
 
 double SimConfig::collision_time_smallest_pair() const {
-  const double d = particles_diameter_min;
+  const double d = min_diameter(*this);
   const double m = particles_density * std::numbers::pi * d * d / 4.0;
   auto tc = [&](double m_eff, double e) {
     const double eta = 2.0 * damping_beta(e) * std::sqrt(m_eff * contact_k_n);  // contact_model.hpp's eta_n
@@ -339,13 +362,14 @@ double SimConfig::collision_time_smallest_pair() const {
 
 double SimConfig::tangential_period_smallest_pair() const {
   if (!(contact_k_t > 0.0)) return std::numeric_limits<double>::infinity();
-  const double d = particles_diameter_min;
+  const double d = min_diameter(*this);
   const double m = particles_density * std::numbers::pi * d * d / 4.0;
   const double m_t = 0.5 * m / 3.0;  // pair m_eff = m/2; the contact point also turns each disk (J = m r^2/2)
   return 2.0 * std::numbers::pi * std::sqrt(m_t / contact_k_t);
 }
 
 void SimConfig::validate() const {
+  validate_particle_sizes(*this);  // first: its messages name the distribution's own keys
   if (particles_diameter_min > particles_diameter_max)
     throw ConfigError("particles.diameter_min: " + std::to_string(particles_diameter_min) +
                       " exceeds particles.diameter_max " + std::to_string(particles_diameter_max));

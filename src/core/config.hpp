@@ -22,6 +22,16 @@ struct SimConfig {
   double particles_diameter_min = 0.9;  // [d] diameters uniform in [min, max]
   double particles_diameter_max = 1.1;
   double particles_density = 1.0;     // rho [per unit area]
+  // particles.distribution (core/particle_sizes.hpp): "uniform" in [diameter_min, diameter_max], "bidisperse",
+  // "gaussian" (truncated to [diameter_min, diameter_max]) or "monodisperse". Bidisperse and monodisperse set
+  // diameter_min/max to their smallest and largest diameter when the config is read.
+  std::string particles_distribution = "uniform";
+  double particles_diameter_small = 0.84;  // [d] bidisperse: the small and large diameters (ratio 1.38, near the
+  double particles_diameter_large = 1.16;  // [d] 1.4 of 2-D studies, and number mean 1 at fraction_small 0.5)
+  double particles_fraction_small = 0.5;  // [1] bidisperse: number fraction of small grains
+  double particles_gaussian_mean = 1.0;   // [d] gaussian: mean and standard deviation before truncation
+  double particles_gaussian_sd = 0.1;     // [d]
+  double particles_diameter = 1.0;        // [d] monodisperse: every grain's diameter
   // [contact] linear spring-dashpot, k_t = 0
   double contact_k_n = 1e6;           // normal stiffness [rho g d]
   double contact_e_p = 0.9;           // grain-grain restitution

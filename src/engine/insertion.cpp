@@ -4,15 +4,41 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "core/config.hpp"
+#include "core/particle_sizes.hpp"
 #include "engine/silo_geometry.hpp"
 
 namespace dem {
 
 namespace {
+
+// [1] gaussian draws before draw_diameter gives up; validate() demands an acceptance of at least 1 %, so a
+// grain needs more than this only with probability 0.99^1e6: this stops a loop on an unvalidated config.
+constexpr int64_t kMaxGaussianDraws = 1000000;
+
+double draw_gaussian(const SimConfig& cfg, Rng& rng) {
+  for (int64_t k = 0; k < kMaxGaussianDraws; ++k) {
+    const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();  // u1 in (0, 1]: log(u1) finite
+    const double z = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    const double d = cfg.particles_gaussian_mean + cfg.particles_gaussian_sd * z;
+    if (d >= cfg.particles_diameter_min && d <= cfg.particles_diameter_max) return d;
+  }
+  throw InsertionError("particles.gaussian_mean: no gaussian draw fell in [particles.diameter_min, "
+                       "particles.diameter_max] in " + std::to_string(kMaxGaussianDraws) + " tries");
+}
+
+// The fill lattice and the cell list are sized by particles.diameter_max: it must be the distribution's largest
+// diameter (parse_config and apply_override resolve it; a SimConfig built in code may not have).
+void check_resolved(const SimConfig& cfg) {
+  if (cfg.particles_diameter_max != max_diameter(cfg) || cfg.particles_diameter_min != min_diameter(cfg))
+    throw std::logic_error("random_fill: particles.diameter_min/max are not the bounds of particles.distribution = " +
+                           cfg.particles_distribution + " (call resolve_particle_sizes)");
+}
 
 // fill.protocol = "dense": rows of a hexagonal lattice of spacing d_max + gap (every neighbour at that distance),
 // even rows of per_row sites, odd rows of per_row - 1, each row centred; each grain at a random point of the disk
@@ -43,7 +69,7 @@ ParticleArrays hex_fill(const SimConfig& cfg, Rng& rng) {
       for (int k = free_sites - 1; k > 0; --k) std::swap(cols[k], cols[static_cast<int>(rng.uniform() * (k + 1))]);
     const int take = left < free_sites ? static_cast<int>(left) : free_sites;
     for (int k = 0; k < take; ++k) {
-      const double d = rng.uniform(cfg.particles_diameter_min, cfg.particles_diameter_max);
+      const double d = draw_diameter(cfg, rng);
       const double reach = 0.5 * (box - d);
       double ux, uy;
       do {
@@ -58,7 +84,19 @@ ParticleArrays hex_fill(const SimConfig& cfg, Rng& rng) {
 
 }  // namespace
 
+double draw_diameter(const SimConfig& cfg, Rng& rng) {
+  switch (size_distribution_of(cfg)) {
+    case SizeDistribution::kUniform: return rng.uniform(cfg.particles_diameter_min, cfg.particles_diameter_max);
+    case SizeDistribution::kBidisperse:
+      return rng.uniform() < cfg.particles_fraction_small ? cfg.particles_diameter_small : cfg.particles_diameter_large;
+    case SizeDistribution::kGaussian: return draw_gaussian(cfg, rng);
+    case SizeDistribution::kMonodisperse: break;
+  }
+  return cfg.particles_diameter;
+}
+
 ParticleArrays random_fill(const SimConfig& cfg, Rng& rng) {
+  check_resolved(cfg);
   if (cfg.fill_protocol == "dense") return hex_fill(cfg, rng);
   const double box = cfg.particles_diameter_max + cfg.fill_lattice_gap;
   const int per_row = static_cast<int>(std::floor(cfg.silo_width / box));
@@ -87,7 +125,7 @@ ParticleArrays random_fill(const SimConfig& cfg, Rng& rng) {
   ParticleArrays p;
   int32_t next_id = 0;
   auto place = [&](int64_t row, int col) {
-    const double d = rng.uniform(cfg.particles_diameter_min, cfg.particles_diameter_max);
+    const double d = draw_diameter(cfg, rng);
     const double free = box - d;  // room to jitter inside the box
     const double x = row_x0 + (col + 0.5) * box + rng.uniform(-0.5, 0.5) * free;
     const double y = (row + 0.5) * box + rng.uniform(-0.5, 0.5) * free;

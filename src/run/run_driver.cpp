@@ -17,6 +17,7 @@
 #include "engine/insertion.hpp"
 #include "core/csv.hpp"
 #include "core/io.hpp"
+#include "core/particle_sizes.hpp"
 #include "core/provenance.hpp"
 #include "run/progress.hpp"
 #include "run/run_summary.hpp"
@@ -305,6 +306,7 @@ class MemberRun {
     r.threads = cfg_.run_threads;
     r.orifice_width = cfg_.silo_orifice_width;
     r.width = cfg_.silo_width;
+    r.mean_diameter = mean_diameter(cfg_);
     r.discharge_rate = recorded_time > 0 ? static_cast<double>(r.exits_recorded) / recorded_time : 0.0;
     r.discharge_mass_rate = recorded_time > 0 ? mass_recorded / recorded_time : 0.0;
     r.particle_steps_per_second =

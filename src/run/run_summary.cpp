@@ -19,6 +19,7 @@ nlohmann::json summary_json(const RunSummary& s, const nlohmann::json& observer_
       {"threads", s.threads},
       {"orifice_width", s.orifice_width},
       {"width", s.width},
+      {"mean_diameter", s.mean_diameter},
       {"exits_recorded", s.exits_recorded},
       {"discharge_rate", s.discharge_rate},
       {"discharge_mass_rate", s.discharge_mass_rate},

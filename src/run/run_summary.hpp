@@ -27,6 +27,7 @@ struct RunSummary {
   std::string kernel;
   int64_t threads = 1;
   double orifice_width = 0.0, width = 0.0;
+  double mean_diameter = 0.0;  // [d] number mean of particles.distribution's diameters (core/particle_sizes.hpp)
   std::size_t exits_recorded = 0;
   double discharge_rate = 0.0, discharge_mass_rate = 0.0;  // [1/t], [m/t] over the recorded steps
   double particle_steps_per_second = 0.0;                 // over the transient and recorded steps

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/io.hpp"
+#include "core/particle_sizes.hpp"
 
 namespace dem {
 namespace {
@@ -18,11 +19,12 @@ std::string fmt(double v) {
   return buf;
 }
 
-// dt against the collision time, the usual culprit of every guard.
+// dt against the collision time of the distribution's smallest pair, the usual culprit of every guard.
 std::string dt_cause(const SimConfig& cfg) {
   const double tc = cfg.collision_time_smallest_pair();
   return "time.dt = " + fmt(cfg.time_dt) + " too large for contact.k_n = " + fmt(cfg.contact_k_n) +
-         " (dt = t_c/" + fmt(tc / cfg.time_dt) + ", t_c = " + fmt(tc) + ")";
+         " (dt = t_c/" + fmt(tc / cfg.time_dt) + ", t_c = " + fmt(tc) + " for two grains of the smallest diameter " +
+         fmt(min_diameter(cfg)) + ")";
 }
 
 }  // namespace
