@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <numbers>
 #include <set>
@@ -16,6 +17,7 @@
 #include "engine/insertion.hpp"
 #include "run/run_driver.hpp"
 #include "sim/simulation.hpp"
+#include "support/run_outputs.hpp"
 #include "support/small_silo.hpp"
 #include "support/test_support.hpp"
 
@@ -206,7 +208,7 @@ TEST(SizeDistributions, ReinsertedGrainsKeepTheirDiameter) {
 }
 
 // A whole member (fill, opening, transient, recorded) of each, through run_member: it settles, drains, and
-// summary.json records the number mean diameter.
+// summary.json records the number mean diameter (the gaussian's by quadrature).
 TEST(SizeDistributions, BidisperseAndMonodisperseSilosFillAndDrain) {
   struct Case {
     std::vector<std::string> sets;
@@ -215,6 +217,8 @@ TEST(SizeDistributions, BidisperseAndMonodisperseSilosFillAndDrain) {
   const Case cases[] = {
       {{"particles.distribution=bidisperse", "particles.fraction_small=0.25"}, 0.25 * 0.84 + 0.75 * 1.16},
       {{"particles.distribution=monodisperse"}, 1.0},
+      {{"particles.distribution=gaussian", "particles.diameter_min=0.8", "particles.diameter_max=1.3"},
+       truncated_normal(1.0, 0.1, 0.8, 1.3).mean},
       {{}, 1.0},
   };
   for (const Case& c : cases) {
@@ -222,9 +226,30 @@ TEST(SizeDistributions, BidisperseAndMonodisperseSilosFillAndDrain) {
     const auto dir = test::fresh_dir("size_dist_" + cfg.particles_distribution);
     const nlohmann::json s = test::run_quiet(cfg, dir);
     EXPECT_GT(s["exits_recorded"].get<int>(), 10) << cfg.particles_distribution;
-    EXPECT_NEAR(s["mean_diameter"].get<double>(), c.mean, 1e-15) << cfg.particles_distribution;
+    EXPECT_NEAR(s["mean_diameter"].get<double>(), c.mean, 1e-9) << cfg.particles_distribution;
     std::filesystem::remove_all(dir);
   }
+}
+
+// Through the command line: a bidisperse run stopped in its recorded phase resumes from the checkpoint, whose
+// embedded config (diameter_min/max resolved to 0.84 and 1.16) reads back, to the uninterrupted run's state.
+TEST(SizeDistributions, BidisperseRunResumesBitForBit) {
+  const auto dir = test::fresh_dir("size_dist_resume");
+  std::filesystem::create_directories(dir);
+  std::string text = test::kSmallSilo;
+  text.replace(text.find("count = 200\n"), 12, "count = 200\ndistribution = \"bidisperse\"\n");
+  std::ofstream(dir / "bi.toml") << text;
+  const std::string cfg = (dir / "bi.toml").string();
+  ASSERT_EQ(test::run_silodem("run " + cfg + " --out " + (dir / "full").string()).status, 0);
+  const nlohmann::json full = test::read_json(dir / "full" / "summary.json");
+  const int64_t stop = full["fill_steps"].get<int64_t>() + 20000 + 10000;  // halfway through the recording
+  const auto part = dir / "part";
+  EXPECT_EQ(test::run_silodem("run " + cfg + " --out " + part.string() + " --stop-at-step " + std::to_string(stop)).status, 3);
+  const test::CommandResult resumed = test::run_silodem("run --resume " + part.string());
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_EQ(test::read_json(part / "summary.json")["state_hash"], full["state_hash"]);
+  EXPECT_EQ(test::read_json(part / "summary.json")["mean_diameter"], 1.0);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
