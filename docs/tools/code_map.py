@@ -32,6 +32,8 @@ ABBREVIATIONS = {"Fig", "Figs", "e.g", "i.e", "vs", "cf", "Eq", "Sec"}  # a "." 
 # here, by path or glob, first match wins. --check names a pattern that matches no file.
 FIXED = [
     ("docs/figures/fig1.png", "Fig. 1: snapshot, reinserted grains green"),
+    ("docs/figures/fig1_monodisperse.png", "the monodisperse study: snapshot of the crystallised pile (D = 14, H = 100)"),
+    ("docs/figures/fig3_monodisperse.png", "the monodisperse study: Fig. 3's |v| and I maps (D = 14, H = 100)"),
     ("docs/figures/fig2.png", "Fig. 2: v_o(x_bar) for each H"),
     ("docs/figures/fig3.png", "Fig. 3: |v| with flow direction; log I"),
     ("docs/figures/fig4.png", "Fig. 4: v_o and v_bar_o against x_bar for each D"),

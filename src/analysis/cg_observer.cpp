@@ -8,12 +8,13 @@
 
 #include "analysis/paper_quantities.hpp"
 #include "analysis/run_outputs.hpp"
+#include "core/particle_sizes.hpp"
 
 namespace dem::analysis {
 
 FieldParams field_params(const SimConfig& cfg) {
   FieldParams p;
-  p.diameter = 0.5 * (cfg.particles_diameter_min + cfg.particles_diameter_max);  // mean d (= 1 in model units)
+  p.diameter = mean_diameter(cfg);  // the number mean d of the distribution (= 1 in model units by default)
   p.density = cfg.particles_density;
   p.gravity = cfg.time_gravity;
   p.min_samples = cfg.analysis_min_samples;
