@@ -90,8 +90,9 @@ namespace {
 // had: inlined, callgrind counted 3 % more instructions in the viscous walls, with one ContactForce assigned in
 // either branch 0.4 % more (silo_tiny, compact).
 template <ContactLaw kLaw>
-[[gnu::noinline]] void add_wall_forces_of(ParticleArrays& p, const std::vector<uint32_t>& candidates, const SiloGeometry& g,
-                        const ContactParams& cp, const WallState& s, std::vector<WallContact>* log) {
+[[gnu::noinline]] void add_wall_forces_of(ParticleArrays& p, const std::vector<uint32_t>& candidates,
+                                          const SiloGeometry& g, const ContactParams& cp, const WallState& s,
+                                          std::vector<WallContact>* log) {
   for (const uint32_t i : candidates)
     for_each_wall_overlap(g, p.x[i], p.y[i], p.radius[i],
                           [&](WallPart part, double delta, double nx, double ny, double cx, double cy) {
