@@ -50,8 +50,8 @@ class KernelScratch {
 // When `log` is non-null, appends every active contact (in an order that is deterministic for a given kernel
 // and thread count). threads: OpenMP threads this call may use (its parallel regions say num_threads; nothing
 // reads omp_get_max_threads()).
-using ContactKernelFn = void (*)(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
-                                 PairState state, std::vector<PairContact>* log, int threads, KernelScratch& scratch);
+using ContactKernelFn = void (*)(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
+                                 std::vector<PairContact>* log, int threads, KernelScratch& scratch);
 
 // The pair pipeline's view of the spring law's PairState (kernels/pair_pipeline.hpp); an entry point converts.
 struct PairShear {

@@ -107,7 +107,8 @@ void ContactHistory::restore(ContactHistoryState s, std::size_t n) {
   check_sorted(s.walls, "wall");
   for (const ShearSpring& e : s.pairs) {
     const PairIds ids = pair_ids(e.key);
-    if (!(ids.lo < ids.hi && ids.hi < n)) throw std::invalid_argument("a pair spring names grains outside 0..N-1 or a grain twice");
+    if (!(ids.lo < ids.hi && ids.hi < n))
+      throw std::invalid_argument("a pair spring names grains outside 0..N-1 or a grain twice");
   }
   for (const ShearSpring& e : s.walls)
     if (wall_key_grain(e.key) >= n) throw std::invalid_argument("a wall spring names a grain outside 0..N-1");

@@ -36,7 +36,8 @@ inline constexpr unsigned kWallElementBits = 8;
 inline uint64_t wall_key(int32_t id, uint32_t element) {
   return (uint64_t{static_cast<uint32_t>(id)} << kWallElementBits) | element;
 }
-inline uint64_t wall_key_grain(uint64_t key) { return key >> kWallElementBits; }  // all the bits above: a check sees them
+// All the bits above the element, not truncated to an id: restore's range check sees a corrupt key's.
+inline uint64_t wall_key_grain(uint64_t key) { return key >> kWallElementBits; }
 
 // What the checkpoint saves: both lists, sorted by key. The walk lists the fields once for the Writer and the
 // Reader of src/run/checkpoint.cpp (value / list as there); ContactHistory::restore checks what it read.
