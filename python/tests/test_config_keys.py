@@ -44,6 +44,29 @@ def test_ranges_are_the_parsers():
         assert k["name"] in p.stderr
 
 
+def range_text(k: dict) -> str:
+    """A numeric key's range as the parser checks it: an excluded end in a round bracket, "[0, 90)"."""
+    return "%s%g, %g%s" % ("(" if k["min_exclusive"] else "[", k["min"], k["max"], ")" if k["max_exclusive"] else "]")
+
+
+def test_excluded_ends_are_refused_and_shown_so():
+    """Each excluded end of a range (silo.hopper_angle < 90) is refused at its bound, with the range written as
+    the listing shows it; the listing and the JSON agree on the ends."""
+    keys = keys_json()
+    excluded = [(k, end) for k in keys for end in ("min", "max") if k.get(end + "_exclusive")]
+    assert any(k["name"] == "silo.hopper_angle" and end == "max" for k, end in excluded)
+    rows = {line.split()[0]: line for line in run_silodem("config", "keys").stdout.splitlines()[1:]}
+    for k, end in excluded:
+        assert range_text(k) in rows[k["name"]], rows[k["name"]]
+        p = subprocess.run([str(binary()), "run", str(REPO / "configs" / "silo_tiny.toml"), "--out", "/nonexistent/x",
+                            "--set", f"{k['name']}={k[end]:g}"], capture_output=True, text=True)
+        assert p.returncode == 2, (k["name"], p.stderr)
+        assert f"out of range {range_text(k)}" in p.stderr, p.stderr
+    for k in keys:
+        if k["type"] in ("float", "integer"):
+            assert isinstance(k["min_exclusive"], bool) and isinstance(k["max_exclusive"], bool), k["name"]
+
+
 def test_text_listing():
     out = run_silodem("config", "keys").stdout.splitlines()
     assert out[0].split()[:6] == ["key", "type", "default", "unit", "range", "meaning"]
@@ -66,7 +89,7 @@ def test_markdown_table():
         assert (name, type_, unit, meaning) == (f"`{k['name']}`", k["type"], k["unit"], k["meaning"])
         if k["type"] in ("float", "integer"):
             assert float(default) == k["default"], k["name"]
-            assert range_ == "[%g, %g]" % (k["min"], k["max"]), k["name"]
+            assert range_ == range_text(k), k["name"]
         elif k["type"] == "bool":
             assert default == ("true" if k["default"] else "false") and range_ == "-"
         else:

@@ -13,12 +13,8 @@
 namespace dem::cli {
 namespace {
 
-std::string range_text(const ConfigKeyInfo& k) {
-  if (std::isnan(k.lo)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "[%g, %g]", k.lo, k.hi);
-  return buf;
-}
+// As the parser checks it: "[0, 90)" (core/config_keys.hpp range_text); "-" for a bool or string key.
+std::string range_cell(const ConfigKeyInfo& k) { return std::isnan(k.lo) ? "-" : range_text(k.lo, k.hi, k.ends); }
 
 // A table cell: a "|" would end the cell, so it is escaped.
 std::string markdown_cell(const std::string& text) {
@@ -43,7 +39,7 @@ void print_markdown(const std::vector<ConfigKeyInfo>& all) {
   std::printf("| key | type | default | unit | range | meaning |\n|---|---|---|---|---|---|\n");
   for (const auto& k : all)
     std::printf("| `%s` | %s | %s | %s | %s | %s |\n", k.name.c_str(), k.type.c_str(), markdown_default(k).c_str(),
-                markdown_cell(k.unit).c_str(), range_text(k).c_str(), markdown_cell(k.meaning).c_str());
+                markdown_cell(k.unit).c_str(), range_cell(k).c_str(), markdown_cell(k.meaning).c_str());
 }
 
 }  // namespace
@@ -55,7 +51,9 @@ void register_config(CLI::App& app, Action& action) {
   auto json = std::make_shared<bool>(false);
   auto markdown = std::make_shared<bool>(false);
   auto* json_flag =
-      keys->add_flag("--json", *json, "one JSON array of {name, section, key, type, default, unit, min, max, meaning}");
+      keys->add_flag("--json", *json,
+                     "one JSON array of {name, section, key, type, default, unit, min, max, min_exclusive, "
+                     "max_exclusive, meaning}");
   keys->add_flag("--markdown", *markdown, "one Markdown table (docs/MODEL.md's parameter table)")->excludes(json_flag);
   keys->callback([=, &action] {
     action = [=] {
@@ -73,6 +71,8 @@ void register_config(CLI::App& app, Action& action) {
           else e["default"] = k.default_value;
           e["min"] = std::isnan(k.lo) ? nlohmann::json(nullptr) : nlohmann::json(k.lo);
           e["max"] = std::isnan(k.hi) ? nlohmann::json(nullptr) : nlohmann::json(k.hi);
+          e["min_exclusive"] = k.ends.lo_open;  // the range's open ends: silo.hopper_angle is [0, 90)
+          e["max_exclusive"] = k.ends.hi_open;
           out.push_back(e);
         }
         std::printf("%s\n", out.dump(2).c_str());
@@ -82,7 +82,7 @@ void register_config(CLI::App& app, Action& action) {
         std::printf("%-30s %-8s %-12s %-10s %-18s %s\n", "key", "type", "default", "unit", "range", "meaning");
         for (const auto& k : all)
           std::printf("%-30s %-8s %-12s %-10s %-18s %s\n", k.name.c_str(), k.type.c_str(), k.default_value.c_str(),
-                      k.unit.c_str(), range_text(k).c_str(), k.meaning.c_str());
+                      k.unit.c_str(), range_cell(k).c_str(), k.meaning.c_str());
       }
       return kExitOk;
     };

@@ -8,6 +8,7 @@
 #include "core/io.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -29,10 +30,13 @@ using Member = std::variant<double SimConfig::*, int64_t SimConfig::*, bool SimC
 struct KeySpec {
   const char* name;  // "section.key"
   Member member;
-  double lo, hi;     // inclusive range for numbers
+  double lo, hi;     // range for numbers, both ends included unless `ends` says otherwise
   const char* unit;  // d = rho = g = 1 units, "steps", "1" (dimensionless), "bool", "name"
   const char* meaning;
+  RangeEnds ends{};  // {lo_open, hi_open}: an open end excludes its bound
 };
+
+constexpr RangeEnds kBelowHi{false, true};  // lo <= value < hi
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxDomainHeight = 5000.0;  // [d] the tallest pile (or hopper) validate() accepts
@@ -47,7 +51,7 @@ const std::vector<KeySpec>& key_table() {
        "grains below y = -exit_depth have left the silo and are reinserted"},
       {"silo.hopper_angle", &SimConfig::silo_hopper_angle, 0.0, 90.0, "deg",
        "wedge hopper: each half of the base rises from the orifice edge (+-D/2, 0) at this angle above the "
-       "horizontal to the side wall; 0 <= angle < 90, 0: the flat base"},
+       "horizontal to the side wall; 0: the flat base", kBelowHi},
       {"particles.count", &SimConfig::particles_count, 1, 1e8, "1",
        "N: number of grains"},
       {"particles.diameter_min", &SimConfig::particles_diameter_min, 0.1, 10.0, "d",
@@ -57,7 +61,7 @@ const std::vector<KeySpec>& key_table() {
       {"particles.density", &SimConfig::particles_density, 1e-6, 1e6, "rho",
        "grain density per unit area"},
       {"contact.k_n", &SimConfig::contact_k_n, 1.0, 1e12, "rho g d",
-       "normal spring stiffness (linear spring-dashpot, no tangential spring)"},
+       "normal spring stiffness of the linear spring-dashpot"},
       {"contact.e_p", &SimConfig::contact_e_p, 1e-3, 1.0, "1",
        "grain-grain restitution coefficient"},
       {"contact.e_w", &SimConfig::contact_e_w, 1e-3, 1.0, "1",
@@ -143,7 +147,8 @@ const std::vector<KeySpec>& key_table() {
       {"clog.region", &SimConfig::clog_region, 0.0, 1e3, "d",
        "the region watched and kicked: grain centres within D/2 + this of the orifice centre, above y = -d_max"},
       {"clog.kick_speed", &SimConfig::clog_kick_speed, 1e-6, 1e3, "sqrt(g d)",
-       "the unclogging kick: each region grain gets a random velocity uniform in the disk of this radius"},
+       "the unclogging kick: each region grain gets a random velocity (the run's RNG) uniform in the disk of this "
+       "radius"},
       {"clog.kick_growth", &SimConfig::clog_kick_growth, 1.0, 100.0, "1",
        "each further kick of the same clog (the arch held) is this many times faster than the one before"},
       {"clog.kick_max", &SimConfig::clog_kick_max, 1e-6, 1e3, "sqrt(g d)",
@@ -182,10 +187,20 @@ const KeySpec* find_key(const std::string& name) {
   return nullptr;
 }
 
-std::string fmt_range(const KeySpec& k) {
-  std::ostringstream s;
-  s << "[" << k.lo << ", " << k.hi << "]";
-  return s.str();
+std::string fmt_range(const KeySpec& k) { return range_text(k.lo, k.hi, k.ends); }
+
+bool in_range(const KeySpec& k, double v) {
+  return (k.ends.lo_open ? v > k.lo : v >= k.lo) && (k.ends.hi_open ? v < k.hi : v <= k.hi);
+}
+
+// "... is out of range [0, 90)", saying so when v is the excluded bound itself.
+std::string out_of_range(const KeySpec& k, const std::string& where, const std::string& value, double v) {
+  std::string m = where + ": key '" + k.name + "' = " + value + " is out of range " + fmt_range(k);
+  char bound[48];
+  if (k.ends.hi_open && v == k.hi) std::snprintf(bound, sizeof bound, " (below %g, not %g itself)", k.hi, k.hi);
+  else if (k.ends.lo_open && v == k.lo) std::snprintf(bound, sizeof bound, " (above %g, not %g itself)", k.lo, k.lo);
+  else bound[0] = '\0';
+  return m + bound;
 }
 
 // Stores one TOML value into the member named by `spec`, checking type and range.
@@ -200,16 +215,14 @@ void assign(SimConfig& cfg, const KeySpec& spec, const toml::node& node, const s
             if (auto iv = node.value_exact<int64_t>()) v = static_cast<double>(*iv);
           }
           if (!v) throw ConfigError(where + ": key '" + key + "' must be a number");
-          if (!std::isfinite(*v) || *v < spec.lo || *v > spec.hi)
-            throw ConfigError(where + ": key '" + key + "' = " + std::to_string(*v) +
-                              " is out of range " + fmt_range(spec));
+          if (!std::isfinite(*v) || !in_range(spec, *v))
+            throw ConfigError(out_of_range(spec, where, std::to_string(*v), *v));
           cfg.*member = *v;
         } else if constexpr (std::is_same_v<T, int64_t>) {
           auto v = node.value_exact<int64_t>();
           if (!v) throw ConfigError(where + ": key '" + key + "' must be an integer");
-          if (static_cast<double>(*v) < spec.lo || static_cast<double>(*v) > spec.hi)
-            throw ConfigError(where + ": key '" + key + "' = " + std::to_string(*v) +
-                              " is out of range " + fmt_range(spec));
+          if (!in_range(spec, static_cast<double>(*v)))
+            throw ConfigError(out_of_range(spec, where, std::to_string(*v), static_cast<double>(*v)));
           cfg.*member = *v;
         } else if constexpr (std::is_same_v<T, bool>) {
           auto v = node.value_exact<bool>();
@@ -352,9 +365,6 @@ void SimConfig::validate() const {
   if (silo_orifice_width >= silo_width)
     throw ConfigError("silo.orifice_width: D = " + std::to_string(silo_orifice_width) +
                       " must be smaller than silo.width W = " + std::to_string(silo_width));
-  if (silo_hopper_angle >= 90.0)
-    throw ConfigError("silo.hopper_angle: " + std::to_string(silo_hopper_angle) +
-                      " must be below 90 degrees (vertical walls never meet the side walls)");
   if (silo_hopper_angle > 0.0) {
     // The walls rise from (+-D/2, 0) and meet the side walls at h = (W - D)/2 tan(angle), above the orifice
     // when D < W; h must leave the domain room for the pile above them (the same 5000 d as the pile below).
@@ -414,11 +424,17 @@ std::string SimConfig::to_toml() const {
   return s.str();
 }
 
+std::string range_text(double lo, double hi, RangeEnds ends) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%c%g, %g%c", ends.lo_open ? '(' : '[', lo, hi, ends.hi_open ? ')' : ']');
+  return buf;
+}
+
 std::vector<ConfigKeyInfo> config_key_table() {
   const SimConfig defaults;
   std::vector<ConfigKeyInfo> out;
   for (const auto& k : key_table()) {
-    ConfigKeyInfo info{k.name, "", "", k.unit, k.lo, k.hi, k.meaning};
+    ConfigKeyInfo info{k.name, "", "", k.unit, k.lo, k.hi, k.meaning, k.ends};
     std::visit(
         [&](auto member) {
           using T = std::remove_cvref_t<decltype(defaults.*member)>;
