@@ -21,80 +21,103 @@
 namespace dem::cli {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The command line of `silodem run`, as given.
+struct RunFlags {
+  std::string config_path, out_dir = "out", resume, kernel;
+  bool out_given = false;
+  std::vector<std::string> sets;
+  int64_t seed = -1, threads = 0, stop_at = -1;
+};
+
+// What the run goes on from: the resolved config, the checkpoint when resuming, the folder it writes.
+struct ResolvedRun {
+  SimConfig cfg;
+  std::optional<CheckpointData> ck;
+  fs::path out;
+};
+
+// --resume DIR: the checkpoint (refusing a finished run, or --out elsewhere), and the run folder it continues in.
+void read_resume(const RunFlags& f, ResolvedRun& r, std::string& ck_name) {
+  const fs::path file = checkpoint_path(f.resume);
+  ck_name = file.string();
+  std::error_code ec;
+  if (!fs::exists(file, ec) && fs::exists(fs::path(f.resume) / kSummaryFileName, ec))
+    throw ConfigError(f.resume + ": the run has finished (" + kSummaryFileName +
+                      " is there, its checkpoint is removed); nothing to resume");
+  r.ck = read_checkpoint(file);
+  const fs::path run_dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+  if (f.out_given && !fs::equivalent(fs::path(f.out_dir), run_dir, ec))
+    throw ConfigError("--out " + f.out_dir + ": a resumed run continues in its own directory " + run_dir.string() +
+                      "; drop --out");
+  r.out = run_dir;
+}
+
+// The config (the file given, else the checkpoint's own) with every override, checked against the checkpoint.
+// Everything here happens before anything is written.
+ResolvedRun resolve_run(const RunFlags& f) {
+  ResolvedRun r;
+  r.out = f.out_dir;
+  std::string ck_name;
+  if (!f.resume.empty()) read_resume(f, r, ck_name);
+  if (!f.config_path.empty()) r.cfg = load_config(f.config_path);
+  else if (r.ck) r.cfg = parse_config(r.ck->config_toml, ck_name + " (its embedded config)");
+  else throw ConfigError("run: give a CONFIG file, or --resume DIR");
+  std::vector<std::string> all_sets = f.sets;  // the flags are overrides too, applied after --set
+  if (f.seed >= 0) all_sets.push_back("run.seed=" + std::to_string(f.seed));
+  if (f.threads > 0) all_sets.push_back("run.threads=" + std::to_string(f.threads));
+  if (!f.kernel.empty()) all_sets.push_back("run.kernel=" + f.kernel);
+  const KernelInfo& k = resolve_config(r.cfg, all_sets);
+  if (r.ck) {
+    check_checkpoint_config(*r.ck, r.cfg, ck_name);
+    if (r.ck->kernel != k.name)
+      std::fprintf(stderr,
+                   "silodem: warning: the checkpoint ran kernel %s, this run uses %s: the result will not be "
+                   "bitwise identical to an uninterrupted run\n",
+                   r.ck->kernel.c_str(), std::string(k.name).c_str());
+  }
+  return r;
+}
+
+int run_resolved(const ResolvedRun& r, int64_t stop_at) {
+  // One process per run folder: a second run (or resume) there would interleave its files with this one's.
+  ensure_directory(r.out);
+  lock_folder(r.out, "run is writing");
+  if (r.ck) remove_stale_temporaries(r.out);
+  RunOptions opts;
+  opts.resume = r.ck ? &*r.ck : nullptr;
+  opts.stop_at_step = stop_at;
+  const StopSignalScope signals;
+  try {
+    const RunSummary summary = run_member(r.cfg, r.out, opts, default_observers(r.cfg));
+    std::printf("discharge_rate = %.4g grains per unit time, %.3g particle-steps/s, state_hash %s -> %s\n",
+                summary.discharge_rate, summary.particle_steps_per_second, summary.state_hash.c_str(), r.out.c_str());
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "silodem: %s\n", e.what());
+    return exit_status_of(e);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
 void register_run(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("run", "Run one silo discharge member from a TOML config, or resume one");
-  auto config_path = std::make_shared<std::string>();
-  auto out_dir = std::make_shared<std::string>("out");
-  auto resume = std::make_shared<std::string>();
-  auto sets = std::make_shared<std::vector<std::string>>();
-  auto seed = std::make_shared<int64_t>(-1);
-  auto threads = std::make_shared<int64_t>(0);
-  auto kernel = std::make_shared<std::string>();
-  auto stop_at = std::make_shared<int64_t>(-1);
-  cmd->add_option("config", *config_path, "TOML config file (optional with --resume: the checkpoint's own)");
-  auto* out_opt = cmd->add_option("--out", *out_dir, "output directory (created)");
-  cmd->add_option("--resume", *resume,
+  auto f = std::make_shared<RunFlags>();
+  cmd->add_option("config", f->config_path, "TOML config file (optional with --resume: the checkpoint's own)");
+  auto* out_opt = cmd->add_option("--out", f->out_dir, "output directory (created)");
+  cmd->add_option("--resume", f->resume,
                   "continue the run in DIR from DIR/checkpoint.bin (or from the checkpoint FILE given)");
-  cmd->add_option("--set", *sets, "override a key: section.key=value (repeatable)");
-  cmd->add_option("--seed", *seed, "run.seed");
-  cmd->add_option("--threads", *threads, "run.threads");
-  cmd->add_option("--kernel", *kernel, "run.kernel: auto or a name from `silodem kernels`");
-  cmd->add_option("--stop-at-step", *stop_at,
+  cmd->add_option("--set", f->sets, "override a key: section.key=value (repeatable)");
+  cmd->add_option("--seed", f->seed, "run.seed");
+  cmd->add_option("--threads", f->threads, "run.threads");
+  cmd->add_option("--kernel", f->kernel, "run.kernel: auto or a name from `silodem kernels`");
+  cmd->add_option("--stop-at-step", f->stop_at,
                   "checkpoint at the first step >= S on the 1000-step checkpoint grid, then stop (exit 3)");
   cmd->callback([=, &action] {
-    action = [=] {
-      std::optional<CheckpointData> ck;
-      std::string ck_name;
-      fs::path out = *out_dir;
-      if (!resume->empty()) {
-        const fs::path file = checkpoint_path(*resume);
-        ck_name = file.string();
-        std::error_code ec;
-        if (!fs::exists(file, ec) && fs::exists(fs::path(*resume) / kSummaryFileName, ec))
-          throw ConfigError(*resume + ": the run has finished (" + kSummaryFileName +
-                            " is there, its checkpoint is removed); nothing to resume");
-        ck = read_checkpoint(file);
-        const fs::path run_dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
-        if (out_opt->count() > 0 && !fs::equivalent(fs::path(*out_dir), run_dir, ec))
-          throw ConfigError("--out " + *out_dir + ": a resumed run continues in its own directory " +
-                            run_dir.string() + "; drop --out");
-        out = run_dir;
-      }
-      SimConfig cfg;
-      if (!config_path->empty()) cfg = load_config(*config_path);
-      else if (ck) cfg = parse_config(ck->config_toml, ck_name + " (its embedded config)");
-      else throw ConfigError("run: give a CONFIG file, or --resume DIR");
-      std::vector<std::string> all_sets = *sets;  // the flags are overrides too, applied after --set
-      if (*seed >= 0) all_sets.push_back("run.seed=" + std::to_string(*seed));
-      if (*threads > 0) all_sets.push_back("run.threads=" + std::to_string(*threads));
-      if (!kernel->empty()) all_sets.push_back("run.kernel=" + *kernel);
-      const KernelInfo& k = resolve_config(cfg, all_sets);
-      if (ck) {
-        check_checkpoint_config(*ck, cfg, ck_name);
-        if (ck->kernel != k.name)
-          std::fprintf(stderr,
-                       "silodem: warning: the checkpoint ran kernel %s, this run uses %s: the result will not be "
-                       "bitwise identical to an uninterrupted run\n",
-                       ck->kernel.c_str(), std::string(k.name).c_str());
-      }
-      // One process per run folder: a second run (or resume) there would interleave its files with this one's.
-      ensure_directory(out);
-      lock_folder(out, "run is writing");
-      if (ck) remove_stale_temporaries(out);
-      RunOptions opts;
-      opts.resume = ck ? &*ck : nullptr;
-      opts.stop_at_step = *stop_at;
-      const StopSignalScope signals;
-      try {
-        const auto summary = run_member(cfg, out, opts, default_observers(cfg));
-        std::printf("discharge_rate = %.4g grains per unit time, %.3g particle-steps/s, state_hash %s -> %s\n",
-                    summary.discharge_rate, summary.particle_steps_per_second, summary.state_hash.c_str(), out.c_str());
-      } catch (const Interrupted& e) {
-        std::fprintf(stderr, "silodem: %s\n", e.what());
-        return exit_status_of(e);
-      }
-      return kExitOk;
-    };
+    f->out_given = out_opt->count() > 0;
+    action = [f] { return run_resolved(resolve_run(*f), f->stop_at); };
   });
 }
 

@@ -1,22 +1,17 @@
 // Owns: parsing a study config's [study] table, the case list (the paper's, then the sweeps'), which members share a
-// pile, running the cases and the figures. Not here: [study.sweeps] (study_sweeps.cpp), members (ensemble.cpp), piles.
+// pile. Not here: running the study (study_run.cpp), [study.sweeps] (study_sweeps.cpp), members, piles.
 #include "ensemble/study.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <set>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
-#include "ensemble/ensemble_mpi.hpp"
 #include "ensemble/piles.hpp"
-#include "ensemble/python_tools.hpp"
 #include "ensemble/study_sweeps.hpp"
 #include "core/io.hpp"
 
@@ -52,33 +47,6 @@ T read_number(const toml::table& t, const char* key, T fallback, const std::stri
 }
 
 // A sweep value as JSON (a number, true/false or a string, as in the config).
-nlohmann::json sweep_json(const SweepValue& v) {
-  const toml::table t = toml::parse("v = " + v.toml);
-  const toml::node& n = *t.get("v");
-  if (auto d = n.value_exact<double>()) return *d;
-  if (auto i = n.value_exact<int64_t>()) return *i;
-  if (auto b = n.value_exact<bool>()) return *b;
-  return v.label;
-}
-
-// study.json's "sweeps": for each sweep its key, the base case's value, and each value's case (name, D, H, N).
-nlohmann::json sweeps_manifest(const StudyPlan& plan, const std::vector<StudyCase>& cases) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const auto& sc : plan.sweep_cases()) {
-    nlohmann::json points = nlohmann::json::array();
-    for (const auto& pt : sc.points) {
-      const auto c =
-          std::find_if(cases.begin(), cases.end(), [&](const StudyCase& x) { return x.name() == pt.case_name; });
-      if (c == cases.end()) throw ConfigError("study.sweeps: no case " + pt.case_name);  // lay_out lists every one
-      const SweepValue typed = sweep_value_of(plan.case_config(*c), sc.key);  // 6 for a float key reads 6.0
-      points.push_back({{"value", sweep_json(typed)}, {"label", pt.value.label}, {"case", pt.case_name},
-                        {"D", c->orifice_width}, {"H", c->height}, {"N", c->particles}});
-    }
-    out.push_back({{"key", sc.key}, {"base", sweep_json(sc.base)}, {"base_case", sc.base_case}, {"points", points}});
-  }
-  return out;
-}
-
 void check_plan(const StudyPlan& p, const std::string& where) {
   if (p.runs < 1) throw ConfigError(where + ": study.runs must be at least 1");
   if (p.steps < 1) throw ConfigError(where + ": study.steps must be at least 1");
@@ -248,97 +216,6 @@ StudyFills study_fills(const StudyPlan& plan) {
     for (std::size_t p : members) f.member_piles.back().push_back(f.piles[p].shared() ? f.piles[p].id : "");
   }
   return f;
-}
-
-void run_study(const StudyPlan& plan, const fs::path& out, const StudyOptions& opts) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const bool root_rank = opts.world.rank == 0;
-  const auto cases = plan.cases();
-  // Before anything is filled: a case folder of another config is refused now, not after its piles.
-  const auto check_case_folders = [&] {
-    for (const auto& c : cases) check_ensemble_config(plan.case_config(c), out / c.name());
-  };
-  all_ranks_agree<ConfigError>(failure_of(root_rank, check_case_folders),
-                               out.string() + ": refused by rank 0 (see its message)");
-  const StudyFills fills = study_fills(plan);
-  std::map<std::string, const StudyPile*> pile_by_id;
-  int shared = 0, sharing_members = 0;
-  for (const auto& p : fills.piles) {
-    pile_by_id[p.id] = &p;
-    if (p.shared()) {
-      ++shared;
-      sharing_members += p.members;
-    }
-  }
-  const fs::path piles_dir = out / kPilesDirName;
-  nlohmann::json manifest = {{"runs", plan.runs},
-                             {"steps", plan.steps},
-                             {"orifice_sweep_height", plan.orifice_sweep_height},
-                             {"height_sweep_orifice", plan.height_sweep_orifice},
-                             {"cases", nlohmann::json::array()},
-                             {"fills",
-                              {{"distinct", fills.piles.size()},
-                               {"shared", shared},
-                               {"members_from_shared", sharing_members},
-                               {"piles_dir", kPilesDirName}}}};
-  for (const auto& c : cases)
-    if (c.sweep_key.empty())
-      manifest["cases"].push_back(
-          {{"name", c.name()}, {"D", c.orifice_width}, {"H", c.height}, {"N", c.particles}});
-  if (!plan.sweeps.empty()) manifest["sweeps"] = sweeps_manifest(plan, cases);
-  if (root_rank) {
-    ensure_directory(out);
-    write_file_atomic(out / "study.json", manifest.dump(2) + "\n");
-  }
-  nlohmann::json timing = nlohmann::json::object();
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    const auto& c = cases[i];
-    if (root_rank && !opts.quiet)
-      std::fprintf(stderr, "study: case %zu/%zu %s (D = %g, H = %g, N = %lld%s), %d members of %lld steps\n", i + 1,
-                   cases.size(), c.name().c_str(), c.orifice_width, c.height, static_cast<long long>(c.particles),
-                   c.sweep_key.empty() ? "" : (", " + c.sweep_key + " = " + c.sweep_value.label).c_str(), plan.runs,
-                   static_cast<long long>(plan.steps));
-    // The shared piles this case's unfinished members start from, each once (most were filled by an earlier case).
-    std::vector<PileJob> need;
-    std::set<std::string> seen;
-    for (int k = 0; k < plan.runs; ++k) {
-      const std::string& id = fills.member_piles[i][k];
-      if (id.empty() || member_finished(out / c.name(), k) || !seen.insert(id).second) continue;
-      need.push_back({id, pile_by_id.at(id)->cfg});
-    }
-    int filled = 0;
-    const auto p0 = std::chrono::steady_clock::now();
-    if (!need.empty()) {
-      PileOptions po;
-      po.jobs = opts.jobs;
-      po.quiet = opts.quiet;
-      po.label = c.name();
-      po.world = opts.world;
-      filled = make_piles(need, piles_dir, po);
-    }
-    const auto p1 = std::chrono::steady_clock::now();
-    EnsembleOptions eo;
-    eo.piles_dir = piles_dir;
-    eo.member_piles = fills.member_piles[i];
-    eo.runs = plan.runs;
-    eo.jobs = opts.jobs;
-    eo.quiet = opts.quiet;
-    eo.label = c.name();
-    eo.world = opts.world;
-    eo.observers = opts.observers;
-    const EnsembleResult r = run_ensemble(plan.case_config(c), out / c.name(), eo);
-    timing[c.name()] = {{"wall_seconds", r.wall_seconds}, {"computed", r.computed}, {"reused", r.reused},
-                        {"piles_filled", filled},
-                        {"piles_wall_seconds", std::chrono::duration<double>(p1 - p0).count()}};
-  }
-  if (!root_rank) return;
-  const double member_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (opts.figures) render_figures(out);
-  manifest["wall_seconds"] = {
-      {"ensembles", member_seconds},
-      {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
-      {"cases", timing}};
-  write_file_atomic(out / "study.json", manifest.dump(2) + "\n");
 }
 
 }  // namespace dem
