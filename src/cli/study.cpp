@@ -18,40 +18,45 @@
 namespace dem::cli {
 namespace {
 
+// `--plan --json`: the projection as one JSON object.
+nlohmann::json plan_json(const StudyProjection& pr) {
+  nlohmann::json j = {{"jobs", pr.jobs},
+                      {"projected_seconds", pr.projected_seconds},
+                      {"particle_steps", pr.particle_steps},
+                      {"calibration",
+                       {{"seconds", pr.calibration_seconds},
+                        {"fill_seconds_per_particle_step", pr.fill_seconds_per_particle_step},
+                        {"flow_seconds_per_particle_step", pr.flow_seconds_per_particle_step}}},
+                      {"cases", nlohmann::json::array()}};
+  for (const auto& c : pr.cases) {
+    j["cases"].push_back({{"name", c.c.name()},
+                          {"D", c.c.orifice_width},
+                          {"H", c.c.height},
+                          {"N", c.c.particles},
+                          {"members", c.members},
+                          {"fill_steps", c.fill_steps},
+                          {"fills", c.fills},
+                          {"particle_steps", c.particle_steps},
+                          {"projected_seconds", c.seconds}});
+    if (!c.c.sweep_key.empty())
+      j["cases"].back()["sweep"] = {{"key", c.c.sweep_key}, {"value", c.c.sweep_value.label}};
+  }
+  j["fills"] = nlohmann::json::array();
+  for (const auto& f : pr.fills)
+    j["fills"].push_back({{"id", f.id},
+                          {"case", f.first_case},
+                          {"N", f.particles},
+                          {"members", f.members},
+                          {"shared", f.shared},
+                          {"fill_steps", f.fill_steps},
+                          {"particle_steps", f.particle_steps}});
+  j["fill_particle_steps_saved"] = pr.fill_particle_steps_saved;
+  return j;
+}
+
 void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
   if (json) {
-    nlohmann::json j = {{"jobs", pr.jobs},
-                        {"projected_seconds", pr.projected_seconds},
-                        {"particle_steps", pr.particle_steps},
-                        {"calibration",
-                         {{"seconds", pr.calibration_seconds},
-                          {"fill_seconds_per_particle_step", pr.fill_seconds_per_particle_step},
-                          {"flow_seconds_per_particle_step", pr.flow_seconds_per_particle_step}}},
-                        {"cases", nlohmann::json::array()}};
-    for (const auto& c : pr.cases) {
-      j["cases"].push_back({{"name", c.c.name()},
-                            {"D", c.c.orifice_width},
-                            {"H", c.c.height},
-                            {"N", c.c.particles},
-                            {"members", c.members},
-                            {"fill_steps", c.fill_steps},
-                            {"fills", c.fills},
-                            {"particle_steps", c.particle_steps},
-                            {"projected_seconds", c.seconds}});
-      if (!c.c.sweep_key.empty())
-        j["cases"].back()["sweep"] = {{"key", c.c.sweep_key}, {"value", c.c.sweep_value.label}};
-    }
-    j["fills"] = nlohmann::json::array();
-    for (const auto& f : pr.fills)
-      j["fills"].push_back({{"id", f.id},
-                            {"case", f.first_case},
-                            {"N", f.particles},
-                            {"members", f.members},
-                            {"shared", f.shared},
-                            {"fill_steps", f.fill_steps},
-                            {"particle_steps", f.particle_steps}});
-    j["fill_particle_steps_saved"] = pr.fill_particle_steps_saved;
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", plan_json(pr).dump(2).c_str());
     return;
   }
   std::printf("calibration: %.1f s (%d members of the first case at N <= 1500 side by side); per member, "

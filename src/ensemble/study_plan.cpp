@@ -46,15 +46,10 @@ CalibrationRun calibrate_one(SimConfig cfg) {
   return r;
 }
 
-}  // namespace
-
-StudyProjection project_study(const StudyPlan& plan, const fs::path* out, int jobs) {
-  StudyProjection pr;
-  const auto cases = plan.cases();
-  pr.jobs = jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-
-  // Calibration: `jobs` members side by side, as the study runs them (one thread each).
-  SimConfig cal = member_config(plan.case_config(cases.front()), 0);
+// Calibration: `jobs` members side by side, as the study runs them (one thread each): pr's seconds per
+// particle-step of one member while `jobs` members share the machine.
+void calibrate(const StudyPlan& plan, const StudyCase& first, StudyProjection& pr) {
+  SimConfig cal = member_config(plan.case_config(first), 0);
   cal.particles_count = std::min<int64_t>(cal.particles_count, kCalibrationGrains);
   cal.validate();
   std::vector<CalibrationRun> runs(pr.jobs);
@@ -76,59 +71,83 @@ StudyProjection project_study(const StudyPlan& plan, const fs::path* out, int jo
     fill_s += r.fill_seconds;
     flow_s += r.flow_seconds;
   }
-  // seconds per particle-step of one member while `jobs` members share the machine
   pr.fill_seconds_per_particle_step = fill_s / fill_ps;
   pr.flow_seconds_per_particle_step = flow_s / flow_ps * (1.0 + kSamplingOverhead);
+}
 
-  // Each distinct pile is filled once (study_fills): a shared one in the first case that needs it (unless finished in
-  // out/piles), an own one by its member.
+struct CaseFills {
+  int own = 0, shared_here = 0;  // own fills of this case's members; shared piles this case fills first
+};
+
+// Case i's unfinished members (pc.members) and the fills they need: each distinct pile is filled once
+// (study_fills), a shared one in the first case that needs it (unless finished in out/piles), an own one by its
+// member; each is appended to pr.fills (fill_of: pile id -> pr.fills), the fills spared count as saved.
+CaseFills count_case_fills(const StudyPlan& plan, std::size_t i, const SimConfig& cfg, const StudyFills& fills,
+                           const fs::path* out, std::map<std::string, std::size_t>& fill_of, PlanCase& pc,
+                           StudyProjection& pr) {
+  const StudyCase& c = pc.c;
+  const double n = static_cast<double>(c.particles);
+  const int64_t pile_particle_steps = static_cast<int64_t>(n * static_cast<double>(pc.fill_steps));
+  CaseFills f;
+  for (int k = 0; k < plan.runs; ++k) {
+    if (out && member_finished(*out / c.name(), k)) continue;
+    ++pc.members;
+    const std::string& id = fills.member_piles[i][k];
+    if (id.empty()) {
+      ++f.own;
+      pr.fills.push_back({pile_id(pile_key_of(member_config(cfg, k))), c.name(), c.particles, 1, false,
+                          pc.fill_steps, pile_particle_steps});
+      continue;
+    }
+    if (out && pile_finished(*out / kPilesDirName, id)) {  // filled by an earlier invocation
+      pr.fill_particle_steps_saved += pile_particle_steps;
+      continue;
+    }
+    auto [it, fresh] = fill_of.try_emplace(id, pr.fills.size());
+    if (fresh) {
+      ++f.shared_here;
+      pr.fills.push_back({id, c.name(), c.particles, 0, true, pc.fill_steps, pile_particle_steps});
+    } else {
+      pr.fill_particle_steps_saved += pile_particle_steps;
+    }
+    ++pr.fills[it->second].members;
+  }
+  return f;
+}
+
+// The case's particle-steps and projected wall time: the shared piles first, `jobs` at a time; then the members,
+// `jobs` at a time: ceil(members / jobs) rounds of their mean time (the own-fill members fill, the others start
+// from a pile).
+void project_case_time(const SimConfig& cfg, const CaseFills& f, const StudyProjection& pr, PlanCase& pc) {
+  const double n = static_cast<double>(pc.c.particles);
+  pc.fills = f.own + f.shared_here;
+  const double flow_steps = static_cast<double>(cfg.run_transient_steps + cfg.run_steps);
+  const double fill_ps = static_cast<double>(pc.fill_steps);
+  pc.particle_steps = static_cast<int64_t>(n * (pc.fills * fill_ps + pc.members * flow_steps));
+  const double fill_seconds = n * fill_ps * pr.fill_seconds_per_particle_step;
+  const double flow_seconds = n * flow_steps * pr.flow_seconds_per_particle_step;
+  const int pile_rounds = (f.shared_here + pr.jobs - 1) / pr.jobs;
+  const int rounds = (pc.members + pr.jobs - 1) / pr.jobs;
+  const double mean_member = pc.members > 0 ? flow_seconds + fill_seconds * f.own / pc.members : 0.0;
+  pc.seconds = pile_rounds * fill_seconds + rounds * mean_member;
+}
+
+}  // namespace
+
+StudyProjection project_study(const StudyPlan& plan, const fs::path* out, int jobs) {
+  StudyProjection pr;
+  const auto cases = plan.cases();
+  pr.jobs = jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  calibrate(plan, cases.front(), pr);
   const StudyFills fills = study_fills(plan);
   std::map<std::string, std::size_t> fill_of;  // pile id -> pr.fills
-  const fs::path piles_dir = out ? *out / kPilesDirName : fs::path();
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    const auto& c = cases[i];
-    const SimConfig cfg = plan.case_config(c);
+    const SimConfig cfg = plan.case_config(cases[i]);
     PlanCase pc;
-    pc.c = c;
+    pc.c = cases[i];
     pc.fill_steps = expected_fill_steps(cfg);
-    const double n = static_cast<double>(c.particles);
-    int own = 0, shared_here = 0;
-    for (int k = 0; k < plan.runs; ++k) {
-      if (out && member_finished(*out / c.name(), k)) continue;
-      ++pc.members;
-      const std::string& id = fills.member_piles[i][k];
-      if (id.empty()) {
-        ++own;
-        pr.fills.push_back({pile_id(pile_key_of(member_config(cfg, k))), c.name(), c.particles, 1, false,
-                            pc.fill_steps, static_cast<int64_t>(n * static_cast<double>(pc.fill_steps))});
-        continue;
-      }
-      if (out && pile_finished(piles_dir, id)) {  // filled by an earlier invocation
-        pr.fill_particle_steps_saved += static_cast<int64_t>(n * static_cast<double>(pc.fill_steps));
-        continue;
-      }
-      auto [it, fresh] = fill_of.try_emplace(id, pr.fills.size());
-      if (fresh) {
-        ++shared_here;
-        pr.fills.push_back({id, c.name(), c.particles, 0, true, pc.fill_steps,
-                            static_cast<int64_t>(n * static_cast<double>(pc.fill_steps))});
-      } else {
-        pr.fill_particle_steps_saved += static_cast<int64_t>(n * static_cast<double>(pc.fill_steps));
-      }
-      ++pr.fills[it->second].members;
-    }
-    pc.fills = own + shared_here;
-    const double flow_steps = static_cast<double>(cfg.run_transient_steps + cfg.run_steps);
-    const double fill_ps = static_cast<double>(pc.fill_steps);
-    pc.particle_steps = static_cast<int64_t>(n * (pc.fills * fill_ps + pc.members * flow_steps));
-    // The shared piles first, `jobs` at a time; then the members, `jobs` at a time: ceil(members / jobs) rounds of
-    // their mean time (the own-fill members fill, the others start from a pile).
-    const double fill_seconds = n * fill_ps * pr.fill_seconds_per_particle_step;
-    const double flow_seconds = n * flow_steps * pr.flow_seconds_per_particle_step;
-    const int pile_rounds = (shared_here + pr.jobs - 1) / pr.jobs;
-    const int rounds = (pc.members + pr.jobs - 1) / pr.jobs;
-    const double mean_member = pc.members > 0 ? flow_seconds + fill_seconds * own / pc.members : 0.0;
-    pc.seconds = pile_rounds * fill_seconds + rounds * mean_member;
+    const CaseFills f = count_case_fills(plan, i, cfg, fills, out, fill_of, pc, pr);
+    project_case_time(cfg, f, pr, pc);
     pr.projected_seconds += pc.seconds;
     pr.particle_steps += pc.particle_steps;
     pr.cases.push_back(pc);
