@@ -1,5 +1,6 @@
 # Owns: `python3 -m silodem.clog_figures DIR`, a thin command drawing only the clogging figures of a study.
-# Not here: the figures themselves (figures/clogging.py, declared in figures/__init__.py's FIGURES).
+# Not here: the figures themselves (figures/clogging.py, declared in figures/__init__.py's FIGURES), the command
+# line's parsing and exit status (figures.command).
 """The clogging figures of a study folder (configs/clogging.toml): `python3 -m silodem.clog_figures DIR`.
 
 The same as `python3 -m silodem.figures DIR --only fig_avalanche_sizes --only fig_mean_avalanche --only
@@ -15,7 +16,7 @@ import sys
 from pathlib import Path
 
 from . import figures
-from .errors import OutputWriteError, SilodemDataError
+from .errors import SilodemDataError
 
 FIGURES = ("fig_avalanche_sizes", "fig_mean_avalanche", "fig_avalanche_law", "fig_avalanche_collapse")
 
@@ -35,19 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python3 -m silodem.clog_figures",
                                 description="Draw a clogging study's figures into DIR/figures/.")
     p.add_argument("dir", help="study folder of configs/clogging.toml (study.json, D<D>-H<H>/merged/)")
-    a = p.parse_args(argv)
-    try:
-        r = render(a.dir)
-    except SilodemDataError as e:
-        print(f"clog_figures: {e}", file=sys.stderr)
-        return 2
-    except OutputWriteError as e:
-        print(f"clog_figures: {e}", file=sys.stderr)
-        return 1
-    if not r["png"]:
-        return 1
-    print(f"clog_figures: {len(r['png'])} PNGs (and PDFs) in {Path(a.dir) / 'figures'}")
-    return 0
+    return figures.command(argv, p, lambda a: render(a.dir))
 
 
 if __name__ == "__main__":

@@ -7,12 +7,14 @@
     +-- UnknownFormatError      the file declares a `format` version this package does not read
     OutputWriteError            an output (figure, CSV, report) that could not be written: a full disk (an OSError)
 
-str(error) is "<path>: <reason>".
+str(error) is "<path>: <reason>". run_command(prog, act): the exit status every command of the package gives them.
 """
 
 from __future__ import annotations
 
 import os
+import sys
+from typing import Callable
 
 
 class SilodemDataError(Exception):
@@ -58,3 +60,16 @@ class OutputWriteError(OSError):
 
     def __str__(self) -> str:
         return f"{self.path}: cannot write: {self.reason}"
+
+
+def run_command(prog: str, act: Callable[[], int]) -> int:
+    """act()'s exit status; 2 when it raises SilodemDataError (a folder it cannot read), 1 for OutputWriteError
+    (an output it cannot write), the error on stderr as "<prog>: <path>: <reason>"."""
+    try:
+        return act()
+    except SilodemDataError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return 2
+    except OutputWriteError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return 1

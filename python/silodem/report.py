@@ -20,7 +20,7 @@ from pathlib import Path
 
 from . import __version__, figures
 from .data import Study
-from .errors import OutputWriteError, SilodemDataError
+from .errors import run_command
 
 # summary.json's provenance keys (`silodem --version` and the run's machine); the report groups members by the
 # build-and-machine part and shows the per-run part (host, threads, start, command line) of the first member.
@@ -186,17 +186,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("dir", help="study folder (from `silodem study`)")
     p.add_argument("--out", help="the HTML file (default DIR/report.html)")
     a = p.parse_args(argv)
-    try:
+
+    def act() -> int:
         target = write_report(a.dir, a.out)
-    except SilodemDataError as e:
-        print(f"report: {e}", file=sys.stderr)
-        return 2
-    except OutputWriteError as e:
-        print(f"report: {e}", file=sys.stderr)
-        return 1
-    html_text = target.read_text()
-    print(f"report: {target} ({len(html_text) // 1024} KiB)")
-    return 0 if "data:image/png" in html_text else 1
+        html_text = target.read_text()
+        print(f"report: {target} ({len(html_text) // 1024} KiB)")
+        return 0 if "data:image/png" in html_text else 1
+
+    return run_command("report", act)
 
 
 if __name__ == "__main__":

@@ -140,3 +140,21 @@ def test_figures_command_on_a_bad_folder(tmp_path):
                        text=True, env=python_env())
     assert p.returncode == 2, p.stderr
     assert str(tmp_path / "nope") in p.stderr and "missing" in p.stderr
+
+
+def test_every_command_maps_the_errors_to_one_exit_status(tmp_path, capsys):
+    # figures, clog_figures and report share errors.run_command: an unreadable folder 2, an unwritable output 1,
+    # the message led by the command's name.
+    from silodem import clog_figures, figures, report
+    from silodem.errors import OutputWriteError, run_command
+
+    for name, main in (("figures", figures.main), ("clog_figures", clog_figures.main), ("report", report.main)):
+        assert main([str(tmp_path / "nope")]) == 2, name
+        assert capsys.readouterr().err == f"{name}: {tmp_path / 'nope'}: missing (expected a silodem study folder)\n"
+
+    def full_disk() -> int:
+        raise OutputWriteError(tmp_path / "f.png", "No space left on device")
+
+    assert run_command("figures", full_disk) == 1
+    assert capsys.readouterr().err == f"figures: {tmp_path / 'f.png'}: cannot write: No space left on device\n"
+    assert run_command("figures", lambda: 0) == 0

@@ -7,8 +7,9 @@ it writes the CSVs and fits.json, says on stderr what is missing and exits with 
 read exits with 2.
 
 The package, by family: kit (what every figure draws with), maps (Figs. 1, 3 and fig3_v_error), paper (the
-paper's curves, Beverloo, mu(I)), sweeps ([study.sweeps]), clogging (avalanches); this module declares them and
-draws them. Every name the families define is also importable from here (silodem.figures.fig3, .sweep_rows).
+paper's curves, Beverloo, mu(I)), sweeps ([study.sweeps]), clogging (avalanches); this module
+declares them, draws them and is the command line of figures and clog_figures (command). Every name the
+families define is also importable from here (silodem.figures.fig3, .sweep_rows).
 
 Each figure is declared once, in FIGURES (its name, its caption in report.html, its function); the list
 that ends this docstring is made from it.
@@ -24,7 +25,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..data import Case, Study, load_study  # noqa: F401
-from ..errors import OutputWriteError, SilodemDataError
+from ..errors import run_command
 from .clogging import (AVALANCHE_KEYS, fig_avalanche_collapse, fig_avalanche_law,  # noqa: F401
                        fig_avalanche_sizes, fig_mean_avalanche)
 from .kit import (CENTRELINE_TOP, DPI, MARKERS, MATCH_TOL, TEX, XBAR, Figure, SweepRows, _cell,  # noqa: F401
@@ -198,6 +199,23 @@ def render(study_dir: os.PathLike | str, only: list[str] | None = None, log=None
     return result
 
 
+def command(argv: list[str] | None, parser, draw: Callable) -> int:
+    """The command line of the figure commands (figures, clog_figures): parses argv with parser (whose prog
+    ends in the command's name), draws with draw(args) (render()'s result) and returns the exit status: 2 for a
+    folder it cannot read, 1 for an output it cannot write or when matplotlib is missing, else 0."""
+    a = parser.parse_args(argv)
+    prog = parser.prog.rsplit(".", 1)[-1]
+
+    def act() -> int:
+        r = draw(a)
+        if r["missing"] and not r["png"]:
+            return 1
+        print(f"{prog}: {len(r['png'])} PNGs (and PDFs) in {Path(a.dir) / 'figures'}")
+        return 0
+
+    return run_command(prog, act)
+
+
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
@@ -206,19 +224,7 @@ def main(argv: list[str] | None = None) -> int:
                                             "folder into DIR/figures/: figX.png, figX.pdf, figX.csv, fits.json.")
     p.add_argument("dir", help="study folder (from `silodem study`): D<D>-H<H>/merged/ case folders and study.json")
     p.add_argument("--only", action="append", choices=NAMES, help="draw only this figure (repeatable)")
-    a = p.parse_args(argv)
-    try:
-        r = render(a.dir, a.only)
-    except SilodemDataError as e:
-        print(f"figures: {e}", file=sys.stderr)
-        return 2
-    except OutputWriteError as e:
-        print(f"figures: {e}", file=sys.stderr)
-        return 1
-    if r["missing"] and not r["png"]:
-        return 1
-    print(f"figures: {len(r['png'])} PNGs (and PDFs) in {Path(a.dir) / 'figures'}")
-    return 0
+    return command(argv, p, lambda a: render(a.dir, a.only))
 
 
 __doc__ += "\n" + "".join(f"  {name:<14} {caption}\n" for name, caption in (f.listing() for f in FIGURES))
