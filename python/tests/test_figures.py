@@ -30,18 +30,20 @@ HEADERS = {
     "fig_beverloo": "D,W,W_se,W_fit", "fig_mu_I": "D,I,mu",
 }
 CLOGGING = clog_figures.FIGURES
+HOPPERS = ("fig_hopper_v", "fig_hopper_flow")
 
 
 def test_every_figure_renders(rendered):
     study, result = rendered
     figs = study / "figures"
     # Every declaration but the per-sweep families (the tiny study has no [study.sweeps]: test_sweeps.py draws them)
-    # and the clogging figures (no [clog], so no merged/avalanches.csv: skipped; test_clog_figures.py draws them).
+    # the clogging figures (no [clog], so no merged/avalanches.csv: skipped; test_clog_figures.py draws them) and
+    # the hoppers' (no hopper: skipped; test_study_kinds.py draws them).
     declared = [d.name for d in figures.FIGURES if isinstance(d, figures.Declared)]
-    assert sorted(HEADERS) == sorted(set(declared) - set(CLOGGING))
+    assert sorted(HEADERS) == sorted(set(declared) - set(CLOGGING) - set(HOPPERS))
     assert [d.name for d in figures.figures_of(figures.load_quietly(study))] == declared
-    assert result["skipped"] == list(CLOGGING) and result["missing"] == ""
-    for name in CLOGGING:
+    assert result["skipped"] == list(CLOGGING + HOPPERS) and result["missing"] == ""
+    for name in CLOGGING + HOPPERS:
         assert not (figs / f"{name}.csv").exists()
     for name, header in HEADERS.items():
         png, pdf, csv = (figs / f"{name}.{e}" for e in ("png", "pdf", "csv"))

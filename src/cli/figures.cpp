@@ -1,5 +1,5 @@
 // Owns: `silodem figures DIR`: a study folder's figures into DIR/figures/ (python3 -m silodem.figures).
-// Not here: the figures themselves (python/silodem/figures.py), finding Python (ensemble/python_tools).
+// Not here: the figures themselves (python/silodem/figures/), finding Python (ensemble/python_tools).
 #include <memory>
 #include <string>
 

@@ -1,6 +1,6 @@
 // Owns: running silodem's Python package (python/silodem: figures, fits, report) as a child process:
 // finding the interpreter and the package, and mapping the child's exit status. Not here: the figures
-// themselves (python/silodem/figures.py), the study (study.cpp).
+// themselves (python/silodem/figures/), the study (study.cpp).
 #pragma once
 #include <filesystem>
 #include <string>

@@ -1,6 +1,6 @@
 // Owns: writing a .vtp frame at the sample steps as they come, walls.vtp when the recording starts, the frame
 // list's checkpointed state, and snapshots.pvd and snapshot.csv at the end. Not here: the .vtp layout (vtp.cpp),
-// the sampling cadence (Simulation::set_sampler), Fig. 1's picture (python/silodem/figures.py).
+// the sampling cadence (Simulation::set_sampler), Fig. 1's picture (python/silodem/figures/maps.py).
 #include "run/snapshot.hpp"
 
 #include <cmath>

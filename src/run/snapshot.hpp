@@ -1,7 +1,7 @@
 // Owns: SnapshotObserver: VTK snapshots of the recorded steps (snapshots/snap-SSSSSSSSS.vtp, S the step the
 // frame was taken after, written when taken, plus the snapshots.pvd time series and walls.vtp, ParaView-readable)
 // and snapshot.csv, the final state for the Fig. 1 picture; its checkpointed state (cadence and the frames on disk).
-// Not here: rendering the picture (python/silodem/figures.py), the run (run_driver.cpp).
+// Not here: rendering the picture (python/silodem/figures/maps.py), the run (run_driver.cpp).
 #pragma once
 #include <cstdint>
 #include <memory>

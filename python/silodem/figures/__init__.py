@@ -7,9 +7,9 @@ it writes the CSVs and fits.json, says on stderr what is missing and exits with 
 read exits with 2.
 
 The package, by family: kit (what every figure draws with), maps (Figs. 1, 3 and fig3_v_error), paper (the
-paper's curves, Beverloo, mu(I)), sweeps ([study.sweeps]), clogging (avalanches); this module
-declares them, draws them and is the command line of figures and clog_figures (command). Every name the
-families define is also importable from here (silodem.figures.fig3, .sweep_rows).
+paper's curves, Beverloo, mu(I)), sweeps ([study.sweeps]), clogging (avalanches), hoppers (a silo.hopper_angle
+sweep); this module declares them, draws them and is the command line of figures and clog_figures
+(command). Every name the families define is also importable from here (silodem.figures.fig3, .sweep_rows).
 
 Each figure is declared once, in FIGURES (its name, its caption in report.html, its function); the list
 that ends this docstring is made from it.
@@ -31,6 +31,7 @@ from .clogging import (AVALANCHE_KEYS, fig_avalanche_collapse, fig_avalanche_law
 from .kit import (CENTRELINE_TOP, DPI, MARKERS, MATCH_TOL, TEX, XBAR, Figure, SweepRows, _cell,  # noqa: F401
                   _colours, _g, _log_minor_labels, _no_data, _numbers, _series, _style, dlabel, each_value,
                   hlabel, ilabel, per_value, sweep_rows, write_atomic)
+from .hoppers import HOPPER_KEY, fig_hopper_flow, fig_hopper_v, hopper_flow, hopper_maps  # noqa: F401
 from .maps import I_QUASI_STATIC, I_RAPID, MAP_TOP, fig1, fig3, fig3_v_error  # noqa: F401
 from .paper import (EQUI_COLS, FIG6A_Y, FIG6B_Y, INSET_TOP, MAIN_I, S1_I, S2_I, equi_figure, fig2,  # noqa: F401
                     fig4, fig5, fig6, fig9, fig10, fig_beverloo, fig_mu_i)
@@ -110,6 +111,11 @@ FIGURES: list[Declared | PerSweep] = [
              "(clogging studies; fits.json's avalanche_laws).", fig_avalanche_law),
     Declared("fig_avalanche_collapse", "P(S ≥ x) against x/⟨s⟩ for every D on one plot: an exponential law "
              "collapses onto e^(−x/⟨s⟩) (clogging studies).", fig_avalanche_collapse),
+    Declared("fig_hopper_v", "Wedge hoppers: the mean speed |v| for each silo.hopper_angle (log scale; walls drawn, "
+             "blank below them), titled with the discharge rate ± s.e. (studies sweeping silo.hopper_angle, or "
+             "whose base case is a hopper).", fig_hopper_v),
+    Declared("fig_hopper_flow", "Wedge hoppers, funnel or mass flow: the fraction of the bins of y ≤ 30 with "
+             "|v| < 0.1 and the slowest bin's |v| against silo.hopper_angle.", fig_hopper_flow),
     PerSweep("sweep_rate", "Discharge rate ± s.e. against {sweep}, the study's sweep of that key around its base "
              "case.", sweep_rate, _sweep_keys),
     PerSweep("sweep_outlet", "Scaled outlet profile v_o/v_o(0) against x̄ for each value of {sweep} (does the "
