@@ -110,3 +110,23 @@ def test_the_bench_script_draws_the_packages_figure_from_ensembles(hopper_study,
         assert float(fields[0]) == angle and int(fields[3]) == 2
         assert math.isclose(float(fields[1]), sum(rates) / 2, rel_tol=1e-3)
     assert len(lines) == 3
+
+
+def test_a_study_whose_base_case_is_a_hopper_gets_its_map(hopper_study, tmp_path):
+    # No sweep of the angle: a study of one hopper (its base case the 30 degree case) draws that one panel.
+    import shutil
+
+    from silodem import figures
+
+    s = tmp_path / "one-hopper"
+    shutil.copytree(hopper_study / CASES[30.0], s / "D8-H20", ignore=shutil.ignore_patterns("figures"))
+    manifest = json.loads((hopper_study / "study.json").read_text())
+    del manifest["sweeps"]
+    (s / "study.json").write_text(json.dumps(manifest))
+    flow = figures.fig_hopper_flow(figures.load_quietly(s), {})
+    assert flow is not None and [r[0] for r in flow.rows] == [30.0]
+    flat = s.parent / "flat"
+    shutil.copytree(s, flat)
+    shutil.rmtree(flat / "D8-H20")
+    shutil.copytree(hopper_study / CASES[0.0], flat / "D8-H20", ignore=shutil.ignore_patterns("figures"))
+    assert figures.fig_hopper_flow(figures.load_quietly(flat), {}) is None, "a flat base is no hopper"
