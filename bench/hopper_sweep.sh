@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Owns: the wedge-hopper sweep of docs/ANALYSIS.md "Wedge hoppers" as its table was measured, four `silodem ensemble`
 # runs (configs/hopper-sweep.toml's silo, fill and steps; that study runs them as one `silodem study`), and its figure.
-# Not here: the figure's code (figures/hoppers.py, via bench/hopper_v_fields.py), the study config (configs/hopper-sweep.toml).
+# Not here: the figure (figures/hoppers.py, via bench/hopper_v_fields.py), the study config (configs/hopper-sweep.toml).
 #   bench/hopper_sweep.sh BIN OUT_DIR [FIGURE.png]     (e.g. ./build/silodem /tmp/hopper docs/figures/fig_hopper_v.png)
 # Env: RUNS (members per angle, 6), ANGLES ("0 30 45 60"), JOBS (members at a time, 2).
 set -euo pipefail
