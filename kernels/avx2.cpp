@@ -133,6 +133,9 @@ struct Wide {
   static V fmadd(V a, V b, V c) { return _mm256_fmadd_pd(a, b, c); }
   static V fnmadd(V a, V b, V c) { return _mm256_fnmadd_pd(a, b, c); }
   static V min(V a, V b) { return _mm256_min_pd(a, b); }
+  static M and_(M a, M b) { return _mm256_and_pd(a, b); }
+  static M all_lanes() { return _mm256_castsi256_pd(_mm256_set1_epi64x(-1)); }
+  static bool all_of(M counted, M m) { return _mm256_movemask_pd(_mm256_andnot_pd(m, counted)) == 0; }
   static V gather_rows(const double* base, const uint32_t* idx, uint32_t /*n*/) { return load4(base, idx); }
 };
 
@@ -149,6 +152,14 @@ void compute_fast(ParticleArrays& p, const NeighborList& nl, const ContactParams
   run_pair_pipeline(p, nl, cp, log, threads, scratch,
                     PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
                                /*carry_radii=*/true});
+}
+
+
+void compute_pruned(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
+                    int threads, KernelScratch& scratch) {
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
+                               /*carry_radii=*/true, /*prune=*/true});
 }
 
 }  // namespace dem::kernels::avx2

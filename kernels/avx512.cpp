@@ -31,19 +31,30 @@ namespace {
 // x_i, y_i, r_i of 8 candidates. Their rows i are sorted and ~3 candidates share a row, so the 8 rows usually
 // lie within 16 consecutive grains: two contiguous loads and a permute replace a gather (which costs ~1 load
 // per lane). Near the end of the arrays, or for a sparse stretch, it falls back to the gather.
+// Where the i-side of 8 candidates is read from: a 16-grain window at i0 (idx: each lane's offset in it), or, when
+// the rows do not fit one, a gather at vi.
+struct RowWindow {
+  bool window;
+  uint32_t i0;
+  __m512i idx;
+  __m256i vi;
+  RowWindow(const uint32_t* pi, uint32_t k, uint32_t left, uint32_t n, __m256i rows) : i0(pi[k]), vi(rows) {
+    const uint32_t i_last = pi[k + (left >= 8 ? 7 : left - 1)];
+    window = i_last - i0 < 16 && i0 + 16 <= n;
+    idx = _mm512_cvtepu32_epi64(_mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
+  }
+  __m512d read(const double* base) const {
+    return window ? _mm512_permutex2var_pd(_mm512_loadu_pd(base + i0), idx, _mm512_loadu_pd(base + i0 + 8))
+                  : _mm512_i32gather_pd(vi, base, 8);
+  }
+};
+
 inline void load_i_side(const double* x, const double* y, const double* r, uint32_t n, const uint32_t* pi,
                         uint32_t k, uint32_t left, __m256i vi, __m512d& xi, __m512d& yi, __m512d& ri) {
-  const uint32_t i0 = pi[k], i_last = pi[k + (left >= 8 ? 7 : left - 1)];
-  if (i_last - i0 < 16 && i0 + 16 <= n) {
-    const __m512i idx = _mm512_cvtepu32_epi64(_mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
-    xi = _mm512_permutex2var_pd(_mm512_loadu_pd(x + i0), idx, _mm512_loadu_pd(x + i0 + 8));
-    yi = _mm512_permutex2var_pd(_mm512_loadu_pd(y + i0), idx, _mm512_loadu_pd(y + i0 + 8));
-    ri = _mm512_permutex2var_pd(_mm512_loadu_pd(r + i0), idx, _mm512_loadu_pd(r + i0 + 8));
-  } else {
-    xi = _mm512_i32gather_pd(vi, x, 8);
-    yi = _mm512_i32gather_pd(vi, y, 8);
-    ri = _mm512_i32gather_pd(vi, r, 8);
-  }
+  const RowWindow w(pi, k, left, n, vi);
+  xi = w.read(x);
+  yi = w.read(y);
+  ri = w.read(r);
 }
 
 // kCarryRadii: also store r_i and r_j of each contact (the fast tier's force pass reads them there).
@@ -114,6 +125,9 @@ struct Wide {
   static V fmadd(V a, V b, V c) { return _mm512_fmadd_pd(a, b, c); }
   static V fnmadd(V a, V b, V c) { return _mm512_fnmadd_pd(a, b, c); }
   static V min(V a, V b) { return _mm512_min_pd(a, b); }
+  static M and_(M a, M b) { return static_cast<M>(a & b); }
+  static M all_lanes() { return static_cast<M>(0xFF); }
+  static bool all_of(M counted, M m) { return (counted & ~m & 0xFF) == 0; }
   // base[idx[0..7]] for ascending idx: within a 16-grain window (the usual case: a row has ~1.5 contacts) two
   // contiguous loads and a permute, as the distance pass reads its i-side; else a gather. The same values.
   static V gather_rows(const double* base, const uint32_t* idx, uint32_t n) {
@@ -126,6 +140,56 @@ struct Wide {
     return _mm512_i32gather_pd(vi, base, 8);
   }
 };
+
+// eta[k..k+7], the lanes past the block's end read eta[k] (nothing past the array's end is read)
+inline __m512d eta_by_entry(const double* eta, uint32_t k, uint32_t left, __mmask8 valid) {
+  if (left >= 8) return _mm512_loadu_pd(eta + k);
+  const __m256i entries =
+      _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+  return _mm512_i32gather_pd(_mm256_mask_blend_epi32(valid, _mm256_set1_epi32(static_cast<int>(k)), entries), eta, 8);
+}
+
+// The fused stage (PairStages::find_and_force) of the fast tier over the pruned inner list, where ~3 in 4 lanes
+// touch: each vector of 8 candidates gets the distance test and, if any lane touches, fast_force_pass.hpp's force
+// in registers, its touching lanes compressed straight to the block's results (no contact written and read back).
+// The same loads, tests and law as find_contacts + fast_contact_forces lane by lane: bitwise the same forces.
+uint32_t find_and_force(const PairInputs& in, const ForceInputs& fin, const ContactParams& cp, uint32_t k0,
+                        uint32_t k1, ContactBlock& b) {
+  const double *x = in.x, *y = in.y, *r = in.radius;
+  const uint32_t *pi = in.pair_i, *pj = in.pair_j;
+  const uint32_t n = in.n;
+  const FastForceConstants<Wide> kc(cp);
+  uint32_t nc = 0;
+  for (uint32_t k = k0; k < k1; k += 8) {
+    const uint32_t left = k1 - k;
+    const __mmask8 valid = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
+    // masked-off lanes load index 0 (their i: the first row's): harmless reads, masked below
+    const __m256i vi = _mm256_maskz_loadu_epi32(valid, pi + k);
+    const __m256i vj = _mm256_maskz_loadu_epi32(valid, pj + k);
+    const RowWindow w(pi, k, left, n,
+                      left >= 8 ? vi : _mm256_mask_blend_epi32(valid, _mm256_set1_epi32(static_cast<int>(pi[k])), vi));
+    const __m512d ri = w.read(r), rj = _mm512_i32gather_pd(vj, r, 8);
+    const __m512d dx = _mm512_sub_pd(w.read(x), _mm512_i32gather_pd(vj, x, 8));
+    const __m512d dy = _mm512_sub_pd(w.read(y), _mm512_i32gather_pd(vj, y, 8));
+    const __m512d rsum = _mm512_add_pd(ri, rj);
+    const __m512d rsq = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    const __mmask8 touch = _mm512_mask_cmp_pd_mask(valid, rsq, _mm512_mul_pd(rsum, rsum), _CMP_LT_OQ);
+    if (touch == 0) continue;
+    const __m512d vrx = _mm512_sub_pd(w.read(fin.vx), _mm512_i32gather_pd(vj, fin.vx, 8));
+    const __m512d vry = _mm512_sub_pd(w.read(fin.vy), _mm512_i32gather_pd(vj, fin.vy, 8));
+    const FastForce<Wide> f = fast_force<Wide>(kc, cp.clip_normal, ri, rj, w.read(fin.omega),
+                                               _mm512_i32gather_pd(vj, fin.omega, 8), vrx, vry, rsq, dx, dy,
+                                               eta_by_entry(fin.eta_n, k, left, valid), touch);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.ci + nc), _mm256_maskz_compress_epi32(touch, vi));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.cj + nc), _mm256_maskz_compress_epi32(touch, vj));
+    _mm512_storeu_pd(b.fx + nc, _mm512_maskz_compress_pd(touch, f.fx));
+    _mm512_storeu_pd(b.fy + nc, _mm512_maskz_compress_pd(touch, f.fy));
+    _mm512_storeu_pd(b.ti + nc, _mm512_maskz_compress_pd(touch, f.ti));
+    _mm512_storeu_pd(b.tj + nc, _mm512_maskz_compress_pd(touch, f.tj));
+    nc += static_cast<uint32_t>(__builtin_popcount(touch));
+  }
+  return nc;
+}
 
 }  // namespace
 
@@ -140,6 +204,14 @@ void compute_fast(ParticleArrays& p, const NeighborList& nl, const ContactParams
   run_pair_pipeline(p, nl, cp, log, threads, scratch,
                     PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
                                /*carry_radii=*/true});
+}
+
+
+void compute_pruned(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, std::vector<PairContact>* log,
+                    int threads, KernelScratch& scratch) {
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
+                               /*carry_radii=*/true, /*prune=*/true, &find_and_force});
 }
 
 }  // namespace dem::kernels::SILODEM_AVX512_NS

@@ -17,9 +17,11 @@ void compute_history(ParticleArrays&, const NeighborList&, const ContactParams&,
 namespace avx2 {
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
 void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+void compute_pruned(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
 }  // namespace avx2
 namespace avx512 {
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
 void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
+void compute_pruned(ParticleArrays&, const NeighborList&, const ContactParams&, std::vector<PairContact>*, int, KernelScratch&);
 }  // namespace avx512
 }  // namespace dem::kernels

@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "core/branch_stats.hpp"
+#include "kernels/inner_list.hpp"
 
 namespace dem::kernels {
 namespace {
@@ -66,8 +67,9 @@ void accumulate(const ContactBlock& b, uint32_t nc, uint32_t i1, double* __restr
   }
 }
 
-// Pairs of grains [i0, i1): distance pass, force pass, accumulation of everything that lands in [i0, i1).
-void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, const PairInputs& in,
+// Pairs of grains [i0, i1) (rows `offsets` of the list in `in`): distance pass, force pass, accumulation of
+// everything that lands in [i0, i1).
+void process_rows(ParticleArrays& p, const uint32_t* offsets, const ContactParams& cp, const PairInputs& in,
                   const ForceInputs& fin, const PairStages& stages, uint32_t i0, uint32_t i1, bool want_log,
                   Scratch& s) {
   s.spill.clear();
@@ -76,17 +78,26 @@ void process_rows(ParticleArrays& p, const NeighborList& nl, const ContactParams
   double* fx = p.fx.data();
   double* fy = p.fy.data();
   double* tq = p.torque.data();
-  const uint32_t k_end = nl.offsets[i1];
-  for (uint32_t kb = nl.offsets[i0]; kb < k_end; kb += kBlockPairs) {
+  const uint32_t k_end = offsets[i1];
+  for (uint32_t kb = offsets[i0]; kb < k_end; kb += kBlockPairs) {
     const uint32_t ke = std::min(kb + kBlockPairs, k_end);
-    const uint32_t nc = stages.find_contacts(in, kb, ke, b);
-    if (nc == 0) continue;
-    for (uint32_t c = nc; c < (nc + kLanePad - 1) / kLanePad * kLanePad; ++c) {
-      b.ci[c] = b.cj[c] = b.ck[c] = 0;
-      b.dx[c] = 1.0; b.dy[c] = 0.0; b.rsq[c] = 1.0;
-      if (stages.carry_radii) b.ri[c] = b.rj[c] = 0.5;
+    uint32_t nc = 0;
+    if (stages.find_and_force) {
+      nc = stages.find_and_force(in, fin, cp, kb, ke, b);
+    } else {
+      nc = stages.find_contacts(in, kb, ke, b);
+      if (nc == 0) continue;
+      // the padding's i is the last contact's (not grain 0), so the rows of every vector stay ascending: the
+      // fast pass reads i-sides through a window from its first lane's row when its last lane's lies within it
+      const uint32_t last_row = b.ci[nc - 1];
+      for (uint32_t c = nc; c < (nc + kLanePad - 1) / kLanePad * kLanePad; ++c) {
+        b.ci[c] = last_row;
+        b.cj[c] = b.ck[c] = 0;
+        b.dx[c] = 1.0; b.dy[c] = 0.0; b.rsq[c] = 1.0;
+        if (stages.carry_radii) b.ri[c] = b.rj[c] = 0.5;
+      }
+      stages.contact_forces(fin, cp, b, nc);
     }
-    stages.contact_forces(fin, cp, b, nc);
     accumulate(b, nc, i1, fx, fy, tq, s.spill);
     if (want_log)
       for (uint32_t c = 0; c < nc; ++c) s.log.push_back({b.ci[c], b.cj[c], b.fx[c], b.fy[c]});
@@ -120,6 +131,7 @@ class PipelineScratch {
   };
   AlignedVector<double> pair_eta;
   DampingKey eta_key;
+  InnerList inner;  // the pruned traversal's list (PairStages::prune)
   Scratch& at(int t) {
     if (threads.size() <= static_cast<std::size_t>(t)) threads.resize(t + 1);
     return threads[t];
@@ -143,6 +155,8 @@ KernelScratch& KernelScratch::operator=(const KernelScratch& other) {
 
 namespace dem::kernels {
 
+int64_t inner_list_prunes(KernelScratch& scratch) { return scratch.pipeline().inner.prunes; }
+
 void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
                        std::vector<PairContact>* log, int max_threads, KernelScratch& scratch_owner,
                        const PairStages& stages, const PairShear* shear) {
@@ -159,7 +173,7 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
   }
   double* shear_x = shear ? shear->x : nullptr;
   double* shear_y = shear ? shear->y : nullptr;
-  const PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data(), n, shear_x, shear_y};
+  PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data(), n, shear_x, shear_y};
   const double* eta_n = nullptr;
   if (stages.pair_damping) {
     const PipelineScratch::DampingKey key{nl.neighbors.data(), npairs, nl.builds, cp.k_n, cp.beta_p};
@@ -171,6 +185,17 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
     }
     eta_n = mem.pair_eta.data();
   }
+  // The pruned traversal (no contact history: its stages zero parted pairs by outer entry) runs the same stages over
+  // the inner list: the same contacts in the same order (inner_list.hpp). Rows and threads stay the outer list's.
+  const uint32_t* offsets = nl.offsets.data();
+  if (stages.prune && !shear) {
+    const InnerList::Key key{nl.neighbors.data(), npairs, nl.builds, n, cp.k_n, cp.beta_p};
+    refresh_inner_list(mem.inner, p, nl, pair_i, eta_n, key, stages.find_contacts, mem.at(0).block());
+    in.pair_i = mem.inner.pair_i.data();
+    in.pair_j = mem.inner.pair_j.data();
+    offsets = mem.inner.offsets.data();
+    if (eta_n) eta_n = mem.inner.eta.data();
+  }
   const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data(), eta_n, n,
                         shear_x, shear_y, shear ? shear->dt : 0.0};
   const bool want_log = log != nullptr;
@@ -178,7 +203,7 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
   const int threads = std::clamp(static_cast<int>(npairs / kMinPairsPerThread), 1, std::max(1, max_threads));
   if (threads == 1) {
     Scratch& s = mem.at(0);
-    process_rows(p, nl, cp, in, fin, stages, 0, n, want_log, s);
+    process_rows(p, offsets, cp, in, fin, stages, 0, n, want_log, s);
     if (want_log) log->insert(log->end(), s.log.begin(), s.log.end());
     return;
   }
@@ -197,7 +222,7 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
   {
     const int t = omp_get_thread_num();
     Scratch& s = scratch[t];
-    process_rows(p, nl, cp, in, fin, stages, bounds[t], bounds[t + 1], want_log, s);
+    process_rows(p, offsets, cp, in, fin, stages, bounds[t], bounds[t + 1], want_log, s);
 #pragma omp barrier
 #pragma omp single
     {

@@ -57,12 +57,21 @@ struct PairStages {
   // Writes every candidate k in [k0, k1) with rsq < (r_i + r_j)^2 densely to b, in k order; returns the count.
   uint32_t (*find_contacts)(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b);
   // Computes the forces of contacts [0, nc) of b. Entries [nc, nc rounded up to kLanePad) hold a harmless
-  // padding contact (grain 0 with itself at distance 1), so a stage may run full vectors over them.
+  // padding contact (the last contact's grain i with grain 0 at distance 1, so ci stays ascending), so a stage may
+  // run full vectors over them.
   void (*contact_forces)(const ForceInputs& in, const ContactParams& cp, ContactBlock& b, uint32_t nc);
   // The force pass reads ForceInputs::eta_n at each contact's list entry ck (which the distance pass writes).
   bool pair_damping = false;
   // The distance pass writes ContactBlock::ri, rj and the force pass reads them there (padding: radius 0.5).
   bool carry_radii = false;
+  // Run both passes over the inner list of inner_list.hpp (pruned from the outer list every few steps) instead of
+  // the whole outer list: bitwise the same contacts, forces and log. Ignored with contact history.
+  bool prune = false;
+  // Optional: both passes in one (distance, mask, force in registers), used in place of the two above for the
+  // block's candidates; writes ci, cj, fx, fy, ti, tj of each touching one densely in k order, returns the count.
+  // find_contacts is still given (the prune runs it). Worth it over the inner list, where most lanes touch.
+  uint32_t (*find_and_force)(const PairInputs& in, const ForceInputs& fin, const ContactParams& cp, uint32_t k0,
+                             uint32_t k1, ContactBlock& b) = nullptr;
 };
 
 // The ContactKernelFn contract (see contact_kernel.hpp): up to `threads` OpenMP threads, scratch.pipeline() for memory.

@@ -13,14 +13,20 @@ namespace {
 // Best first: the order is the benchmarks' on the CPUs measured (docs/PERFORMANCE.md), not the ISA width's. The
 // fast tier leads: auto runs it wherever the CPU can. avx512_fast before avx2_fast: on AMD Zen 5 (the one CPU here
 // with both) the kernel benchmark at N = 1e4 ran 1.09x faster with it (quiet, medians of 3); Zen 3 has only
-// avx2. A CPU kind measured otherwise would get its own order here, keyed on cpu_isa() and the vendor and family,
-// not a run-time race (auto must pick the same kernel on every run, or results would change between runs).
+// avx2. The pruned traversal (avx*_pruned, bitwise avx*_fast) follows them: on Zen 5's step benchmark it measured
+// within 2 % of avx512_fast (docs/PERFORMANCE.md, 2026-12-24), not enough to lead. A CPU kind measured otherwise
+// would get its own order here, keyed on cpu_isa() and the vendor and family, not a run-time race (auto must pick
+// the same kernel on every run, or results would change between runs).
 constexpr KernelInfo kKernels[] = {
     {"avx512_fast", "fast tier, AVX-512: the avx512 pipeline with FMA, one division per normal and per F_t, radii "
      "carried from the distance pass, row-window loads; OpenMP", isa::kAvx512, &kernels::avx512::compute_fast,
      KernelTier::kFast},
     {"avx2_fast", "fast tier, AVX2: the avx2 pipeline with FMA, one division per normal and per F_t, radii carried "
      "from the distance pass; OpenMP", isa::kAvx2Fma, &kernels::avx2::compute_fast, KernelTier::kFast},
+    {"avx512_pruned", "fast tier, AVX-512: avx512_fast's stages over an inner list pruned to a 0.05 d gap every few "
+     "steps (bitwise avx512_fast); OpenMP", isa::kAvx512, &kernels::avx512::compute_pruned, KernelTier::kFast},
+    {"avx2_pruned", "fast tier, AVX2: avx2_fast's stages over an inner list pruned to a 0.05 d gap every few steps "
+     "(bitwise avx2_fast); OpenMP", isa::kAvx2Fma, &kernels::avx2::compute_pruned, KernelTier::kFast},
     {"avx512", "reference tier, AVX-512: 8-wide distance pass + vcompress to dense contacts, 8-wide forces; OpenMP", isa::kAvx512,
      &kernels::avx512::compute},
     {"avx2", "reference tier, AVX2: 4-wide distance pass + table compress to dense contacts, 4-wide forces; OpenMP", isa::kAvx2Fma,

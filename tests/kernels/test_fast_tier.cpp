@@ -127,6 +127,51 @@ TEST_P(FastTier, EachGrainWithinItsBoundOfTheScalarKernel) {
   }
 }
 
+// Contacts of grains far apart in a short list: (0, 1) and (20, 21) only, fewer than one vector, so the force pass's
+// one vector holds padding after them. Regression: avx512_fast read grain 20's i-side velocities and spin from a
+// window at grain 0 (its padding rows, grain 0 then, hid that lane 1 lay outside the window): grain 4's, a force off
+// by ~10 % (found by test_pruned_traversal.cpp's kind of comparison, avx512_fast against avx2_fast on a tiny fill).
+TEST(FastTierSparse, ContactsOfDistantRowsInOneShortVector) {
+  ParticleArrays p;
+  constexpr int kGrains = 40;
+  for (int k = 0; k < kGrains; ++k) p.add(2.0 * k, 1.0, 1.0, 1.0, k);  // 2 d apart: no contact
+  p.x[1] = p.x[0] + 0.999;
+  p.x[21] = p.x[20] + 0.999;
+  p.y[21] += 0.01;
+  for (int k = 0; k < kGrains; ++k) {
+    p.vx[k] = 0.1 * (k % 7) - 0.3;
+    p.vy[k] = 0.05 * (k % 5) - 0.1;
+    p.omega[k] = 0.2 * (k % 3) - 0.2;
+  }
+  NeighborList nl;
+  nl.offsets.assign(kGrains + 1, 0);
+  for (int i = 0; i < kGrains; ++i) {
+    if (i == 0 || i == 20) nl.neighbors.push_back(static_cast<uint32_t>(i + 1));
+    nl.offsets[i + 1] = static_cast<uint32_t>(nl.neighbors.size());
+  }
+  const ContactParams cp = make_contact_params(SimConfig{});
+  ParticleArrays ref = p;
+  reset_forces(ref, 1.0);
+  KernelScratch scalar_scratch;
+  select_kernel("scalar").fn(ref, nl, cp, nullptr, 1, scalar_scratch);
+  ASSERT_NE(ref.fx[20], 0.0) << "grains 20 and 21 touch";
+  double scale = 0.0;  // the largest contact force, the bound's scale as in the test above
+  for (int i = 0; i < kGrains; ++i) scale = std::max(scale, std::hypot(ref.fx[i], ref.fy[i] + ref.mass[i]));
+  for (const auto& name : fast_kernels()) {
+    const KernelInfo& k = test::kernel_named(name);
+    if (!kernel_supported(k)) continue;
+    ParticleArrays got = p;
+    reset_forces(got, 1.0);
+    KernelScratch scratch;
+    k.fn(got, nl, cp, nullptr, 1, scratch);
+    for (int i = 0; i < kGrains; ++i) {
+      EXPECT_NEAR(got.fx[i], ref.fx[i], kFastRelTol * scale) << name << " grain " << i;
+      EXPECT_NEAR(got.fy[i], ref.fy[i], kFastRelTol * scale) << name << " grain " << i;
+      EXPECT_NEAR(got.torque[i], ref.torque[i], kFastRelTol * scale) << name << " grain " << i;
+    }
+  }
+}
+
 // The fast tier is not the reference: at least one grain's force differs in its last bits (else the test above
 // would prove nothing about the rounding it tolerates, and the kernel would belong in the reference tier).
 TEST_P(FastTier, RoundsOtherwiseThanTheReference) {
@@ -145,7 +190,7 @@ TEST_P(FastTier, RoundsOtherwiseThanTheReference) {
 // The same flow, small: configs/silo_tiny.toml (N = 400, D = 8), six members, each filled once with the scalar
 // kernel (its own fill protocol), then opened and run 10 000 steps (the first grains exit after ~2 time units)
 // + 20 000 steps counted, once on the
-// fast kernel and once on its reference-tier twin (name without "_fast"). The trajectories decorrelate within a
+// fast kernel and once on its reference-tier twin (the name up to its first "_"). The trajectories decorrelate within a
 // few hundred steps, so the two sets of rates are two samples of one flow: their means must agree within 3
 // combined standard errors (a chance failure of ~0.3 % for a correct kernel; the seeds are fixed, so the test
 // gives the same answer every run). Measured: 24.7 +- 1.0 exits (both fast kernels give the same counts) against
@@ -155,7 +200,7 @@ TEST(FastTierFlow, TinySiloDrainsAtTheReferenceRate) {
   for (const KernelInfo& k : available_kernels()) {
     if (k.tier != KernelTier::kFast || !kernel_supported(k)) continue;
     ++checked;
-    const std::string twin_name(k.name.substr(0, k.name.size() - std::string_view("_fast").size()));
+    const std::string twin_name(k.name.substr(0, k.name.find('_')));  // avx512_fast, avx512_pruned -> avx512
     const KernelInfo& twin = test::kernel_named(twin_name);
     ASSERT_EQ(twin.tier, KernelTier::kReference) << twin_name;
     std::vector<double> rate[2];
