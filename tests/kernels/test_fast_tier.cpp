@@ -172,6 +172,30 @@ TEST(FastTierSparse, ContactsOfDistantRowsInOneShortVector) {
   }
 }
 
+// avx512_fast and avx2_fast run the same law lane by lane (fast_force_pass.hpp) and sum in the same order, so they
+// step bitwise alike: two ISAs' loads and windows checked against each other from a random fill of the tiny silo
+// (grains falling, few contacts, then the pile forming), where the regression above showed at step 8663.
+TEST(FastTierTwins, Avx512AndAvx2FastStepBitwiseAlike) {
+  const KernelInfo& wide = test::kernel_named("avx512_fast");
+  const KernelInfo& narrow = test::kernel_named("avx2_fast");
+  if (!kernel_supported(wide) || !kernel_supported(narrow)) GTEST_SKIP() << "needs AVX-512 and AVX2";
+  SimConfig cfg = load_config(test::source_path("configs/silo_tiny.toml"));
+  cfg.run_kernel = "avx2_fast";
+  Simulation a(cfg);
+  Simulation b = a;
+  b.set_kernel(wide);
+  for (int s = 0; s < 12000; ++s) {
+    a.step();
+    b.step();
+  }
+  const ParticleArrays &pa = a.particles(), &pb = b.particles();
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < pa.size(); ++i)
+    differ += pa.x[i] != pb.x[i] || pa.y[i] != pb.y[i] || pa.vx[i] != pb.vx[i] || pa.vy[i] != pb.vy[i] ||
+              pa.omega[i] != pb.omega[i] || pa.fx[i] != pb.fx[i] || pa.fy[i] != pb.fy[i];
+  EXPECT_EQ(differ, 0u);
+}
+
 // The fast tier is not the reference: at least one grain's force differs in its last bits (else the test above
 // would prove nothing about the rounding it tolerates, and the kernel would belong in the reference tier).
 TEST_P(FastTier, RoundsOtherwiseThanTheReference) {
@@ -199,6 +223,7 @@ TEST(FastTierFlow, TinySiloDrainsAtTheReferenceRate) {
   int checked = 0;
   for (const KernelInfo& k : available_kernels()) {
     if (k.tier != KernelTier::kFast || !kernel_supported(k)) continue;
+    if (k.name.ends_with("_pruned")) continue;  // bitwise its _fast twin's steps (test_pruned_traversal.cpp)
     ++checked;
     const std::string twin_name(k.name.substr(0, k.name.find('_')));  // avx512_fast, avx512_pruned -> avx512
     const KernelInfo& twin = test::kernel_named(twin_name);
