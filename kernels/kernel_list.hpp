@@ -20,11 +20,15 @@ void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairSta
              KernelScratch&);
 void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
                   int, KernelScratch&);
+void compute_pruned(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
+                    int, KernelScratch&);
 }  // namespace avx2
 namespace avx512 {  // the viscous law only
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
              KernelScratch&);
 void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
                   int, KernelScratch&);
+void compute_pruned(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
+                    int, KernelScratch&);
 }  // namespace avx512
 }  // namespace dem::kernels

@@ -13,8 +13,10 @@ namespace {
 // Best first: the order is the benchmarks' on the CPUs measured (docs/PERFORMANCE.md), not the ISA width's. The
 // fast tier leads: auto runs it wherever the CPU can. avx512_fast before avx2_fast: on AMD Zen 5 (the one CPU here
 // with both) the kernel benchmark at N = 1e4 ran 1.09x faster with it (quiet, medians of 3); Zen 3 has only
-// avx2. A CPU kind measured otherwise would get its own order here, keyed on cpu_isa() and the vendor and family,
-// not a run-time race (auto must pick the same kernel on every run, or results would change between runs).
+// avx2. The pruned traversal (avx*_pruned, bitwise avx*_fast) follows them: on Zen 5's step benchmark it measured
+// within 2 % of avx512_fast (docs/PERFORMANCE.md, 2026-12-24), not enough to lead. A CPU kind measured otherwise
+// would get its own order here, keyed on cpu_isa() and the vendor and family, not a run-time race (auto must pick
+// the same kernel on every run, or results would change between runs).
 constexpr KernelInfo kKernels[] = {
     {.name = "avx512_fast",
      .description = "fast tier, AVX-512: the avx512 pipeline with FMA, one division per normal and per F_t, radii "
@@ -28,6 +30,18 @@ constexpr KernelInfo kKernels[] = {
      .required_isa = isa::kAvx2Fma,
      .tier = KernelTier::kFast,
      .laws = {.viscous = &kernels::avx2::compute_fast}},
+    {.name = "avx512_pruned",
+     .description = "fast tier, AVX-512: avx512_fast's stages over an inner list pruned to a 0.05 d gap every few "
+                    "steps, distance and force fused (bitwise avx512_fast); OpenMP",
+     .required_isa = isa::kAvx512,
+     .tier = KernelTier::kFast,
+     .laws = {.viscous = &kernels::avx512::compute_pruned}},
+    {.name = "avx2_pruned",
+     .description = "fast tier, AVX2: avx2_fast's stages over an inner list pruned to a 0.05 d gap every few steps "
+                    "(bitwise avx2_fast); OpenMP",
+     .required_isa = isa::kAvx2Fma,
+     .tier = KernelTier::kFast,
+     .laws = {.viscous = &kernels::avx2::compute_pruned}},
     {.name = "avx512",
      .description = "reference tier, AVX-512: 8-wide distance pass + vcompress to dense contacts, 8-wide forces; "
                     "OpenMP",
