@@ -153,7 +153,7 @@ TEST(FastTierSparse, ContactsOfDistantRowsInOneShortVector) {
   ParticleArrays ref = p;
   reset_forces(ref, 1.0);
   KernelScratch scalar_scratch;
-  select_kernel("scalar").fn(ref, nl, cp, nullptr, 1, scalar_scratch);
+  select_kernel("scalar").fn(ContactLaw::kViscous)(ref, nl, cp, PairState{}, nullptr, 1, scalar_scratch);
   ASSERT_NE(ref.fx[20], 0.0) << "grains 20 and 21 touch";
   double scale = 0.0;  // the largest contact force, the bound's scale as in the test above
   for (int i = 0; i < kGrains; ++i) scale = std::max(scale, std::hypot(ref.fx[i], ref.fy[i] + ref.mass[i]));
@@ -163,7 +163,7 @@ TEST(FastTierSparse, ContactsOfDistantRowsInOneShortVector) {
     ParticleArrays got = p;
     reset_forces(got, 1.0);
     KernelScratch scratch;
-    k.fn(got, nl, cp, nullptr, 1, scratch);
+    k.fn(ContactLaw::kViscous)(got, nl, cp, PairState{}, nullptr, 1, scratch);
     for (int i = 0; i < kGrains; ++i) {
       EXPECT_NEAR(got.fx[i], ref.fx[i], kFastRelTol * scale) << name << " grain " << i;
       EXPECT_NEAR(got.fy[i], ref.fy[i], kFastRelTol * scale) << name << " grain " << i;

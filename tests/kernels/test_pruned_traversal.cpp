@@ -67,8 +67,8 @@ TEST_P(PrunedTraversal, BitwiseItsTwinWhileTheGrainsMove) {
     reset_forces(b, 1.0);
     log.clear();
     log_twin.clear();
-    k.fn(a, nl, cp, &log, threads, kept);
-    twin.fn(b, nl, cp, &log_twin, threads, kept_twin);
+    k.fn(ContactLaw::kViscous)(a, nl, cp, PairState{}, &log, threads, kept);
+    twin.fn(ContactLaw::kViscous)(b, nl, cp, PairState{}, &log_twin, threads, kept_twin);
     expect_same_forces(a, b, name + " step " + std::to_string(s));
     ASSERT_EQ(log.size(), log_twin.size()) << "step " << s;
     for (std::size_t c = 0; c < log.size(); ++c) {
