@@ -1,7 +1,7 @@
-// Owns: the table of config keys (name, member, range, unit, meaning), parsing and validation of SimConfig,
-// and the listing of the table (config_keys.hpp). Not here: what the keys do in the model (docs/MODEL.md).
+// Owns: the table of config keys (name, member, range, unit, meaning), parsing and validation of SimConfig.
+// Not here: the table's listing (config_keys.cpp), what the keys do in the model (docs/MODEL.md).
 #include "core/config.hpp"
-#include "core/config_keys.hpp"
+#include "core/config_table.hpp"
 
 #include "core/damping.hpp"
 
@@ -22,26 +22,17 @@
 #include <toml++/toml.h>
 
 namespace dem {
+using config_detail::kBelowHi;
+using config_detail::key_table;
+using config_detail::KeySpec;
 namespace {
-
-using Member = std::variant<double SimConfig::*, int64_t SimConfig::*, bool SimConfig::*,
-                            std::string SimConfig::*>;
-
-struct KeySpec {
-  const char* name;  // "section.key"
-  Member member;
-  double lo, hi;     // range for numbers, both ends included unless `ends` says otherwise
-  const char* unit;  // d = rho = g = 1 units, "steps", "1" (dimensionless), "bool", "name"
-  const char* meaning;
-  RangeEnds ends{};  // {lo_open, hi_open}: an open end excludes its bound
-};
-
-constexpr RangeEnds kBelowHi{false, true};  // lo <= value < hi
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxDomainHeight = 5000.0;  // [d] the tallest pile (or hopper) validate() accepts
 
-const std::vector<KeySpec>& key_table() {
+}  // namespace
+
+const std::vector<KeySpec>& config_detail::key_table() {
   static const std::vector<KeySpec> table = {
       {"silo.width", &SimConfig::silo_width, 2.0, 1e5, "d",
        "W: silo width, side walls at x = +-W/2"},
@@ -158,6 +149,8 @@ const std::vector<KeySpec>& key_table() {
   };
   return table;
 }
+
+namespace {
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
@@ -422,52 +415,6 @@ std::string SimConfig::to_toml() const {
   std::ostringstream s;
   s << root << "\n";
   return s.str();
-}
-
-std::string range_text(double lo, double hi, RangeEnds ends) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%c%g, %g%c", ends.lo_open ? '(' : '[', lo, hi, ends.hi_open ? ')' : ']');
-  return buf;
-}
-
-std::vector<ConfigKeyInfo> config_key_table() {
-  const SimConfig defaults;
-  std::vector<ConfigKeyInfo> out;
-  for (const auto& k : key_table()) {
-    ConfigKeyInfo info{k.name, "", "", k.unit, k.lo, k.hi, k.meaning, k.ends};
-    std::visit(
-        [&](auto member) {
-          using T = std::remove_cvref_t<decltype(defaults.*member)>;
-          std::ostringstream v;
-          if constexpr (std::is_same_v<T, double>) {
-            info.type = "float";
-            const double d = defaults.*member;
-            for (int digits = 1; digits <= 17; ++digits) {  // the shortest text that reads back exactly
-              std::ostringstream t;
-              t.precision(digits);
-              t << d;
-              if (std::stod(t.str()) == d || digits == 17) {
-                v << t.str();
-                break;
-              }
-            }
-          } else if constexpr (std::is_same_v<T, int64_t>) {
-            info.type = "integer";
-            v << defaults.*member;
-          } else if constexpr (std::is_same_v<T, bool>) {
-            info.type = "bool";
-            v << (defaults.*member ? "true" : "false");
-          } else {
-            info.type = "string";
-            v << defaults.*member;
-          }
-          info.default_value = v.str();
-        },
-        k.member);
-    if (info.type == "bool" || info.type == "string") info.lo = info.hi = std::numeric_limits<double>::quiet_NaN();
-    out.push_back(std::move(info));
-  }
-  return out;
 }
 
 }  // namespace dem
