@@ -74,10 +74,14 @@ enum class KernelTier { kReference, kFast };
 struct LawEntries {
   ContactKernelFn viscous = nullptr;  // ContactLaw::kViscous
   ContactKernelFn spring = nullptr;   // ContactLaw::kSpring
+  ContactKernelFn viscous_rolling = nullptr;  // ContactLaw::kViscousRolling
+  ContactKernelFn spring_rolling = nullptr;   // ContactLaw::kSpringRolling
   constexpr ContactKernelFn operator[](ContactLaw law) const {
     switch (law) {
       case ContactLaw::kViscous: return viscous;
       case ContactLaw::kSpring: return spring;
+      case ContactLaw::kViscousRolling: return viscous_rolling;
+      case ContactLaw::kSpringRolling: return spring_rolling;
     }
     return nullptr;
   }

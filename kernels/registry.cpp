@@ -45,7 +45,9 @@ constexpr KernelInfo kKernels[] = {
     {.name = "scalar",
      .description = "reference tier, the oracle: plain loop over the half list, no intrinsics",
      .laws = {.viscous = &kernels::scalar::compute<ContactLaw::kViscous>,
-              .spring = &kernels::scalar::compute<ContactLaw::kSpring>}},
+              .spring = &kernels::scalar::compute<ContactLaw::kSpring>,
+              .viscous_rolling = &kernels::scalar::compute<ContactLaw::kViscousRolling>,
+              .spring_rolling = &kernels::scalar::compute<ContactLaw::kSpringRolling>}},
 };
 
 }  // namespace

@@ -21,7 +21,8 @@ void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
       const double rsum = p.radius[i] + p.radius[j];
       const double rsq = dx * dx + dy * dy;
       if (rsq >= rsum * rsum) {
-        if constexpr (kLaw == ContactLaw::kSpring) s.shear_x[k] = s.shear_y[k] = 0.0;  // the contact opened
+        if constexpr (has_shear_spring(kLaw)) s.shear_x[k] = s.shear_y[k] = 0.0;  // the contact opened
+        if constexpr (has_rolling(kLaw)) s.roll[k] = 0.0;
         continue;
       }
       const double dist = std::sqrt(rsq);
@@ -30,12 +31,19 @@ void compute(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
       const double w_sum = p.omega[i] * p.radius[i] + p.omega[j] * p.radius[j];
       const double delta = rsum - dist, vrx = p.vx[i] - p.vx[j], vry = p.vy[i] - p.vy[j];
       ContactForce f;
-      if constexpr (kLaw == ContactLaw::kSpring)
+      if constexpr (has_shear_spring(kLaw))
         f = contact_force_history(delta, nx, ny, vrx, vry, w_sum, m_eff, cp.beta_p, cp.mu_p, cp, s.dt, s.shear_x[k],
                                   s.shear_y[k]);
       else {
-        static_assert(kLaw == ContactLaw::kViscous, "scalar.cpp: a contact law without its branch");
+        static_assert(kLaw == ContactLaw::kViscous || kLaw == ContactLaw::kViscousRolling,
+                      "scalar.cpp: a contact law without its branch");
         f = contact_force(delta, nx, ny, vrx, vry, w_sum, m_eff, cp.beta_p, cp.mu_p, cp);
+      }
+      if constexpr (has_rolling(kLaw)) {  // the rolling torque: + on i, - on j
+        const double t_roll = rolling_resistance(rolling_radius(p.radius[i], p.radius[j]), p.omega[i] - p.omega[j],
+                                                 f.f_n, cp, s.dt, s.roll[k]);
+        p.torque[i] += t_roll;
+        p.torque[j] -= t_roll;
       }
       p.fx[i] += f.fx;
       p.fy[i] += f.fy;
@@ -52,5 +60,9 @@ template void compute<ContactLaw::kViscous>(ParticleArrays&, const NeighborList&
                                             std::vector<PairContact>*, int, KernelScratch&);
 template void compute<ContactLaw::kSpring>(ParticleArrays&, const NeighborList&, const ContactParams&, PairState,
                                            std::vector<PairContact>*, int, KernelScratch&);
+template void compute<ContactLaw::kViscousRolling>(ParticleArrays&, const NeighborList&, const ContactParams&,
+                                                   PairState, std::vector<PairContact>*, int, KernelScratch&);
+template void compute<ContactLaw::kSpringRolling>(ParticleArrays&, const NeighborList&, const ContactParams&,
+                                                  PairState, std::vector<PairContact>*, int, KernelScratch&);
 
 }  // namespace dem::kernels::scalar

@@ -72,6 +72,16 @@ const std::vector<KeySpec>& key_table() {
        "clip the normal force at 0 (off: restitution exactly e)"},
       {"contact.k_t", &SimConfig::contact_k_t, 0.0, 1e12, "rho g d",
        "tangential spring stiffness with contact history (Cundall-Strack); 0: the paper's viscous law"},
+      {"contact.rolling", &SimConfig::contact_rolling, 0, 0, "name",
+       "rolling resistance: \"none\" (disks roll freely) or \"sds\" (spring-dashpot-slider, LAMMPS pair granular's "
+       "rolling sds; walls too, with the same k_r, gamma_r, mu_r)"},
+      {"contact.k_r", &SimConfig::contact_k_r, 1e-6, 1e12, "rho g d",
+       "sds: rolling spring stiffness (force per rolling displacement R_eff dtheta)"},
+      {"contact.gamma_r", &SimConfig::contact_gamma_r, 0.0, 1e9, "rho d sqrt(g d)",
+       "sds: rolling damping (force per rolling velocity R_eff (omega_i - omega_j))"},
+      {"contact.mu_r", &SimConfig::contact_mu_r, 0.0, 10.0, "1",
+       "sds: rolling friction coefficient, the rolling torque at most mu_r |F_n| R_eff (a lone disk holds on an "
+       "incline up to atan(mu_r))"},
       {"time.dt", &SimConfig::time_dt, 1e-9, 1.0, "sqrt(d/g)",
        "time step (t_c/20 for mean disks by default)"},
       {"time.gravity", &SimConfig::time_gravity, 0.0, 1e3, "g",
@@ -345,6 +355,13 @@ double SimConfig::tangential_period_smallest_pair() const {
   return 2.0 * std::numbers::pi * std::sqrt(m_t / contact_k_t);
 }
 
+double SimConfig::rolling_period_smallest_grain() const {
+  if (contact_rolling != "sds") return std::numeric_limits<double>::infinity();
+  const double d = particles_diameter_min;
+  const double m = particles_density * std::numbers::pi * d * d / 4.0;
+  return 2.0 * std::numbers::pi * std::sqrt(m / (2.0 * contact_k_r));  // J / R_eff^2 = m / 2 on a wall
+}
+
 void SimConfig::validate() const {
   if (particles_diameter_min > particles_diameter_max)
     throw ConfigError("particles.diameter_min: " + std::to_string(particles_diameter_min) +
@@ -377,6 +394,13 @@ void SimConfig::validate() const {
     throw ConfigError("contact.k_t: " + std::to_string(contact_k_t) + " is too stiff for time.dt = " +
                       std::to_string(time_dt) + ": the tangential period of the smallest pair is " + std::to_string(tt) +
                       ", and dt must be at most a 20th of it (" + std::to_string(tt / 20.0) + ")");
+  if (contact_rolling != "none" && contact_rolling != "sds")
+    throw ConfigError("contact.rolling: \"" + contact_rolling + "\" is neither \"none\" nor \"sds\"");
+  const double tr = rolling_period_smallest_grain();
+  if (time_dt > tr / 20.0)
+    throw ConfigError("contact.k_r: " + std::to_string(contact_k_r) + " is too stiff for time.dt = " +
+                      std::to_string(time_dt) + ": the rolling period of the smallest grain on a wall is " +
+                      std::to_string(tr) + ", and dt must be at most a 20th of it (" + std::to_string(tr / 20.0) + ")");
   // N must fit: the fill lattice may be tall, but the settled pile must not be absurd.
   const double d_mean = 0.5 * (particles_diameter_min + particles_diameter_max);
   const double settled_height = particles_count * std::numbers::pi * d_mean * d_mean / 4.0 / (0.8 * silo_width);

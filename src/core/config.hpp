@@ -31,6 +31,10 @@ struct SimConfig {
   double contact_eta_t_ratio = 0.5;   // eta_t = ratio * eta_n (LAMMPS's usual gamma_t = gamma_n/2)
   bool contact_clip_normal = false;   // clip F_n at 0 (off: restitution exactly e)
   double contact_k_t = 0.0;           // tangential spring [rho g d]; 0: the paper's viscous law, > 0: with history
+  std::string contact_rolling = "none";  // rolling resistance: "none" (disks roll freely) or "sds" (LAMMPS's)
+  double contact_k_r = 5e5;           // rolling spring [rho g d] (k_n / 2, docs/MODEL.md "Rolling resistance")
+  double contact_gamma_r = 400.0;     // rolling damping [rho d sqrt(g d)]
+  double contact_mu_r = 0.1;          // rolling friction: torque at most mu_r |F_n| R_eff
   // [time]
   double time_dt = 1e-4;              // [sqrt(d/g)]; t_c/20 for mean disks
   double time_gravity = 1.0;          // g, along -y
@@ -87,6 +91,9 @@ struct SimConfig {
   // Period of the tangential spring's oscillation for the smallest pair, rotation included (contact.k_t > 0):
   // 2 pi sqrt(m_t / k_t) with m_t = m_eff / 3 (disks, J = m r^2 / 2; docs/MODEL.md). Infinite at k_t = 0.
   double tangential_period_smallest_pair() const;
+  // Period of the rolling spring's oscillation for the smallest grain on a wall, the stiffest case (contact.rolling
+  // = "sds"): 2 pi sqrt(m / (2 k_r)) (R_eff = r, J = m r^2 / 2; docs/MODEL.md). Infinite without rolling.
+  double rolling_period_smallest_grain() const;
   std::string to_toml() const;  // every key, resolved
 };
 

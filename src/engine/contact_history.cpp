@@ -13,6 +13,8 @@ namespace {
 
 // xi is the displacement of the entry's i relative to its j (v_t = v_i - v_j + ...); keyed, of the lower id's grain
 // relative to the other's. Negation is exact, so a pair whose memory order flips keeps its spring bit for bit.
+// The rolling displacement flips with it: its vector (along R_eff (omega_i - omega_j) t) is the same from either
+// grain, but t = z x n turns over with n, so its coordinate s along t changes sign.
 double orientation(int32_t id_i, int32_t id_j) { return id_i < id_j ? 1.0 : -1.0; }
 
 bool by_key(const ShearSpring& a, const ShearSpring& b) { return a.key < b.key; }
@@ -56,10 +58,10 @@ std::vector<ShearSpring> ContactHistory::keyed(const ParticleArrays& p, const Ne
   if (!bound_) return keyed_;
   std::vector<ShearSpring> out;
   for_each_entry(nl, [&](std::size_t i, std::size_t k) {
-    if (entry_x_[k] == 0.0 && entry_y_[k] == 0.0) return;
+    if (entry_x_[k] == 0.0 && entry_y_[k] == 0.0 && entry_roll_[k] == 0.0) return;
     const int32_t a = p.id[i], b = p.id[nl.neighbors[k]];
     const double sign = orientation(a, b);
-    out.push_back({pair_key(a, b), sign * entry_x_[k], sign * entry_y_[k]});
+    out.push_back({pair_key(a, b), sign * entry_x_[k], sign * entry_y_[k], sign * entry_roll_[k]});
   });
   std::sort(out.begin(), out.end(), by_key);
   return out;
@@ -74,12 +76,14 @@ void ContactHistory::unbind(const ParticleArrays& p, const NeighborList& nl) {
 void ContactHistory::bind(const ParticleArrays& p, const NeighborList& nl) {
   entry_x_.assign(nl.neighbors.size(), 0.0);
   entry_y_.assign(nl.neighbors.size(), 0.0);
+  entry_roll_.assign(nl.neighbors.size(), 0.0);
   if (!keyed_.empty())
     for_each_entry(nl, [&](std::size_t i, std::size_t k) {
       const int32_t a = p.id[i], b = p.id[nl.neighbors[k]];
       if (const ShearSpring* s = lookup(keyed_, pair_key(a, b))) {
         entry_x_[k] = orientation(a, b) * s->x;
         entry_y_[k] = orientation(a, b) * s->y;
+        entry_roll_[k] = orientation(a, b) * s->roll;
       }
     });
   keyed_.clear();  // a pair the new list lacks is too far apart to touch before the next rebuild
@@ -94,7 +98,7 @@ void ContactHistory::forget_grain(const ParticleArrays& p, const NeighborList& n
     return;
   }
   for_each_entry(nl, [&](std::size_t row, std::size_t k) {
-    if (row == i || nl.neighbors[k] == i) entry_x_[k] = entry_y_[k] = 0.0;
+    if (row == i || nl.neighbors[k] == i) entry_x_[k] = entry_y_[k] = entry_roll_[k] = 0.0;
   });
 }
 
@@ -115,6 +119,7 @@ void ContactHistory::restore(ContactHistoryState s, std::size_t n) {
   walls_.set(std::move(s.walls));
   entry_x_.clear();
   entry_y_.clear();
+  entry_roll_.clear();
   bound_ = false;
 }
 

@@ -1,5 +1,5 @@
-// Owns: ContactHistory, the shear displacements of the tangential spring (contact.k_t > 0): one per grain-grain
-// contact, kept per neighbour-list entry between rebuilds and by the two grains' ids across them, and one per
+// Owns: ContactHistory, the shear displacements of the tangential spring (contact.k_t > 0) and the rolling
+// displacements of the rolling resistance (contact.rolling = "sds"): one of each per grain-grain contact, kept per neighbour-list entry between rebuilds and by the two grains' ids across them, and one per
 // grain-wall contact keyed by (grain id, wall element). Not here: the law (contact_model.hpp), who calls it when.
 #pragma once
 #include <cstdint>
@@ -12,10 +12,12 @@ namespace dem {
 
 struct NeighborList;
 
-// One remembered shear displacement xi [d]. key: pair_key or wall_key. Lists of them are sorted by key, unique.
+// One contact's memory: its shear displacement xi [d] and rolling displacement roll [d] (along t = z x n; 0
+// without rolling). key: pair_key or wall_key. Lists of them are sorted by key, unique.
 struct ShearSpring {
   uint64_t key;
   double x, y;
+  double roll = 0.0;
 };
 
 // The keys, built and read only here. A pair: the two grain ids, the lower in the high half.
@@ -54,6 +56,7 @@ struct ContactHistoryState {
       v.value("shear spring key", e.key);
       v.value("shear spring x", e.x);
       v.value("shear spring y", e.y);
+      v.value("rolling displacement", e.roll);
     };
     v.list("pair spring", s.pairs, sizeof(ShearSpring), spring);
     v.list("wall spring", s.walls, sizeof(ShearSpring), spring);
@@ -81,6 +84,7 @@ class ContactHistory {
   // and advance them in place, and zero an entry whose pair does not touch.
   double* pair_x() { return entry_x_.data(); }
   double* pair_y() { return entry_y_.data(); }
+  double* pair_roll() { return entry_roll_.data(); }  // rolling displacement of each entry, as pair_x
   WallSprings& walls() { return walls_; }
 
   // Around a rebuild that permutes p and replaces nl: unbind keys the entries by grain ids (before), bind gives
@@ -96,9 +100,9 @@ class ContactHistory {
   void restore(ContactHistoryState s, std::size_t n);
 
  private:
-  std::vector<ShearSpring> keyed(const ParticleArrays& p, const NeighborList& nl) const;  // entries with xi != 0
+  std::vector<ShearSpring> keyed(const ParticleArrays& p, const NeighborList& nl) const;  // entries with memory
 
-  AlignedVector<double> entry_x_, entry_y_;
+  AlignedVector<double> entry_x_, entry_y_, entry_roll_;
   bool bound_ = false;
   std::vector<ShearSpring> keyed_;  // the pair springs while unbound
   WallSprings walls_;

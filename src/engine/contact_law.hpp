@@ -14,16 +14,27 @@ namespace dem {
 enum class ContactLaw : unsigned char {
   kViscous,  // contact_force: tangential force from the slip velocity alone, no memory
   kSpring,   // contact_force_history: a tangential spring with a shear displacement per contact (contact.k_t > 0)
+  // Rolling resistance (contact.rolling = "sds", rolling_resistance) on top of either tangential law, with a
+  // rolling displacement per contact: a part that combines with the others is one value per combination.
+  kViscousRolling,  // contact_force + rolling_resistance
+  kSpringRolling,   // contact_force_history + rolling_resistance
 };
-inline constexpr std::size_t kContactLawCount = 2;
+inline constexpr std::size_t kContactLawCount = 4;
 
 // The one place the parameters decide the law; the Simulation calls it once.
 inline ContactLaw contact_law(const ContactParams& cp) {
+  if (cp.rolling) return cp.k_t > 0.0 ? ContactLaw::kSpringRolling : ContactLaw::kViscousRolling;
   return cp.k_t > 0.0 ? ContactLaw::kSpring : ContactLaw::kViscous;
 }
 
+// The parts of a law, for the kernels' `if constexpr` branches: the tangential spring and the rolling spring.
+constexpr bool has_shear_spring(ContactLaw law) { return law == ContactLaw::kSpring || law == ContactLaw::kSpringRolling; }
+constexpr bool has_rolling(ContactLaw law) {
+  return law == ContactLaw::kViscousRolling || law == ContactLaw::kSpringRolling;
+}
+
 // True for a law that remembers something per contact (handed over at rebuilds, in the checkpoint).
-constexpr bool has_contact_state(ContactLaw law) { return law != ContactLaw::kViscous; }
+constexpr bool has_contact_state(ContactLaw law) { return has_shear_spring(law) || has_rolling(law); }
 
 // For messages: what a kernel without the law lacks, and the keys that choose the law.
 struct ContactLawNames {
@@ -34,6 +45,9 @@ constexpr ContactLawNames contact_law_names(ContactLaw law) {
   switch (law) {
     case ContactLaw::kViscous: return {"viscous contact law", "contact.k_t = 0"};
     case ContactLaw::kSpring: return {"contact history", "contact.k_t > 0"};
+    case ContactLaw::kViscousRolling: return {"rolling resistance", "contact.rolling = \"sds\" with contact.k_t = 0"};
+    case ContactLaw::kSpringRolling:
+      return {"rolling resistance with contact history", "contact.rolling = \"sds\" with contact.k_t > 0"};
   }
   return {"contact law", "the config"};
 }
@@ -44,13 +58,14 @@ struct PairState {
   double* shear_x = nullptr;  // kSpring: shear displacement xi of each list entry [d]
   double* shear_y = nullptr;
   double dt = 0.0;  // the step the state advances by; 0 for a force evaluation that is no step (initial forces)
+  double* roll = nullptr;  // has_rolling: rolling displacement s of each entry along t = z x n [d] (docs/MODEL.md)
 };
 
 class WallSprings;
 // The law's state of the grain-wall contacts, as add_wall_forces receives it (springs null without state).
 struct WallState {
   ContactLaw law = ContactLaw::kViscous;
-  WallSprings* springs = nullptr;  // kSpring: one shear displacement per (grain id, wall element)
+  WallSprings* springs = nullptr;  // with state: one shear and rolling displacement per (grain id, wall element)
   double dt = 0.0;                 // as PairState::dt
 };
 

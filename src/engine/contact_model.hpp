@@ -14,6 +14,15 @@
 //   xi <- xi + v_t dt, then xi <- xi - (xi.n) n          (advance, then follow the pair's rotation)
 //   F_t = -(k_t xi + eta_t v_t); where |F_t| > mu |F_n|: F_t <- F_t mu |F_n| / |F_t|, xi <- -(F_t + eta_t v_t) / k_t
 // (the rescaling is LAMMPS's xi <- (cap/|F_t|)(xi + eta_t v_t / k_t) - eta_t v_t / k_t, written for the capped force).
+//
+// Rolling resistance (contact.rolling = "sds", rolling_resistance; LAMMPS pair granular's `rolling sds`), on top
+// of either law, for disks in the x-y plane (derivation in docs/MODEL.md, "Rolling resistance"). With
+// R_eff = r_i r_j / (r_i + r_j) (a wall: R_eff = r_i) and t = z x n = (-n_y, n_x), the rolling velocity is
+// R_eff (omega_i - omega_j) t and the rolling displacement s t, kept as the scalar s along t:
+//   s <- s + R_eff (omega_i - omega_j) dt
+//   F_r = -(k_r s + gamma_r R_eff (omega_i - omega_j)); where |F_r| > mu_r |F_n|: F_r <- mu_r |F_n| sign F_r,
+//   s <- -(F_r + gamma_r R_eff (omega_i - omega_j)) / k_r (as the tangential spring's rescaling)
+//   torque on i += R_eff F_r, on j -= R_eff F_r (opposes the relative rolling; cap mu_r |F_n| R_eff)
 #pragma once
 #include <cmath>
 #include <numbers>
@@ -30,6 +39,10 @@ struct ContactParams {
   double eta_t_ratio;  // eta_t / eta_n
   bool clip_normal;    // F_n = max(F_n, 0) when set
   double k_t = 0.0;    // tangential spring [rho g d]; 0: the viscous law above (contact_force), > 0: contact_force_history
+  bool rolling = false;  // rolling resistance (rolling_resistance) on top of the law k_t chooses
+  double k_r = 0.0;      // rolling spring [rho g d]
+  double gamma_r = 0.0;  // rolling damping [rho d^2 sqrt(g/d)]
+  double mu_r = 0.0;     // rolling friction: |F_r| <= mu_r |F_n|, the torque at most mu_r |F_n| R_eff
 };
 
 
@@ -104,5 +117,25 @@ inline ContactForce contact_force_history(double delta, double nx, double ny, do
   xi_y = sy;
   return {f_n * nx + ftx, f_n * ny + fty, nx * fty - ny * ftx, f_n};
 }
+
+// The rolling resistance of one contact (the header's third part): returns the torque on i, R_eff F_r (j gets
+// its negative; a wall none). w_rel = omega_i - omega_j; f_n: the contact's signed normal force (ContactForce).
+// s: this contact's rolling displacement along t, advanced by dt and rescaled in place (0 for a new contact).
+inline double rolling_resistance(double r_eff, double w_rel, double f_n, const ContactParams& p, double dt,
+                                 double& s) {
+  const double v_roll = r_eff * w_rel;
+  double roll = s + v_roll * dt;
+  double f_r = -(p.k_r * roll + p.gamma_r * v_roll);
+  const double cap = p.mu_r * std::fabs(f_n);
+  if (std::fabs(f_r) > cap) {  // slipping in rotation: the torque at its cap, the spring stretched just so far
+    f_r = std::copysign(cap, f_r);
+    roll = -(f_r + p.gamma_r * v_roll) / p.k_r;
+  }
+  s = roll;
+  return r_eff * f_r;
+}
+
+// R_eff of a grain pair (LAMMPS's Reff), the lever of the rolling torque.
+inline double rolling_radius(double r_i, double r_j) { return r_i * r_j / (r_i + r_j); }
 
 }  // namespace dem

@@ -27,7 +27,9 @@ class ContactState {
     if (kept()) history_.forget_grain(p, nl, i);
   }
   // The views of one force evaluation that advances the state by dt.
-  PairState pairs(double dt) { return kept() ? PairState{history_.pair_x(), history_.pair_y(), dt} : PairState{}; }
+  PairState pairs(double dt) {
+    return kept() ? PairState{history_.pair_x(), history_.pair_y(), dt, history_.pair_roll()} : PairState{};
+  }
   WallState walls(double dt) { return kept() ? WallState{law_, &history_.walls(), dt} : WallState{law_}; }
 
   // Keyed by grain ids (empty lists for a law without state), and putting saved ones back (ContactHistory).

@@ -84,8 +84,8 @@ const char* wall_part_name(WallPart w) {
 
 namespace {
 
-// The walls of one force evaluation under kLaw: kSpring finds each contact's spring by (grain id, wall element),
-// advances it, and drops those of contacts that opened (WallSprings::finish_step). One function per law, not
+// The walls of one force evaluation under kLaw: a law with state finds each contact's springs (shear, rolling)
+// by (grain id, wall element), advances them, and drops those of contacts that opened (WallSprings::finish_step). One function per law, not
 // inlined into the switch below, and a const ContactForce in each branch, as the two overloads this replaced
 // had: inlined, callgrind counted 3 % more instructions in the viscous walls, with one ContactForce assigned in
 // either branch 0.4 % more (silo_tiny, compact).
@@ -102,6 +102,19 @@ template <ContactLaw kLaw>
                                   contact_force_history(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i],
                                                         p.mass[i], cp.beta_w, cp.mu_w, cp, s.dt, xi.x, xi.y);
                               add_wall_contact(p, i, f, cx, cy, log);
+                            } else if constexpr (has_rolling(kLaw)) {
+                              ShearSpring& xi = s.springs->find(wall_key(p.id[i], wall_element(part, cx)));
+                              const ContactForce f = [&] {
+                                if constexpr (has_shear_spring(kLaw))
+                                  return contact_force_history(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i],
+                                                               p.mass[i], cp.beta_w, cp.mu_w, cp, s.dt, xi.x, xi.y);
+                                else
+                                  return contact_force(delta, nx, ny, p.vx[i], p.vy[i], p.omega[i] * p.radius[i],
+                                                       p.mass[i], cp.beta_w, cp.mu_w, cp);
+                              }();
+                              // a flat wall is a grain of infinite radius at rest: R_eff = r_i (as LAMMPS's walls)
+                              p.torque[i] += rolling_resistance(p.radius[i], p.omega[i], f.f_n, cp, s.dt, xi.roll);
+                              add_wall_contact(p, i, f, cx, cy, log);
                             } else {
                               static_assert(kLaw == ContactLaw::kViscous, "a contact law without its wall branch");
                               const ContactForce f = contact_force(delta, nx, ny, p.vx[i], p.vy[i],
@@ -110,7 +123,7 @@ template <ContactLaw kLaw>
                               add_wall_contact(p, i, f, cx, cy, log);
                             }
                           });
-  if constexpr (kLaw == ContactLaw::kSpring) s.springs->finish_step();
+  if constexpr (has_contact_state(kLaw)) s.springs->finish_step();
 }
 
 }  // namespace
@@ -120,6 +133,10 @@ void add_wall_forces(ParticleArrays& p, const std::vector<uint32_t>& candidates,
   switch (state.law) {
     case ContactLaw::kViscous: return add_wall_forces_of<ContactLaw::kViscous>(p, candidates, g, cp, state, log);
     case ContactLaw::kSpring: return add_wall_forces_of<ContactLaw::kSpring>(p, candidates, g, cp, state, log);
+    case ContactLaw::kViscousRolling:
+      return add_wall_forces_of<ContactLaw::kViscousRolling>(p, candidates, g, cp, state, log);
+    case ContactLaw::kSpringRolling:
+      return add_wall_forces_of<ContactLaw::kSpringRolling>(p, candidates, g, cp, state, log);
   }
 }
 

@@ -30,7 +30,8 @@ namespace dem {
 // 3: where the member's pile came from (RunProgressState::fill_source); a settled pile (a study's shared fill).
 // 4: one serialization: every piece, the observers' states included, walks over StateWriter/StateReader (the
 //    observers' own magic bytes and layouts are gone; the accumulators are saved block by block).
-constexpr uint32_t kCheckpointFormatVersion = 4;
+// 5: each contact's rolling displacement beside its shear displacement (contact.rolling = "sds").
+constexpr uint32_t kCheckpointFormatVersion = 5;
 constexpr std::string_view kCheckpointMagic = "SDEMCKPT";
 constexpr const char* kCheckpointFileName = "checkpoint.bin";
 

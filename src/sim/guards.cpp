@@ -18,11 +18,16 @@ std::string fmt(double v) {
   return buf;
 }
 
-// dt against the collision time, the usual culprit of every guard.
+// dt against the collision time, the usual culprit of every guard, and against the rolling spring's period when
+// it is on (the stiffest spring a torque sees).
 std::string dt_cause(const SimConfig& cfg) {
   const double tc = cfg.collision_time_smallest_pair();
-  return "time.dt = " + fmt(cfg.time_dt) + " too large for contact.k_n = " + fmt(cfg.contact_k_n) +
-         " (dt = t_c/" + fmt(tc / cfg.time_dt) + ", t_c = " + fmt(tc) + ")";
+  std::string cause = "time.dt = " + fmt(cfg.time_dt) + " too large for contact.k_n = " + fmt(cfg.contact_k_n) +
+                      " (dt = t_c/" + fmt(tc / cfg.time_dt) + ", t_c = " + fmt(tc) + ")";
+  const double tr = cfg.rolling_period_smallest_grain();
+  if (std::isfinite(tr))
+    cause += " or contact.k_r = " + fmt(cfg.contact_k_r) + " (dt = T_r/" + fmt(tr / cfg.time_dt) + ", T_r = " + fmt(tr) + ")";
+  return cause;
 }
 
 }  // namespace

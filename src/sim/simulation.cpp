@@ -12,8 +12,13 @@
 namespace dem {
 
 ContactParams make_contact_params(const SimConfig& cfg) {
-  return {cfg.contact_k_n,   damping_beta(cfg.contact_e_p), damping_beta(cfg.contact_e_w), cfg.contact_mu_p,
-          cfg.contact_mu_w,  cfg.contact_eta_t_ratio,       cfg.contact_clip_normal,        cfg.contact_k_t};
+  ContactParams cp{cfg.contact_k_n,  damping_beta(cfg.contact_e_p), damping_beta(cfg.contact_e_w), cfg.contact_mu_p,
+                   cfg.contact_mu_w, cfg.contact_eta_t_ratio,       cfg.contact_clip_normal,        cfg.contact_k_t};
+  cp.rolling = cfg.contact_rolling == "sds";
+  cp.k_r = cfg.contact_k_r;
+  cp.gamma_r = cfg.contact_gamma_r;
+  cp.mu_r = cfg.contact_mu_r;
+  return cp;
 }
 
 const KernelInfo& kernel_for(const SimConfig& cfg) {
@@ -44,6 +49,7 @@ void Simulation::set_kernel(const KernelInfo& k) {
 
 void Simulation::set_contact_params(const ContactParams& cp) {
   if (cp.k_t != cfg_.contact_k_t) throw std::invalid_argument("contact params: k_t differs from contact.k_t");
+  if (cp.rolling != cp_.rolling) throw std::invalid_argument("contact params: rolling differs from contact.rolling");
   cp_ = cp;
 }
 

@@ -157,6 +157,12 @@ const std::vector<BadInput> kRows = {
     {"nan_stiffness", render({{"contact.k_n", "nan"}}), "run {cfg} --out {out}", "'contact.k_n'"},
     {"zero_threads", render({{"run.threads", "0"}}), "run {cfg} --out {out}", "'run.threads'"},
     {"max_overlap_above_d", render({{"run.max_overlap", "2.0"}}), "run {cfg} --out {out}", "'run.max_overlap'"},
+    {"rolling_unknown_model", render({{"contact.rolling", "\"cdt\""}}), "run {cfg} --out {out}", "contact.rolling: \"cdt\" is neither \"none\" nor \"sds\""},
+    {"rolling_not_a_string", render({{"contact.rolling", "true"}}), "run {cfg} --out {out}", "'contact.rolling' must be a string"},
+    {"rolling_zero_stiffness", render({{"contact.k_r", "0.0"}}), "run {cfg} --out {out}", "'contact.k_r' = 0"},
+    {"rolling_negative_damping", render({{"contact.gamma_r", "-1.0"}}), "run {cfg} --out {out}", "'contact.gamma_r' = -1"},
+    {"rolling_negative_mu", render({{"contact.mu_r", "-0.1"}}), "run {cfg} --out {out}", "'contact.mu_r' = -0.1"},
+    {"rolling_too_stiff_for_dt", render({{"contact.rolling", "\"sds\""}, {"contact.k_r", "1e8"}}), "run {cfg} --out {out}", "contact.k_r: 100000000.000000 is too stiff for time.dt"},
     // derived checks: D >= W, N that does not fit, dt > t_c/10, inconsistent pairs
     {"orifice_as_wide_as_silo", render({{"silo.orifice_width", "14.0"}}), "run {cfg} --out {out}", "silo.orifice_width"},
     {"orifice_wider_than_silo", render({{"silo.orifice_width", "20.0"}}), "run {cfg} --out {out}", "silo.orifice_width"},
