@@ -24,20 +24,22 @@
 namespace dem {
 namespace {
 
-ContactParams spring_params() {
+ContactParams spring_params(const char* rolling = "none") {
   SimConfig cfg;
   cfg.contact_k_t = 2.0 / 7.0 * cfg.contact_k_n;
+  cfg.contact_rolling = rolling;
   return make_contact_params(cfg);
 }
 
 // A dense packing whose every touching pair got a spring from one step of the scalar history kernel with
-// random velocities (so every spring differs).
+// random velocities (so every spring differs); with rolling, a rolling displacement too (kSpringRolling).
 struct SprungPacking {
   test::DensePacking dp = test::dense_packing(400, 20, 6.0, 5);
   NeighborList nl;
   CellGrid grid;
   ContactHistory h;
-  SprungPacking() {
+  bool rolling;
+  explicit SprungPacking(bool with_rolling = false) : rolling(with_rolling) {
     for (std::size_t i = 0; i < dp.p.size(); ++i) {
       dp.p.vx[i] = 0.01 * std::sin(3.0 * i);
       dp.p.vy[i] = 0.01 * std::cos(5.0 * i);
@@ -52,8 +54,9 @@ struct SprungPacking {
     KernelScratch scratch;
     std::vector<PairContact> log;
     reset_forces(dp.p, 0.0);
-    kernels::scalar::compute<ContactLaw::kSpring>(dp.p, nl, spring_params(), PairState{h.pair_x(), h.pair_y(), dt},
-                                                   &log, 1, scratch);
+    const PairState state{h.pair_x(), h.pair_y(), dt, h.pair_roll()};
+    if (rolling) kernels::scalar::compute<ContactLaw::kSpringRolling>(dp.p, nl, spring_params("sds"), state, &log, 1, scratch);
+    else kernels::scalar::compute<ContactLaw::kSpring>(dp.p, nl, spring_params(), state, &log, 1, scratch);
     std::vector<ShearSpring> by_pair;
     for (const PairContact& c : log) {
       const int32_t a = dp.p.id[c.i], b = dp.p.id[c.j];
@@ -67,7 +70,7 @@ struct SprungPacking {
 
 bool same(const std::vector<ShearSpring>& a, const std::vector<ShearSpring>& b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const auto& u, const auto& v) {
-           return u.key == v.key && u.x == v.x && u.y == v.y;
+           return u.key == v.key && u.x == v.x && u.y == v.y && u.roll == v.roll;
          });
 }
 
@@ -118,6 +121,35 @@ TEST(ContactHistory, OpenedContactsAndReinsertedGrainsForgetTheirSprings) {
   EXPECT_TRUE(same(s.h.state(s.dp.p, s.nl).pairs, expected));
   s.h.bind(s.dp.p, s.nl);
   // Spread the packing apart: every contact opens, and one step forgets them all.
+  for (std::size_t i = 0; i < s.dp.p.size(); ++i) {
+    s.dp.p.x[i] *= 1.5;
+    s.dp.p.y[i] *= 1.5;
+  }
+  s.forces(1e-4);
+  EXPECT_TRUE(s.h.state(s.dp.p, s.nl).pairs.empty());
+}
+
+// The rolling displacements (contact.rolling = "sds") ride with the shear ones: by ids across a rebuild that
+// reorders memory (the sign of s along t = z x n following the pair's orientation), so the next step advances
+// every contact's displacement bit for bit as without the rebuild; gone when the contacts open.
+TEST(ContactHistory, RollingDisplacementsKeptByIdsAcrossARebuildAndForgottenWhenOpened) {
+  SprungPacking s(true);
+  const ContactHistoryState saved = s.h.state(s.dp.p, s.nl);
+  ASSERT_GT(std::count_if(saved.pairs.begin(), saved.pairs.end(), [](const ShearSpring& e) { return e.roll != 0.0; }),
+            300) << "the packing must have many rolling displacements";
+  s.forces(1e-4);
+  const ContactHistoryState stepped = s.h.state(s.dp.p, s.nl);
+  s.h.restore(saved, s.dp.p.size());
+  s.h.bind(s.dp.p, s.nl);
+  s.h.unbind(s.dp.p, s.nl);
+  std::vector<uint32_t> reverse(s.dp.p.size());
+  std::iota(reverse.rbegin(), reverse.rend(), 0u);
+  s.dp.p.permute(reverse);
+  build_neighbor_list(s.dp.p, s.dp.g, 1.1, 0.2, s.nl, s.grid);
+  s.h.bind(s.dp.p, s.nl);
+  EXPECT_TRUE(same(s.h.state(s.dp.p, s.nl).pairs, saved.pairs)) << "same displacements by id, bit for bit";
+  s.forces(1e-4);
+  EXPECT_TRUE(same(s.h.state(s.dp.p, s.nl).pairs, stepped.pairs)) << "and the same step from them";
   for (std::size_t i = 0; i < s.dp.p.size(); ++i) {
     s.dp.p.x[i] *= 1.5;
     s.dp.p.y[i] *= 1.5;

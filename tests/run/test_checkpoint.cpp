@@ -147,14 +147,15 @@ TEST_F(CheckpointRefusal, ConsistentChecksumButBrokenFieldsAreCaught) {
   EXPECT_NE(refusal(b).find("length exceeds the file"), std::string::npos) << refusal(b);
 }
 
-// Format 4 replaced the observers' own blobs: a checkpoint of format 2 or 3 (an older silodem) is refused,
-// naming the file and both versions, by the decoder and by `silodem run --resume` (exit 2, nothing written).
+// Format 4 replaced the observers' own blobs, format 5 gave each contact a rolling displacement: a checkpoint
+// of format 2, 3 or 4 (an older silodem) is refused, naming the file and both versions, by the decoder and by
+// `silodem run --resume` (exit 2, nothing written).
 TEST_F(CheckpointRefusal, Format2And3CheckpointsAreRefusedNamingTheFileAndBothVersions) {
-  ASSERT_EQ(kCheckpointFormatVersion, 4u);
-  for (uint32_t old : {2u, 3u}) {
+  ASSERT_EQ(kCheckpointFormatVersion, 5u);
+  for (uint32_t old : {2u, 3u, 4u}) {
     const std::string msg = refusal(with_version(good_, old));
     EXPECT_NE(msg.find("ck.bin: checkpoint format version " + std::to_string(old) +
-                       ", this silodem reads version 4 only (written by an older silodem)"),
+                       ", this silodem reads version 5 only (written by an older silodem)"),
               std::string::npos)
         << msg;
   }
@@ -164,7 +165,7 @@ TEST_F(CheckpointRefusal, Format2And3CheckpointsAreRefusedNamingTheFileAndBothVe
   const auto r = test::run_silodem("run --resume " + dir.string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find((dir / kCheckpointFileName).string() + ": checkpoint format version 3, this silodem reads "
-                          "version 4 only"),
+                          "version 5 only"),
             std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "config.toml")) << "a refused resume writes nothing";

@@ -1,8 +1,11 @@
-// Owns: bitwise resume with the tangential spring (contact.k_t > 0): a chain of resumes in the fill, the
-// transient and the recorded phase equals the uninterrupted run (state hash, springs, every output), for every
-// kernel with contact history at 1 and 2 threads; the checkpoint carries the springs.
+// Owns: bitwise resume with the tangential spring (contact.k_t > 0) and with rolling resistance (contact.rolling
+// = "sds", with and without the spring): a chain of resumes in the fill, the transient and the recorded phase
+// equals the uninterrupted run (state hash, springs, every output), for every kernel with the law at 1 and 2
+// threads; the checkpoint carries the springs and rolling displacements.
 // Not here: resume at k_t = 0 and the format's refusals (test_checkpoint.cpp).
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "cli/default_observers.hpp"
@@ -20,13 +23,17 @@ namespace fs = std::filesystem;
 
 using test::run_quiet;
 
-class HistoryResume : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+// The law of a case: the spring alone, the spring with rolling resistance, rolling resistance alone.
+enum class Law { kSpring, kSpringRolling, kRolling };
+
+class HistoryResume : public ::testing::TestWithParam<std::tuple<std::string, int, Law>> {};
 
 TEST_P(HistoryResume, ChainOfResumesEqualsUninterruptedRun) {
-  const auto& [kernel, threads] = GetParam();
+  const auto& [kernel, threads, law] = GetParam();
   if (!kernel_supported(test::kernel_named(kernel))) GTEST_SKIP() << kernel << " needs an ISA this CPU lacks";
   SimConfig cfg = test::small_silo(kernel, threads);
-  cfg.contact_k_t = 2.0 / 7.0 * cfg.contact_k_n;  // the spring at 2/7 k_n
+  if (law != Law::kRolling) cfg.contact_k_t = 2.0 / 7.0 * cfg.contact_k_n;  // the spring at 2/7 k_n
+  if (law != Law::kSpring) cfg.contact_rolling = "sds";
   const fs::path base = test::fresh_dir("history_resume_" + kernel + std::to_string(threads));
   const nlohmann::json full = run_quiet(cfg, base / "full");
   ASSERT_GT(full["exits_recorded"].get<int64_t>(), 0) << "the test silo must drain while recording";
@@ -39,6 +46,13 @@ TEST_P(HistoryResume, ChainOfResumesEqualsUninterruptedRun) {
     const CheckpointData c = read_checkpoint(dir / kCheckpointFileName);
     EXPECT_GT(c.contact_history.pairs.size(), 10u) << "the checkpoint holds the pile's springs";
     EXPECT_GT(c.contact_history.walls.size(), 3u) << "and the walls'";
+    if (law != Law::kSpring) {
+      auto rolled = [](const std::vector<ShearSpring>& v) {
+        return std::count_if(v.begin(), v.end(), [](const ShearSpring& e) { return e.roll != 0.0; });
+      };
+      EXPECT_GT(rolled(c.contact_history.pairs), 10) << "the rolling displacements too";
+      EXPECT_GT(rolled(c.contact_history.walls), 3);
+    }
     if (s < 2) EXPECT_THROW(run_quiet(cfg, dir, &c, stops[s + 1]), Interrupted);
     else run_quiet(cfg, dir, &c);
   }
@@ -49,16 +63,22 @@ TEST_P(HistoryResume, ChainOfResumesEqualsUninterruptedRun) {
   fs::remove_all(base);
 }
 
-std::vector<std::tuple<std::string, int>> cases() {
-  std::vector<std::tuple<std::string, int>> out;
-  for (const KernelInfo& k : available_kernels())
+std::vector<std::tuple<std::string, int, Law>> cases() {
+  std::vector<std::tuple<std::string, int, Law>> out;
+  for (const KernelInfo& k : available_kernels()) {
     if (k.contact_history())
-      for (int t : {1, 2}) out.emplace_back(std::string(k.name), t);
+      for (int t : {1, 2}) out.emplace_back(std::string(k.name), t, Law::kSpring);
+    if (k.implements(ContactLaw::kSpringRolling))
+      for (int t : {1, 2}) out.emplace_back(std::string(k.name), t, Law::kSpringRolling);
+    if (k.implements(ContactLaw::kViscousRolling)) out.emplace_back(std::string(k.name), 1, Law::kRolling);
+  }
   return out;
 }
 
 INSTANTIATE_TEST_SUITE_P(WithHistory, HistoryResume, ::testing::ValuesIn(cases()), [](const auto& info) {
-  return std::get<0>(info.param) + "_t" + std::to_string(std::get<1>(info.param));
+  const Law law = std::get<2>(info.param);
+  return std::get<0>(info.param) + "_t" + std::to_string(std::get<1>(info.param)) +
+         (law == Law::kSpring ? "" : law == Law::kSpringRolling ? "_rolling" : "_rolling_no_spring");
 });
 
 }  // namespace
