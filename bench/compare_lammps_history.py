@@ -88,7 +88,9 @@ def main():
         d_tq = max(d_tq, abs(s[key]["torque"] - l[key]["torque"]))
         m_tq = max(m_tq, abs(l[key]["torque"]))
         d_x = max(d_x, abs(s[key]["x"] - l[key]["x"]), abs(s[key]["y"] - l[key]["y"]))
-    r_ft, r_fn, r_tq = d_ft / m_ft, d_fn / m_fn, d_tq / m_tq
+    # relative to the largest LAMMPS value; a quantity that is zero throughout (F_t at mu = 0, the rolling check)
+    # is compared absolutely
+    r_ft, r_fn, r_tq = (d / m if m > 0.0 else d for d, m in ((d_ft, m_ft), (d_fn, m_fn), (d_tq, m_tq)))
     ok = max(r_ft, r_fn, r_tq) <= tol
     print("%-22s F_t %.2e  F_n %.2e  torque %.2e  (max|F_t| %.6g, max|F_n| %.6g; |dx| %.1e; of %d steps %d on the "
           "cone, %d apart; F_t changed sign %d times)  %s"

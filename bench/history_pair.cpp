@@ -9,7 +9,9 @@
 // their variables: r1 r2 delta v n1 period spin x0 nrun. Each step n = 0..nrun sets the disks' positions,
 // velocities and spins to their values at t = n dt and evaluates the forces once with the spring advanced by dt,
 // as Simulation::compute_forces does in a step (n = 0 is the initial force evaluation: dt = 0, no advance).
-// Contact parameters: the config's defaults with contact.k_t = 2/7 contact.k_n, then each --set (dt: time.dt).
+// Contact parameters: the config's defaults with contact.k_t = 2/7 contact.k_n, then each --set (dt: time.dt);
+// --set contact.rolling=sds adds the rolling resistance (the law is the config's, contact_law()).
+// bench/compare_lammps_rolling.sh drives slide (v = 0: a disk spinning on a fixed one), bounce and wall with it.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -125,8 +127,9 @@ int run(int argc, char** argv) {
   nl.offsets = wall ? std::vector<uint32_t>{0, 0} : std::vector<uint32_t>{0, 1, 1};
   if (!wall) nl.neighbors.push_back(1), nl.pair_i.push_back(0);
   nl.builds = 1;
-  double shear_x[1] = {0.0}, shear_y[1] = {0.0};
-  const KernelInfo& kernel = select_kernel(kernel_name, ContactLaw::kSpring);
+  double shear_x[1] = {0.0}, shear_y[1] = {0.0}, roll[1] = {0.0};
+  const ContactLaw contact = contact_law(cp);
+  const KernelInfo& kernel = select_kernel(kernel_name, contact);
   KernelScratch scratch;
   // the wall: the closed base y = 0 of a silo wide enough that the side walls are far (a spring per base half:
   // the path must stay on one side of x = 0, as x0 = 5 does)
@@ -136,9 +139,10 @@ int run(int argc, char** argv) {
 
   const std::string law = wall ? std::string("add_wall_forces") : "kernel " + std::string(kernel.name);
   std::printf("# silodem_history_pair %s: %s, k_n %.17g k_t %.17g e_p %.17g e_w %.17g mu_p %.17g mu_w %.17g "
-              "eta_t_ratio %.17g dt %.17g\n",
+              "eta_t_ratio %.17g dt %.17g rolling %s k_r %.17g gamma_r %.17g mu_r %.17g\n",
               path.scenario.c_str(), law.c_str(), cfg.contact_k_n, cfg.contact_k_t,
-              cfg.contact_e_p, cfg.contact_e_w, cfg.contact_mu_p, cfg.contact_mu_w, cfg.contact_eta_t_ratio, dt);
+              cfg.contact_e_p, cfg.contact_e_w, cfg.contact_mu_p, cfg.contact_mu_w, cfg.contact_eta_t_ratio, dt,
+              cfg.contact_rolling.c_str(), cfg.contact_k_r, cfg.contact_gamma_r, cfg.contact_mu_r);
   std::printf("step,t,id,x,y,vx,vy,omega,fx,fy,torque\n");
   const int64_t nrun = static_cast<int64_t>(path["nrun"]);
   for (int64_t n = 0; n <= nrun; ++n) {
@@ -146,10 +150,9 @@ int run(int argc, char** argv) {
     for (std::size_t i = 0; i < p.size(); ++i) p.fx[i] = p.fy[i] = p.torque[i] = 0.0;
     const double step_dt = n == 0 ? 0.0 : dt;  // the initial forces advance no spring
     if (wall)
-      add_wall_forces(p, candidates, geom, cp, WallState{ContactLaw::kSpring, &springs, step_dt},
-                      nullptr);
+      add_wall_forces(p, candidates, geom, cp, WallState{contact, &springs, step_dt}, nullptr);
     else
-      kernel.fn(ContactLaw::kSpring)(p, nl, cp, PairState{shear_x, shear_y, step_dt}, nullptr, 1, scratch);
+      kernel.fn(contact)(p, nl, cp, PairState{shear_x, shear_y, step_dt, roll}, nullptr, 1, scratch);
     for (std::size_t i = 0; i < p.size(); ++i)
       std::printf("%lld,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(n),
                   static_cast<double>(n) * dt, p.id[i], p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i], p.fx[i],
