@@ -43,6 +43,10 @@ struct SimConfig {
   double contact_eta_t_ratio = 0.5;   // LAMMPS's usual gamma_t = gamma_n/2
   bool contact_clip_normal = false;
   double contact_k_t = 0.0;           // the paper's viscous law
+  std::string contact_rolling = "none";  // disks roll freely, as in the paper
+  double contact_k_r = 5e5;           // k_n / 2 (docs/MODEL.md "Rolling resistance")
+  double contact_gamma_r = 400.0;     // damping ratio 0.45 for a disk on a wall (docs/MODEL.md)
+  double contact_mu_r = 0.1;          // a lone disk holds on an incline up to atan(mu_r) = 5.7 deg
   // [time]
   double time_dt = 1e-4;              // t_c/20 for mean disks at the default k_n
   double time_gravity = 1.0;
@@ -98,6 +102,9 @@ struct SimConfig {
   // Period of the tangential spring's oscillation for the smallest pair, rotation included (contact.k_t > 0):
   // 2 pi sqrt(m_t / k_t) with m_t = m_eff / 3 (disks, J = m r^2 / 2; docs/MODEL.md). Infinite at k_t = 0.
   double tangential_period_smallest_pair() const;
+  // Period of the rolling spring's oscillation for the smallest grain on a wall, the stiffest case (contact.rolling
+  // = "sds"): 2 pi sqrt(m / (2 k_r)) (R_eff = r, J = m r^2 / 2; docs/MODEL.md). Infinite without rolling.
+  double rolling_period_smallest_grain() const;
   std::string to_toml() const;  // every key, resolved
 };
 
