@@ -96,7 +96,7 @@ class RecipeSnippets(unittest.TestCase):
         text = replace_once(read("docs/HACKING.md"), r"\| \{\"neighbor\.skin\", -->", '| {"neighbor.no_such_key", -->')
         status, err = check("recipe_snippets.py", text)
         self.assertEqual(status, 1, err)
-        self.assertIn("src/core/config.cpp: no line contains '{\"neighbor.no_such_key\",'", err)
+        self.assertIn("src/core/config_table.cpp: no line contains '{\"neighbor.no_such_key\",'", err)
 
 
 if __name__ == "__main__":

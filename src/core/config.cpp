@@ -1,5 +1,5 @@
-// Owns: the table of config keys (name, member, range, unit, meaning), parsing and validation of SimConfig.
-// Not here: the table's listing (config_keys.cpp), what the keys do in the model (docs/MODEL.md).
+// Owns: parsing and validation of SimConfig, driven by the key table (config_table.cpp).
+// Not here: the table's rows (config_table.cpp), its listing (config_keys.cpp), what the keys do (docs/MODEL.md).
 #include "core/config.hpp"
 #include "core/config_table.hpp"
 
@@ -23,160 +23,13 @@
 #include <toml++/toml.h>
 
 namespace dem {
-using config_detail::kBelowHi;
 using config_detail::key_table;
 using config_detail::KeySpec;
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxDomainHeight = 5000.0;  // [d] the tallest pile (or hopper) validate() accepts
 
 }  // namespace
-
-const std::vector<KeySpec>& config_detail::key_table() {
-  static const std::vector<KeySpec> table = {
-      {"silo.width", &SimConfig::silo_width, 2.0, 1e5, "d",
-       "W: silo width, side walls at x = +-W/2"},
-      {"silo.orifice_width", &SimConfig::silo_orifice_width, 0.0, 1e5, "d",
-       "D: orifice width, the base is open for |x| < D/2"},
-      {"silo.exit_depth", &SimConfig::silo_exit_depth, 1.0, 1e3, "d",
-       "grains below y = -exit_depth have left the silo and are reinserted"},
-      {"silo.hopper_angle", &SimConfig::silo_hopper_angle, 0.0, 90.0, "deg",
-       "wedge hopper: each half of the base rises from the orifice edge (+-D/2, 0) at this angle above the "
-       "horizontal to the side wall; 0: the flat base", kBelowHi},
-      {"particles.count", &SimConfig::particles_count, 1, 1e8, "1",
-       "N: number of grains"},
-      {"particles.diameter_min", &SimConfig::particles_diameter_min, 0.1, 10.0, "d",
-       "smallest diameter; diameters uniform in [min, max]"},
-      {"particles.diameter_max", &SimConfig::particles_diameter_max, 0.1, 10.0, "d",
-       "largest diameter"},
-      {"particles.density", &SimConfig::particles_density, 1e-6, 1e6, "rho",
-       "grain density per unit area"},
-      {"particles.distribution", &SimConfig::particles_distribution, 0, 0, "name",
-       "grain sizes: \"uniform\" in [diameter_min, diameter_max], \"bidisperse\" (diameter_small, diameter_large, "
-       "fraction_small), \"gaussian\" (gaussian_mean, gaussian_sd, truncated to [diameter_min, diameter_max]) or "
-       "\"monodisperse\" (diameter); bidisperse and monodisperse set diameter_min/max to their extremes"},
-      {"particles.diameter_small", &SimConfig::particles_diameter_small, 0.1, 10.0, "d",
-       "bidisperse: the small diameter (below diameter_large)"},
-      {"particles.diameter_large", &SimConfig::particles_diameter_large, 0.1, 10.0, "d",
-       "bidisperse: the large diameter, the largest grain (cell size, contact cutoffs, fill lattice)"},
-      {"particles.fraction_small", &SimConfig::particles_fraction_small, 0.0, 1.0, "1",
-       "bidisperse: number fraction of small grains (each grain small with this probability)"},
-      {"particles.gaussian_mean", &SimConfig::particles_gaussian_mean, 0.1, 10.0, "d",
-       "gaussian: mean of the normal distribution before truncation"},
-      {"particles.gaussian_sd", &SimConfig::particles_gaussian_sd, 0.0, 10.0, "d",
-       "gaussian: standard deviation before truncation (> 0); draws outside [diameter_min, diameter_max] are "
-       "redrawn"},
-      {"particles.diameter", &SimConfig::particles_diameter, 0.1, 10.0, "d",
-       "monodisperse: every grain's diameter"},
-      {"contact.k_n", &SimConfig::contact_k_n, 1.0, 1e12, "rho g d",
-       "normal spring stiffness of the linear spring-dashpot"},
-      {"contact.e_p", &SimConfig::contact_e_p, 1e-3, 1.0, "1",
-       "grain-grain restitution coefficient"},
-      {"contact.e_w", &SimConfig::contact_e_w, 1e-3, 1.0, "1",
-       "grain-wall restitution coefficient"},
-      {"contact.mu_p", &SimConfig::contact_mu_p, 0.0, 10.0, "1",
-       "grain-grain Coulomb friction coefficient"},
-      {"contact.mu_w", &SimConfig::contact_mu_w, 0.0, 10.0, "1",
-       "grain-wall Coulomb friction coefficient"},
-      {"contact.eta_t_ratio", &SimConfig::contact_eta_t_ratio, 0.0, 100.0, "1",
-       "tangential damping as a fraction of the normal one (eta_t = ratio eta_n)"},
-      {"contact.clip_normal", &SimConfig::contact_clip_normal, 0, 1, "bool",
-       "clip the normal force at 0 (off: restitution exactly e)"},
-      {"contact.k_t", &SimConfig::contact_k_t, 0.0, 1e12, "rho g d",
-       "tangential spring stiffness with contact history (Cundall-Strack); 0: the paper's viscous law"},
-      {"contact.rolling", &SimConfig::contact_rolling, 0, 0, "name",
-       "rolling resistance: \"none\" (disks roll freely) or \"sds\" (spring-dashpot-slider, LAMMPS pair granular's "
-       "rolling sds; walls too, with the same k_r, gamma_r, mu_r)"},
-      {"contact.k_r", &SimConfig::contact_k_r, 1e-6, 1e12, "rho g d",
-       "sds: rolling spring stiffness (force per rolling displacement R_eff dtheta)"},
-      {"contact.gamma_r", &SimConfig::contact_gamma_r, 0.0, 1e9, "rho d sqrt(g d)",
-       "sds: rolling damping (force per rolling velocity R_eff (omega_i - omega_j))"},
-      {"contact.mu_r", &SimConfig::contact_mu_r, 0.0, 10.0, "1",
-       "sds: rolling friction coefficient, the rolling torque at most mu_r |F_n| R_eff (a lone disk holds on an "
-       "incline up to atan(mu_r))"},
-      {"time.dt", &SimConfig::time_dt, 1e-9, 1.0, "sqrt(d/g)",
-       "time step (t_c/20 for mean disks by default)"},
-      {"time.gravity", &SimConfig::time_gravity, 0.0, 1e3, "g",
-       "gravity along -y"},
-      {"fill.ke_threshold", &SimConfig::fill_ke_threshold, 0.0, 1e6, "rho g d^3",
-       "the pile is settled when the mean kinetic energy per grain is below this"},
-      {"fill.min_steps", &SimConfig::fill_min_steps, 0, 1e12, "steps",
-       "never call the pile settled before this many steps"},
-      {"fill.max_steps", &SimConfig::fill_max_steps, 1, 1e12, "steps",
-       "the fill fails (exit 1) if it has not settled by then"},
-      {"fill.check_every", &SimConfig::fill_check_every, 1, 1e9, "steps",
-       "steps between settling checks"},
-      {"fill.lattice_gap", &SimConfig::fill_lattice_gap, 0.0, 10.0, "d",
-       "extra spacing of the initial lattice beyond d_max"},
-      {"fill.protocol", &SimConfig::fill_protocol, 0, 0, "name",
-       "how the pile is built and settled: \"dense\" (boosted gravity, low restitution, damping) or \"drop\""},
-      {"fill.gravity_boost", &SimConfig::fill_gravity_boost, 1.0, 100.0, "1",
-       "dense fill: gravity factor while the grains fall"},
-      {"fill.boost_steps", &SimConfig::fill_boost_steps, 0, 1e12, "steps",
-       "dense fill: steps at the boosted gravity; 0: 1.3 x the free fall of the fill's top"},
-      {"fill.ramp_steps", &SimConfig::fill_ramp_steps, 0, 1e12, "steps",
-       "dense fill: linear ramp back to time.gravity over this many steps"},
-      {"fill.restitution", &SimConfig::fill_restitution, 1e-3, 1.0, "1",
-       "dense fill: e_p and e_w during the fill (the run's values apply from the opening)"},
-      {"fill.damping", &SimConfig::fill_damping, 0.0, 1e3, "1/sqrt(d/g)",
-       "dense fill: rate at which velocities decay from the end of the boost on"},
-      {"insertion.band_gap", &SimConfig::insertion_band_gap, 0.0, 1e4, "d",
-       "the insertion band starts this far above the settled pile top"},
-      {"insertion.band_height", &SimConfig::insertion_band_height, 1.0, 1e5, "d",
-       "height of the insertion band"},
-      {"insertion.max_attempts", &SimConfig::insertion_max_attempts, 1, 1e9, "1",
-       "random tries for a free spot before an insertion is an error"},
-      {"neighbor.skin", &SimConfig::neighbor_skin, 0.01, 5.0, "d",
-       "Verlet skin; the list is rebuilt when a grain has moved more than skin/2"},
-      {"run.seed", &SimConfig::run_seed, 0, 9.2e18, "1",
-       "random seed (fill positions, diameters, insertions)"},
-      {"run.transient_steps", &SimConfig::run_transient_steps, 0, 1e12, "steps",
-       "steps after opening the orifice, before recording"},
-      {"run.steps", &SimConfig::run_steps, 0, 1e12, "steps",
-       "recorded steps"},
-      {"run.kernel", &SimConfig::run_kernel, 0, 0, "name",
-       "contact kernel (silodem kernels lists them), or auto"},
-      {"run.threads", &SimConfig::run_threads, 1, 1024, "1",
-       "OpenMP threads of one run"},
-      {"run.progress_every", &SimConfig::run_progress_every, 1, 1e12, "steps",
-       "steps between progress lines when not on a terminal"},
-      {"run.checkpoint_every", &SimConfig::run_checkpoint_every, 0, 1e12, "steps",
-       "steps between checkpoints; 0: about every 10 minutes of wall time"},
-      {"run.max_overlap_check_every", &SimConfig::run_max_overlap_check_every, 1, 1e12, "steps",
-       "steps between physics-guard scans"},
-      {"run.max_overlap", &SimConfig::run_max_overlap, 1e-6, 1.0, "d",
-       "an overlap above this stops the run (physics guard)"},
-      {"analysis.sample_every", &SimConfig::analysis_sample_every, 1, 1e12, "steps",
-       "steps between coarse-graining samples"},
-      {"analysis.bin_width", &SimConfig::analysis_bin_width, 0.05, 100.0, "d",
-       "coarse-graining bin width w"},
-      {"analysis.min_samples", &SimConfig::analysis_min_samples, 1, 1e12, "1",
-       "a bin with fewer grain-samples is untrusted (NaN)"},
-      {"analysis.y_max", &SimConfig::analysis_y_max, 0.0, 1e6, "d",
-       "top of the analysis grid; 0: the settled pile top"},
-      {"output.snapshot_every", &SimConfig::output_snapshot_every, 0, 1e12, "steps",
-       "recorded steps between VTK snapshots; 0: none"},
-      {"clog.enabled", &SimConfig::clog_enabled, 0, 1, "bool",
-       "detect clogs, break them with a kick, record avalanches.csv and clogs.csv (docs/MODEL.md Clogging)"},
-      {"clog.window", &SimConfig::clog_window, 1e-3, 1e4, "sqrt(d/g)",
-       "a clog: no grain has exited for this long and the region is at rest; also the wait after each kick"},
-      {"clog.ke_threshold", &SimConfig::clog_ke_threshold, 1e-12, 1e3, "rho g d^3",
-       "the region is at rest when the mean translational kinetic energy per grain in it is below this"},
-      {"clog.region", &SimConfig::clog_region, 0.0, 1e3, "d",
-       "the region watched and kicked: grain centres within D/2 + this of the orifice centre, above y = -d_max"},
-      {"clog.kick_speed", &SimConfig::clog_kick_speed, 1e-6, 1e3, "sqrt(g d)",
-       "the unclogging kick: each region grain gets a random velocity (the run's RNG) uniform in the disk of this "
-       "radius"},
-      {"clog.kick_growth", &SimConfig::clog_kick_growth, 1.0, 100.0, "1",
-       "each further kick of the same clog (the arch held) is this many times faster than the one before"},
-      {"clog.kick_max", &SimConfig::clog_kick_max, 1e-6, 1e3, "sqrt(g d)",
-       "the kicks' speed stops growing here"},
-      {"clog.max_kicks", &SimConfig::clog_max_kicks, 0, 1e6, "1",
-       "kicks a clog gets; if it still holds, the region's grains are moved to the top instead; 0: kicks only"},
-  };
-  return table;
-}
 
 namespace {
 

@@ -11,7 +11,7 @@
 
 namespace dem {
 
-// Each member's meaning, unit and range are its row of the key table (src/core/config.cpp key_table(), listed by
+// Each member's meaning, unit and range are its row of the key table (src/core/config_table.cpp key_table(), listed by
 // `silodem config keys`), the one place they are written: member `section_key` is key "section.key". The values
 // here are the defaults; a comment says why a default is what it is.
 struct SimConfig {

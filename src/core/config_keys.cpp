@@ -1,5 +1,5 @@
 // Owns: config_key_table() and range_text() (config_keys.hpp): the key table as `silodem config keys` lists it,
-// defaults written as TOML would. Not here: the table (config.cpp), the command (cli/config_keys.cpp).
+// defaults written as TOML would. Not here: the table (config_table.cpp), the command (cli/config_keys.cpp).
 #include <cstdio>
 #include <limits>
 #include <sstream>

@@ -1,5 +1,5 @@
 // Owns: KeySpec, one row of the config key table, and key_table(), for the two files that walk it: config.cpp
-// (parsing, the range check, to_toml) and config_keys.cpp (the listing). Not here: the rows (config.cpp).
+// (parsing, the range check, to_toml) and config_keys.cpp (the listing). Not here: the rows (config_table.cpp).
 #pragma once
 #include <cstdint>
 #include <string>

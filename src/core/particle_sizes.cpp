@@ -1,5 +1,5 @@
 // Owns: the size distributions' bounds, number means, resolution and checks (particle_sizes.hpp).
-// Not here: the draws (engine/insertion.cpp draw_diameter), the keys' table rows (core/config.cpp).
+// Not here: the draws (engine/insertion.cpp draw_diameter), the keys' table rows (core/config_table.cpp).
 #include "core/particle_sizes.hpp"
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // Owns: reading and checking [study.sweeps] (keys, values, the keys the study sets), a value's label (its case
-// folder's tail) and TOML text. Not here: the cases and their configs (study.cpp), the key table (core/config.cpp).
+// folder's tail) and TOML text. Not here: the cases and their configs (study.cpp), the key table (config_table.cpp).
 #include "ensemble/study_sweeps.hpp"
 
 #include <algorithm>
