@@ -55,7 +55,8 @@ inline __m256d load4(const double* base, const uint32_t* idx) {
 }
 
 // kCarryRadii: also store r_i and r_j of each contact (the fast tier's force pass reads them there).
-template <bool kCarryRadii>
+// kHistory: also zero the shear displacement of each candidate that does not touch (as compact.cpp's pass).
+template <bool kCarryRadii, bool kHistory = false>
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
   // locals, so the stores below cannot be taken to alias the inputs
   const double *x = in.x, *y = in.y, *r = in.radius;
@@ -103,6 +104,11 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
     if constexpr (kCarryRadii) {
       _mm256_storeu_pd(b.ri + nc, compress_pd(ri, perm_pd));
       _mm256_storeu_pd(b.rj + nc, compress_pd(rj, perm_pd));
+    }
+    if constexpr (kHistory) {
+      const __m256i parted = _mm256_andnot_si256(_mm256_castpd_si256(touch_v), _mm256_cvtepi32_epi64(valid));
+      _mm256_maskstore_pd(in.shear_x + k, parted, _mm256_setzero_pd());
+      _mm256_maskstore_pd(in.shear_y + k, parted, _mm256_setzero_pd());
     }
     nc += static_cast<uint32_t>(__builtin_popcount(static_cast<unsigned>(touch)));
   }
@@ -153,6 +159,16 @@ void compute_fast(ParticleArrays& p, const NeighborList& nl, const ContactParams
   run_pair_pipeline(p, nl, cp, log, threads, scratch,
                     PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
                                /*carry_radii=*/true});
+}
+
+// The spring law (contact.k_t > 0): the same passes, the shear displacements by list entry (PairState).
+void compute_fast_spring(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
+                         std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
+  const PairShear shear{state.shear_x, state.shear_y, state.dt};
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<true, true>, &fast_contact_forces<Wide, true>, /*pair_damping=*/true,
+                               /*carry_radii=*/true},
+                    &shear);
 }
 
 void compute_pruned(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState /*state*/,

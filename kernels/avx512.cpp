@@ -58,7 +58,8 @@ inline void load_i_side(const double* x, const double* y, const double* r, uint3
 }
 
 // kCarryRadii: also store r_i and r_j of each contact (the fast tier's force pass reads them there).
-template <bool kCarryRadii>
+// kHistory: also zero the shear displacement of each candidate that does not touch (as compact.cpp's pass).
+template <bool kCarryRadii, bool kHistory = false>
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
   // locals, so the stores below cannot be taken to alias the inputs
   const double *x = in.x, *y = in.y, *r = in.radius;
@@ -93,6 +94,11 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
     if constexpr (kCarryRadii) {
       _mm512_storeu_pd(b.ri + nc, _mm512_maskz_compress_pd(touch, ri));
       _mm512_storeu_pd(b.rj + nc, _mm512_maskz_compress_pd(touch, rj));
+    }
+    if constexpr (kHistory) {
+      const __mmask8 parted = static_cast<__mmask8>(valid & ~touch);
+      _mm512_mask_storeu_pd(in.shear_x + k, parted, _mm512_setzero_pd());
+      _mm512_mask_storeu_pd(in.shear_y + k, parted, _mm512_setzero_pd());
     }
     nc += static_cast<uint32_t>(__builtin_popcount(touch));
   }
@@ -205,6 +211,16 @@ void compute_fast(ParticleArrays& p, const NeighborList& nl, const ContactParams
   run_pair_pipeline(p, nl, cp, log, threads, scratch,
                     PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
                                /*carry_radii=*/true});
+}
+
+// The spring law (contact.k_t > 0): the same passes, the shear displacements by list entry (PairState).
+void compute_fast_spring(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
+                         std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
+  const PairShear shear{state.shear_x, state.shear_y, state.dt};
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<true, true>, &fast_contact_forces<Wide, true>, /*pair_damping=*/true,
+                               /*carry_radii=*/true},
+                    &shear);
 }
 
 void compute_pruned(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState /*state*/,

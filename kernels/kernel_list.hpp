@@ -15,19 +15,23 @@ template <ContactLaw kLaw>
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
              KernelScratch&);
 }  // namespace compact
-namespace avx2 {  // the viscous law only
+namespace avx2 {  // the viscous law; compute_fast_spring: avx*_fast's spring law (contact.k_t > 0)
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
              KernelScratch&);
 void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
                   int, KernelScratch&);
+void compute_fast_spring(ParticleArrays&, const NeighborList&, const ContactParams&, PairState,
+                         std::vector<PairContact>*, int, KernelScratch&);
 void compute_pruned(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
                     int, KernelScratch&);
 }  // namespace avx2
-namespace avx512 {  // the viscous law only
+namespace avx512 {  // the viscous law; compute_fast_spring: avx*_fast's spring law (contact.k_t > 0)
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
              KernelScratch&);
 void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
                   int, KernelScratch&);
+void compute_fast_spring(ParticleArrays&, const NeighborList&, const ContactParams&, PairState,
+                         std::vector<PairContact>*, int, KernelScratch&);
 void compute_pruned(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
                     int, KernelScratch&);
 }  // namespace avx512

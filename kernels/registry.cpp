@@ -23,13 +23,15 @@ constexpr KernelInfo kKernels[] = {
                     "carried from the distance pass, row-window loads; OpenMP",
      .required_isa = isa::kAvx512,
      .tier = KernelTier::kFast,
-     .laws = {.viscous = &kernels::avx512::compute_fast}},
+     .laws = {.viscous = &kernels::avx512::compute_fast,
+              .spring = &kernels::avx512::compute_fast_spring}},
     {.name = "avx2_fast",
      .description = "fast tier, AVX2: the avx2 pipeline with FMA, one division per normal and per F_t, radii carried "
                     "from the distance pass; OpenMP",
      .required_isa = isa::kAvx2Fma,
      .tier = KernelTier::kFast,
-     .laws = {.viscous = &kernels::avx2::compute_fast}},
+     .laws = {.viscous = &kernels::avx2::compute_fast,
+              .spring = &kernels::avx2::compute_fast_spring}},
     {.name = "avx512_pruned",
      .description = "fast tier, AVX-512: avx512_fast's stages over an inner list pruned to a 0.05 d gap every few "
                     "steps, distance and force fused (bitwise avx512_fast); OpenMP",

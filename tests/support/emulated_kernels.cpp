@@ -44,12 +44,20 @@ inline simde__m512d i32gather_pd(simde__m256i idx, const void* base, int scale) 
   return simde_mm512_loadu_pd(v);
 }
 
+inline void mask_storeu_pd(double* p, simde__mmask8 k, simde__m512d a) {  // masked-off lanes are not written
+  double v[8];
+  simde_mm512_storeu_pd(v, a);
+  for (int l = 0; l < 8; ++l)
+    if (k >> l & 1) p[l] = v[l];
+}
+
 }  // namespace dem::test::emulation
 
 #define _mm256_maskz_loadu_epi32(k, p) dem::test::emulation::maskz_loadu_epi32(k, p)
 #define _mm512_fmadd_pd(a, b, c) dem::test::emulation::fmadd_pd(a, b, c, 1.0)
 #define _mm512_fnmadd_pd(a, b, c) dem::test::emulation::fmadd_pd(a, b, c, -1.0)
 #define _mm512_cvtepu32_epi64(a) dem::test::emulation::cvtepu32_epi64(a)
+#define _mm512_mask_storeu_pd(p, k, a) dem::test::emulation::mask_storeu_pd(p, k, a)
 #define _mm512_i32gather_pd(idx, base, scale) dem::test::emulation::i32gather_pd(idx, base, scale)
 #define _mm512_mask_cmp_pd_mask(k, a, b, p) static_cast<__mmask8>((k) & simde_mm512_cmp_pd_mask(a, b, p))
 
@@ -65,7 +73,8 @@ constexpr KernelInfo kEmulated[] = {
     {.name = "avx512_fast_emulated",
      .description = "kernels/avx512.cpp's fast tier over SIMDe's portable AVX-512 (tests only)",
      .tier = KernelTier::kFast,
-     .laws = {.viscous = &kernels::avx512_emulated::compute_fast}},
+     .laws = {.viscous = &kernels::avx512_emulated::compute_fast,
+              .spring = &kernels::avx512_emulated::compute_fast_spring}},
 };
 }  // namespace
 std::span<const KernelInfo> emulated_kernels() { return kEmulated; }
