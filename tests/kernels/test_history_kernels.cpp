@@ -40,7 +40,8 @@ PileRun run_pile(const test::DensePacking& dp, const KernelInfo& k, int threads)
 class HistoryKernels : public ::testing::TestWithParam<std::tuple<std::string, std::size_t, int>> {};
 
 // Tolerances as test_kernel_equivalence.cpp's TwoHundredStepsStayWithScalar (reordered sums at > 1 thread):
-// positions 1e-12 d, velocities 1e-10 sqrt(g d); a missed or doubled spring moves a grain by far more.
+// positions 1e-12 d, velocities 1e-10 sqrt(g d), the fast tier 100x that; a missed or doubled spring moves a grain
+// by far more.
 TEST_P(HistoryKernels, TwoHundredStepsStayWithScalar) {
   const auto& [name, n, threads] = GetParam();
   const KernelInfo& k = test::kernel_named(name);
@@ -67,8 +68,11 @@ TEST_P(HistoryKernels, TwoHundredStepsStayWithScalar) {
     dx = std::max({dx, std::fabs(ref.p.x[q] - got.p.x[g]), std::fabs(ref.p.y[q] - got.p.y[g])});
     dv = std::max({dv, std::fabs(ref.p.vx[q] - got.p.vx[g]), std::fabs(ref.p.vy[q] - got.p.vy[g])});
   }
-  EXPECT_LE(dx, 1e-12);
-  EXPECT_LE(dv, 1e-10);
+  // The fast tier rounds every contact otherwise, every step: test_kernel_equivalence.cpp's fast bounds (measured
+  // with the spring, avx*_fast at N = 2e4: 1.6e-12 d and 2.7e-10 sqrt(g d), a margin of ~40 to them).
+  const bool fast = k.tier == KernelTier::kFast;
+  EXPECT_LE(dx, fast ? 1e-10 : 1e-12);
+  EXPECT_LE(dv, fast ? 1e-8 : 1e-10);
 }
 
 std::vector<std::tuple<std::string, std::size_t, int>> cases() {
