@@ -137,13 +137,7 @@ struct Wide {
   // base[idx[0..7]] for ascending idx: within a 16-grain window (the usual case: a row has ~1.5 contacts) two
   // contiguous loads and a permute, as the distance pass reads its i-side; else a gather. The same values.
   static V gather_rows(const double* base, const uint32_t* idx, uint32_t n) {
-    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx));
-    const uint32_t i0 = idx[0];
-    if (idx[7] - i0 < 16 && i0 + 16 <= n) {
-      const __m512i w = _mm512_cvtepu32_epi64(_mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
-      return _mm512_permutex2var_pd(_mm512_loadu_pd(base + i0), w, _mm512_loadu_pd(base + i0 + 8));
-    }
-    return _mm512_i32gather_pd(vi, base, 8);
+    return RowWindow(idx, 0, 8, n, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx))).read(base);
   }
 };
 
