@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/avalanche_merge.hpp"
+#include "analysis/block_autocorrelation.hpp"
 #include "analysis/field_errors.hpp"
 #include "analysis/fields_vti.hpp"
 #include "analysis/paper_quantities.hpp"
@@ -48,10 +49,21 @@ struct MemberRecords {
   std::vector<double> rates, mass_rates, overheads;
   nlohmann::json resumes = nlohmann::json::object();  // member folder name -> the steps it resumed from
   bool clogging = false;  // the members ran with clogging on: their avalanches are pooled
+  std::vector<BlockPlace> blocks;  // each member's chain and block, when every member is a chain's block
 };
+
+// A chain's block (ensemble/chain_blocks.hpp) has integer "chain" and "block" keys in its summary.json.
+bool read_block_place(const nlohmann::json& j, BlockPlace& at) {
+  if (!j.contains("chain") || !j.contains("block") || !j["chain"].is_number_integer() ||
+      !j["block"].is_number_integer())
+    return false;
+  at = {j["chain"].get<int>(), j["block"].get<int>()};
+  return true;
+}
 
 MemberRecords read_members(const std::vector<std::filesystem::path>& member_dirs) {
   MemberRecords rec;
+  bool all_blocks = true;
   for (const auto& dir : member_dirs) {
     rec.fields.push_back(read_fields_h5(dir / "fields.h5"));
     if (rec.fields.back().members != 1)
@@ -68,7 +80,11 @@ MemberRecords read_members(const std::vector<std::filesystem::path>& member_dirs
     rec.overheads.push_back(optional_number(j, "sampling_overhead"));
     rec.resumes[dir.filename().string()] = j.contains("resumes") ? j["resumes"] : nlohmann::json::array();
     rec.clogging = rec.clogging || member_has_avalanches(j);
+    BlockPlace at;
+    all_blocks = all_blocks && read_block_place(j, at);
+    rec.blocks.push_back(at);
   }
+  if (!all_blocks) rec.blocks.clear();
   return rec;
 }
 
@@ -143,6 +159,12 @@ void merge_members(const std::vector<std::filesystem::path>& member_dirs, const 
   write_analysis_outputs(merged_dir, merged);
   nlohmann::json summary = merged_summary(rec, merged, member_dirs);
   for (const auto& [key, value] : pooled.items()) summary[key] = value;
+  if (!rec.blocks.empty() && rec.fields.size() > 1) {  // blocks of chains: are they independent samples?
+    const BlockAutocorrelation ac =
+        block_autocorrelation(merged.acc.grid, merged.member_fields, rec.rates, rec.blocks);
+    write_file_atomic(merged_dir / "tables" / kBlockAutocorrelationTable, ac.table_csv);
+    summary["block_autocorrelation"] = ac.summary;
+  }
   write_file_atomic(merged_dir / kSummaryFileName, summary.dump(2) + "\n");
 }
 

@@ -1,6 +1,7 @@
 // Owns: `silodem run [CONFIG] [--out DIR] [--resume DIR] [--set k=v]... [--seed S] [--threads N] [--kernel K]
-// [--stop-at-step S]`: resolving and checking the config (and the checkpoint) before anything is written.
-// One process per run folder (core/folder_lock.hpp). Not here: the run itself (run_driver.cpp), the checkpoint format.
+// [--stop-at-step S] [--final-state FILE]`: resolving and checking the config (and the checkpoint) before anything
+// is written. One process per run folder (core/folder_lock.hpp). Not here: the run itself (run_driver.cpp), the
+// checkpoint format.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -25,7 +26,7 @@ namespace {
 
 // The command line of `silodem run`, as given.
 struct RunFlags {
-  std::string config_path, out_dir = "out", resume, kernel;
+  std::string config_path, out_dir = "out", resume, kernel, final_state;
   bool out_given = false;
   std::vector<std::string> sets;
   int64_t seed = -1, threads = 0, stop_at = -1;
@@ -80,14 +81,15 @@ ResolvedRun resolve_run(const RunFlags& f) {
   return r;
 }
 
-int run_resolved(const ResolvedRun& r, int64_t stop_at) {
+int run_resolved(const ResolvedRun& r, const RunFlags& f) {
   // One process per run folder: a second run (or resume) there would interleave its files with this one's.
   ensure_directory(r.out);
   lock_folder(r.out, "run is writing");
   if (r.ck) remove_stale_temporaries(r.out);
   RunOptions opts;
   opts.resume = r.ck ? &*r.ck : nullptr;
-  opts.stop_at_step = stop_at;
+  opts.stop_at_step = f.stop_at;
+  opts.final_state = f.final_state;
   const StopSignalScope signals;
   try {
     const RunSummary summary = run_member(r.cfg, r.out, opts, default_observers(r.cfg));
@@ -115,9 +117,11 @@ void register_run(CLI::App& app, Action& action) {
   cmd->add_option("--kernel", f->kernel, "run.kernel: auto or a name from `silodem kernels`");
   cmd->add_option("--stop-at-step", f->stop_at,
                   "checkpoint at the first step >= S on the 1000-step checkpoint grid, then stop (exit 3)");
+  cmd->add_option("--final-state", f->final_state,
+                  "also write the run's end state as a checkpoint FILE (a study chain's next block starts from it)");
   cmd->callback([=, &action] {
     f->out_given = out_opt->count() > 0;
-    action = [f] { return run_resolved(resolve_run(*f), f->stop_at); };
+    action = [f] { return run_resolved(resolve_run(*f), *f); };
   });
 }
 

@@ -51,12 +51,41 @@ nlohmann::json plan_json(const StudyProjection& pr) {
                           {"fill_steps", f.fill_steps},
                           {"particle_steps", f.particle_steps}});
   j["fill_particle_steps_saved"] = pr.fill_particle_steps_saved;
+  j["protocol"] = protocol_name(pr.protocol);
+  if (pr.chains > 0) j["chains"] = pr.chains;
   return j;
 }
 
-void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
+int total_fills(const StudyProjection& pr) {
+  int n = 0;
+  for (const auto& c : pr.cases) n += c.fills;
+  return n;
+}
+
+// The line that sets the plan's protocol against the other one (the same calibration).
+void print_other_protocol(const StudyProjection& mine, const StudyProjection& other) {
+  const auto name = [](const StudyProjection& p) {
+    return p.chains > 0 ? std::to_string(p.chains) + " chains per case" : std::string("members");
+  };
+  const double ratio = other.particle_steps > 0 ? static_cast<double>(mine.particle_steps) / other.particle_steps : 0;
+  std::printf("protocol: %s, %.3e particle-steps, %d fills, %.2f h; with %s (study.protocol = \"%s\"): %.3e "
+              "particle-steps, %d fills, %.2f h (this plan %+.1f %% of its particle-steps)\n",
+              name(mine).c_str(), static_cast<double>(mine.particle_steps), total_fills(mine),
+              mine.projected_seconds / 3600.0, name(other).c_str(), protocol_name(other.protocol),
+              static_cast<double>(other.particle_steps), total_fills(other), other.projected_seconds / 3600.0,
+              100.0 * (ratio - 1.0));
+}
+
+void print_plan(const std::vector<StudyProjection>& both, const StudyPlan& plan, bool json) {
+  const StudyProjection& pr = both[0];
   if (json) {
-    std::printf("%s\n", plan_json(pr).dump(2).c_str());
+    nlohmann::json j = plan_json(pr);
+    nlohmann::json other = plan_json(both[1]);
+    j["other_protocol"] = {{"protocol", other["protocol"]}, {"particle_steps", other["particle_steps"]},
+                           {"projected_seconds", other["projected_seconds"]}, {"fills", total_fills(both[1])},
+                           {"cases", other["cases"]}};
+    if (both[1].chains > 0) j["other_protocol"]["chains"] = both[1].chains;
+    std::printf("%s\n", j.dump(2).c_str());
     return;
   }
   std::printf("calibration: %.1f s (%d members of the first case at N <= 1500 side by side); per member, "
@@ -64,7 +93,8 @@ void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
               pr.calibration_seconds, pr.jobs, pr.fill_seconds_per_particle_step, pr.flow_seconds_per_particle_step);
   int name_width = 10;  // the paper's case names fit; a sweep's case (sweep-contact.mu_p-0.2) widens the column
   for (const auto& c : pr.cases) name_width = std::max(name_width, static_cast<int>(c.c.name().size()));
-  std::printf("%-*s %5s %5s %7s %8s %6s %10s %14s %10s\n", name_width, "case", "D", "H", "N", "members", "fills",
+  std::printf("%-*s %5s %5s %7s %8s %6s %10s %14s %10s\n", name_width, "case", "D", "H", "N",
+              pr.chains > 0 ? "blocks" : "members", "fills",
               "fill steps", "particle-steps", "projected");
   for (const auto& c : pr.cases)
     std::printf("%-*s %5g %5g %7lld %8d %6d %10lld %14.3e %9.2f h\n", name_width, c.c.name().c_str(), c.c.orifice_width,
@@ -79,11 +109,19 @@ void print_plan(const StudyProjection& pr, const StudyPlan& plan, bool json) {
   std::printf("fills: %zu distinct piles to fill, %d of them shared by %d members (each filled once in DIR/piles/); "
               "%.3e particle-steps of fills saved\n",
               pr.fills.size(), shared, from_shared, static_cast<double>(pr.fill_particle_steps_saved));
-  std::printf("study: %zu cases, %d members each (%lld recorded + %lld transient steps), %.3e particle-steps to run; "
-              "projected wall time %.2f h with %d jobs at a time\n",
-              pr.cases.size(), plan.runs, static_cast<long long>(plan.steps),
-              static_cast<long long>(plan.base.run_transient_steps), static_cast<double>(pr.particle_steps),
-              pr.projected_seconds / 3600.0, pr.jobs);
+  if (pr.chains > 0)
+    std::printf("study: %zu cases, %d chains each (one fill and %lld transient steps per chain, then %d blocks of %lld "
+                "recorded steps), %.3e particle-steps to run; projected wall time %.2f h with %d jobs at a time\n",
+                pr.cases.size(), pr.chains, static_cast<long long>(plan.base.run_transient_steps),
+                plan.case_members(pr.chains) / pr.chains, static_cast<long long>(plan.steps),
+                static_cast<double>(pr.particle_steps), pr.projected_seconds / 3600.0, pr.jobs);
+  else
+    std::printf("study: %zu cases, %d members each (%lld recorded + %lld transient steps), %.3e particle-steps to run; "
+                "projected wall time %.2f h with %d jobs at a time\n",
+                pr.cases.size(), plan.runs, static_cast<long long>(plan.steps),
+                static_cast<long long>(plan.base.run_transient_steps), static_cast<double>(pr.particle_steps),
+                pr.projected_seconds / 3600.0, pr.jobs);
+  print_other_protocol(pr, both[1]);
 }
 
 }  // namespace

@@ -21,18 +21,21 @@ using Clock = std::chrono::steady_clock;
 
 EnsembleResult run_ensemble(const SimConfig& base, const fs::path& dir, const EnsembleOptions& opts) {
   if (opts.runs < 1) throw ConfigError("--runs: must be at least 1");
+  if (opts.chains < 0) throw ConfigError("study.chains: must be at least 1");
   const auto t0 = Clock::now();
   const MpiWorld& world = opts.world;
 
   // Rank 0 owns the folder's identity; every rank learns whether it may go on.
-  all_ranks_agree<ConfigError>(failure_of(world.rank == 0, [&] { claim_ensemble_folder(base, dir, !world.active); }),
+  all_ranks_agree<ConfigError>(failure_of(world.rank == 0, [&] { claim_ensemble_folder(base, dir, !world.active, opts.chains); }),
                                dir.string() + ": refused by rank 0 (see its message)");
 
-  // This rank's share: members k with k % size == rank (static round robin), minus the finished ones.
+  // This rank's share: members k with k % size == rank (static round robin), minus the finished ones; with chains
+  // the blocks of chains c with c % size == rank (a chain's blocks run one after another on one rank).
   EnsembleResult result;
   std::vector<int> todo;
   int mine = 0;
-  for (int k = world.rank; k < opts.runs; k += world.size) {
+  for (int k = 0; k < opts.runs; ++k) {
+    if ((opts.chains > 0 ? k % opts.chains : k) % world.size != world.rank) continue;
     ++mine;
     if (member_finished(dir, k))
       ++result.reused;

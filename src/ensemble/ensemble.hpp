@@ -26,6 +26,9 @@ struct EnsembleOptions {
   // piles_dir instead of filling its own ("" or k past the end: its own fill, fill_source "own").
   std::filesystem::path piles_dir;
   std::vector<std::string> member_piles;
+  // A study's chains (ensemble/chain_blocks.hpp): 0, independent members; C > 0, member k is block k / C of chain
+  // k % C, with chain c's config (member_config(base, c)), started from the end of block k - C when k >= C.
+  int chains = 0;
 };
 
 struct EnsembleResult {
@@ -39,8 +42,9 @@ struct EnsembleResult {
 SimConfig member_config(const SimConfig& base, int k);
 // "member-007"
 std::string member_name(int k);
-// Throws ConfigError (naming the keys that differ) if dir holds an ensemble of a config other than base.
-void check_ensemble_config(const SimConfig& base, const std::filesystem::path& dir);
+// Throws ConfigError (naming the keys that differ) if dir holds an ensemble of a config other than base, or of
+// another protocol (chains: EnsembleOptions::chains).
+void check_ensemble_config(const SimConfig& base, const std::filesystem::path& dir, int chains = 0);
 // A member is finished iff DIR/member-NNN/summary.json exists (it is renamed into place complete).
 bool member_finished(const std::filesystem::path& dir, int k);
 

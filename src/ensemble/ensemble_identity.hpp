@@ -9,9 +9,9 @@ namespace dem::ensemble_detail {
 
 inline constexpr const char* kEnsembleConfigFileName = "ensemble.toml";
 
-// Creates dir, locks it (when `lock`: a local ensemble; MPI ranks share theirs), and stores base's config there or
-// checks it against the stored one. Throws ConfigError (another ensemble runs there, or holds another config) or
-// OutputError.
-void claim_ensemble_folder(const SimConfig& base, const std::filesystem::path& dir, bool lock);
+// Creates dir, locks it (when `lock`: a local ensemble; MPI ranks share theirs), and stores base's config (with
+// chains > 0 also the protocol, chain_blocks.hpp ensemble_identity) there or checks it against the stored one. Throws
+// ConfigError (another ensemble runs there, or holds another config or protocol) or OutputError.
+void claim_ensemble_folder(const SimConfig& base, const std::filesystem::path& dir, bool lock, int chains);
 
 }  // namespace dem::ensemble_detail

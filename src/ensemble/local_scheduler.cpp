@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "ensemble/chain_blocks.hpp"
 #include "ensemble/member_folder.hpp"
 #include "ensemble/member_process.hpp"
 #include "ensemble/member_schedulers.hpp"
@@ -51,15 +53,24 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
     bool resumed;  // from a checkpoint of its own (a start from a pile is not: failing there is a failure)
   };
   std::map<pid_t, Running> running;
-  std::vector<int> queue(todo.rbegin(), todo.rend());  // back = next
+  std::vector<int> queue(todo);  // front = next
+  // The next member that can start: a chain's block waits for the block before it (chain_blocks.hpp).
+  const auto next_ready = [&] {
+    return std::find_if(queue.begin(), queue.end(), [&](int k) {
+      const int prev = chain_predecessor(k, opts.chains);
+      return prev < 0 || member_finished(dir, prev);
+    });
+  };
   std::string failure;
   const StopSignalScope signals;
   bool forwarded = false;
   while (!queue.empty() || !running.empty()) {
     while (failure.empty() && !pending_stop_signal() && !queue.empty() && static_cast<int>(running.size()) < jobs) {
-      const int k = queue.back();
-      queue.pop_back();
-      const bool resume = resumable(base, dir, k);
+      const auto ready = next_ready();
+      if (ready == queue.end()) break;
+      const int k = *ready;
+      queue.erase(ready);
+      const bool resume = resumable(base, dir, k, opts.chains);
       bool from_pile = false;
       try {
         from_pile = !resume && start_member(base, dir, k, opts).has_value();
@@ -67,7 +78,7 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
         failure = member_name(k) + ": " + e.what();
         break;
       }
-      running[spawn_member(exe, dir, k, resume || from_pile)] = {k, Clock::now(), resume};
+      running[spawn_member(exe, dir, k, resume || from_pile, opts.chains > 0)] = {k, Clock::now(), resume};
       progress.print(static_cast<int>(running.size()), true);
     }
     if (running.empty()) break;
@@ -90,7 +101,7 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
     running.erase(it);
     const bool ok = exit_status_from_wait(status) == 0;
     if (ok) {
-      publish_member(dir, k);
+      publish_member(dir, k, opts.chains);
       progress.member_finished(std::chrono::duration<double>(Clock::now() - r.t0).count());
     } else if (pending_stop_signal()) {
       // Stopped on request: its checkpoint (if any) stays in member-NNN.tmp for the rerun.
@@ -99,7 +110,7 @@ void run_local(const SimConfig& base, const fs::path& dir, const std::vector<int
       std::fprintf(stderr, "ensemble: %s: resuming its checkpoint failed; starting it again (log %s)\n",
                    member_name(k).c_str(), member_log(dir, k).string().c_str());
       drop_member_checkpoint(dir, k);
-      queue.push_back(k);
+      queue.insert(queue.begin(), k);
     } else if (failure.empty()) {
       failure = failure_report(k, status, dir);
     }

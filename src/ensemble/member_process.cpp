@@ -7,6 +7,7 @@
 #include "core/child_process.hpp"
 #include "core/errors.hpp"
 #include "core/io.hpp"
+#include "ensemble/chain_blocks.hpp"
 #include "ensemble/ensemble.hpp"
 #include "ensemble/member_folder.hpp"
 
@@ -26,13 +27,14 @@ namespace ensemble_detail {
 
 constexpr std::size_t kLogTailChars = 600;  // of a failed member's log, in the ensemble's error message
 
-pid_t spawn_member(const SelfExecutable& exe, const fs::path& dir, int k, bool resume) {
+pid_t spawn_member(const SelfExecutable& exe, const fs::path& dir, int k, bool resume, bool chain_block) {
   const fs::path tmp = member_tmp(dir, k);
   ChildSpec spec;
   spec.exe = exe.path;
   spec.argv0 = exe.name;
   spec.args = resume ? std::vector<std::string>{"run", "--resume", tmp.string()}
                      : std::vector<std::string>{"run", (tmp / kMemberInputFileName).string(), "--out", tmp.string()};
+  if (chain_block) spec.args.insert(spec.args.end(), {"--final-state", (tmp / kFinalStateFileName).string()});
   spec.log = member_log(dir, k);
   spec.append_log = resume;
   // Its own process group: a Ctrl-C at the terminal reaches the scheduler alone, which forwards it once (a

@@ -11,9 +11,10 @@
 namespace dem::ensemble_detail {
 
 // Starts `silodem run input.toml --out tmp` (or `silodem run --resume tmp`) with stdout and stderr in its
-// log.txt. The child dies with the scheduler (PR_SET_PDEATHSIG), so a killed ensemble leaves no orphan writing
-// into its folder. Throws RunError when it cannot fork.
-pid_t spawn_member(const SelfExecutable& exe, const std::filesystem::path& dir, int k, bool resume);
+// log.txt; a chain's block (`chain_block`) with `--final-state tmp/final_state.bin`. The child dies with the
+// scheduler (PR_SET_PDEATHSIG), so a killed ensemble leaves no orphan writing into its folder. Throws RunError
+// when it cannot fork.
+pid_t spawn_member(const SelfExecutable& exe, const std::filesystem::path& dir, int k, bool resume, bool chain_block);
 // The last ~600 characters of a member's log, or "(no log)".
 std::string tail_of_log(const std::filesystem::path& log);
 

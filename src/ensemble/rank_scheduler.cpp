@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <optional>
 
+#include "ensemble/chain_blocks.hpp"
 #include "ensemble/member_folder.hpp"
 #include "ensemble/member_schedulers.hpp"
 #include "run/run_driver.hpp"
@@ -35,7 +36,7 @@ void run_in_process(const SimConfig& base, const fs::path& dir, const std::vecto
     const auto t0 = Clock::now();
     const fs::path tmp = member_tmp(dir, k);
     std::optional<CheckpointData> ck;
-    if (resumable(base, dir, k)) {
+    if (resumable(base, dir, k, eopts.chains)) {
       try {
         ck = read_checkpoint(tmp / kCheckpointFileName);
       } catch (const CheckpointError& e) {  // as run_local: a checkpoint that cannot be continued restarts it
@@ -47,6 +48,7 @@ void run_in_process(const SimConfig& base, const fs::path& dir, const std::vecto
     RunOptions opts;
     opts.quiet = true;
     opts.resume = ck ? &*ck : nullptr;
+    if (eopts.chains > 0) opts.final_state = tmp / kFinalStateFileName;
     try {
       run_member(cfg, tmp, opts, observers(cfg));
     } catch (const Interrupted& e) {
@@ -56,7 +58,7 @@ void run_in_process(const SimConfig& base, const fs::path& dir, const std::vecto
       }
       throw RunError(member_name(k) + ": " + e.what() + "; rerun the same command to continue");
     }
-    publish_member(dir, k);
+    publish_member(dir, k, eopts.chains);
     progress.member_finished(std::chrono::duration<double>(Clock::now() - t0).count());
     progress.print(0, true);
   }

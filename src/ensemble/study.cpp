@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include <toml++/toml.h>
 
@@ -46,7 +47,26 @@ T read_number(const toml::table& t, const char* key, T fallback, const std::stri
   throw ConfigError(where + ": [study] " + key + " must be a number");
 }
 
-// A sweep value as JSON (a number, true/false or a string, as in the config).
+// study.protocol and study.chains (chains only: members have no chains to count).
+void read_protocol(const toml::table& t, StudyPlan& p, const std::string& where) {
+  if (t.contains("protocol")) {
+    const auto name = t["protocol"].value<std::string>();
+    if (name == std::string("members")) p.protocol = StudyProtocol::kMembers;
+    else if (name == std::string("chains")) p.protocol = StudyProtocol::kChains;
+    else {
+      std::string why = where + ": study.protocol must be \"members\" or \"chains\"";
+      why.append(name ? ", not '" : " (a string)").append(name ? *name + "'" : "");
+      throw ConfigError(why);
+    }
+  }
+  if (!t.contains("chains")) return;
+  const auto c = t["chains"].value_exact<int64_t>();
+  if (!c || *c < 1 || *c > 100000) throw ConfigError(where + ": study.chains must be an integer from 1 to 100000");
+  if (p.protocol != StudyProtocol::kChains)
+    throw ConfigError(where + ": study.chains is read only with study.protocol = \"chains\"");
+  p.chains = static_cast<int>(*c);
+}
+
 void check_plan(const StudyPlan& p, const std::string& where) {
   if (p.runs < 1) throw ConfigError(where + ": study.runs must be at least 1");
   if (p.steps < 1) throw ConfigError(where + ": study.steps must be at least 1");
@@ -119,6 +139,16 @@ std::vector<StudyCase> lay_out(const StudyPlan& p, std::vector<SweepCases>* swee
 
 std::vector<StudyCase> StudyPlan::cases() const { return lay_out(*this, nullptr); }
 
+const char* protocol_name(StudyProtocol p) { return p == StudyProtocol::kChains ? "chains" : "members"; }
+
+int StudyPlan::chain_count(int jobs) const {
+  if (protocol != StudyProtocol::kChains) return 0;
+  if (chains > 0) return chains;
+  return jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+int StudyPlan::case_members(int c) const { return c > 0 ? c * ((runs + c - 1) / c) : runs; }
+
 std::vector<SweepCases> StudyPlan::sweep_cases() const {
   std::vector<SweepCases> out;
   lay_out(*this, &out);
@@ -159,7 +189,8 @@ StudyPlan load_study(const std::string& path) {
   StudyPlan p;
   for (const auto& [k, v] : *st) {
     static const char* known[] = {"runs", "steps", "orifice_widths", "orifice_sweep_height", "heights",
-                                  "particle_counts", "height_sweep_orifice", "snapshots_per_member", "sweeps"};
+                                  "particle_counts", "height_sweep_orifice", "snapshots_per_member", "sweeps",
+                                  "protocol", "chains"};
     bool ok = false;
     for (const char* n : known) ok = ok || k.str() == n;
     if (!ok) throw ConfigError(path + ": unknown key 'study." + std::string(k.str()) + "'");
@@ -172,6 +203,7 @@ StudyPlan load_study(const std::string& path) {
   p.particle_counts = read_array<int64_t>(*st, "particle_counts", path);
   p.height_sweep_orifice = read_number<double>(*st, "height_sweep_orifice", p.height_sweep_orifice, path);
   p.snapshots_per_member = static_cast<int>(read_number<int64_t>(*st, "snapshots_per_member", 1, path));
+  read_protocol(*st, p, path);
   toml::table sweeps;
   if (st->contains("sweeps")) {
     const toml::table* t = (*st)["sweeps"].as_table();
@@ -195,14 +227,14 @@ void apply_study_overrides(StudyPlan& plan, const std::vector<std::string>& sets
   for (const auto& c : plan.cases()) plan.case_config(c);  // every case validates before anything runs
 }
 
-StudyFills study_fills(const StudyPlan& plan) {
+StudyFills study_fills(const StudyPlan& plan, int chains) {
   StudyFills f;
   const auto cases = plan.cases();
   std::map<std::string, std::size_t> index;  // id -> f.piles
   std::vector<std::vector<std::size_t>> of(cases.size());
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const SimConfig base = plan.case_config(cases[i]);
-    for (int k = 0; k < plan.runs; ++k) {
+    for (int k = 0; k < plan.case_fillers(chains); ++k) {  // a chain's first block is member k = its chain
       const SimConfig m = member_config(base, k);
       const std::string id = pile_id(pile_key_of(m));
       auto [it, fresh] = index.try_emplace(id, f.piles.size());

@@ -48,9 +48,16 @@ struct SweepCases {
   std::vector<SweepPoint> points;    // one per value, in the config's order
 };
 
+// How a case gets its samples: `runs` independent members, each filled and through the transient (the default), or
+// a few long chains, each filled and through the transient once and then recorded block after block.
+enum class StudyProtocol { kMembers, kChains };
+const char* protocol_name(StudyProtocol p);  // "members", "chains" (study.protocol)
+
 struct StudyPlan {
   SimConfig base;                     // every key but the [study] table; cases set D and N on top
-  int runs = 50;                      // members per case
+  int runs = 50;                      // members per case (chains: blocks per case, at least)
+  StudyProtocol protocol = StudyProtocol::kMembers;  // study.protocol
+  int chains = 0;                     // study.chains (chains only; 0: the jobs the study runs at once)
   int64_t steps = 1000000;            // recorded steps per member (run.steps)
   std::vector<double> orifice_widths; // D sweep ...
   double orifice_sweep_height = 250;  // ... at this H
@@ -63,6 +70,12 @@ struct StudyPlan {
   std::vector<StudyCase> cases() const;
   SimConfig case_config(const StudyCase& c) const;
   std::vector<SweepCases> sweep_cases() const;  // each sweep's values and their cases (empty without sweeps)
+  // The chains a case runs when `jobs` run at once (0 with members): study.chains, else jobs.
+  int chain_count(int jobs) const;
+  // A case's member folders: runs, or with C chains C x ceil(runs / C) blocks (member k: block k / C of chain k % C).
+  int case_members(int chains) const;
+  // The members of a case that fill (or start from a pile): every member, or each chain's first block.
+  int case_fillers(int chains) const { return chains > 0 ? chains : runs; }
 };
 
 // Which members of a study share a fill (ensemble/piles.hpp): the study's distinct piles (member configs with the
@@ -79,7 +92,7 @@ struct StudyFills {
   std::vector<StudyPile> piles;                        // every distinct pile, in the order first needed
   std::vector<std::vector<std::string>> member_piles;  // [case][member]: the shared pile's id, or "" (own fill)
 };
-StudyFills study_fills(const StudyPlan& plan);
+StudyFills study_fills(const StudyPlan& plan, int chains = 0);  // chains: as StudyPlan::chain_count (0: members)
 
 // Reads a study config: a normal run config plus a [study] table (see configs/paper.toml).
 StudyPlan load_study(const std::string& path);
@@ -115,6 +128,8 @@ struct PlanFill {              // one distinct pile still to fill
 struct StudyProjection {
   std::vector<PlanCase> cases;
   int jobs = 1;                                  // members at a time (the study's --jobs; default one per core)
+  StudyProtocol protocol = StudyProtocol::kMembers;
+  int chains = 0;                                // chains per case (chains protocol), each its blocks in turn
   double fill_seconds_per_particle_step = 0.0;   // one member's, with `jobs` members sharing the machine
   double flow_seconds_per_particle_step = 0.0;   // the same after the opening, analysis sampling included
   double calibration_seconds = 0.0;              // wall time the calibration took
@@ -124,8 +139,9 @@ struct StudyProjection {
   int64_t fill_particle_steps_saved = 0;         // the fills of members that start from a shared pile
 };
 // Calibrates (a few seconds: `jobs` small members of the first case side by side, fill then flow) and projects
-// every case. out: a study folder whose finished members are not counted (null: count every member).
-StudyProjection project_study(const StudyPlan& plan, const std::filesystem::path* out, int jobs);
+// every case, under plan.protocol and then under the other protocol (the same calibration): [0] the plan's own,
+// [1] the other. out: a study folder whose finished members are not counted (null: count every member).
+std::vector<StudyProjection> project_study(const StudyPlan& plan, const std::filesystem::path* out, int jobs);
 
 // Runs every case as an ensemble in out/<case name>/ (resumable), writes out/study.json, then the figures.
 void run_study(const StudyPlan& plan, const std::filesystem::path& out, const StudyOptions& opts);

@@ -76,12 +76,14 @@ void calibrate(const StudyPlan& plan, const StudyCase& first, StudyProjection& p
 }
 
 struct CaseFills {
-  int own = 0, shared_here = 0;  // own fills of this case's members; shared piles this case fills first
+  int own = 0, shared_here = 0;  // own fills of this case's fillers; shared piles this case fills first
+  int todo = 0;                  // fillers (members, or chains' first blocks) still to run
 };
 
-// Case i's unfinished members (pc.members) and the fills they need: each distinct pile is filled once
-// (study_fills), a shared one in the first case that needs it (unless finished in out/piles), an own one by its
-// member; each is appended to pr.fills (fill_of: pile id -> pr.fills), the fills spared count as saved.
+// Case i's unfinished fillers (members, or each chain's first block: member k = chain k) and the fills they need:
+// each distinct pile is filled once (study_fills), a shared one in the first case that needs it (unless finished in
+// out/piles), an own one by its filler; each is appended to pr.fills (fill_of: pile id -> pr.fills), the fills
+// spared count as saved.
 CaseFills count_case_fills(const StudyPlan& plan, std::size_t i, const SimConfig& cfg, const StudyFills& fills,
                            const fs::path* out, std::map<std::string, std::size_t>& fill_of, PlanCase& pc,
                            StudyProjection& pr) {
@@ -89,9 +91,9 @@ CaseFills count_case_fills(const StudyPlan& plan, std::size_t i, const SimConfig
   const double n = static_cast<double>(c.particles);
   const int64_t pile_particle_steps = static_cast<int64_t>(n * static_cast<double>(pc.fill_steps));
   CaseFills f;
-  for (int k = 0; k < plan.runs; ++k) {
+  for (int k = 0; k < plan.case_fillers(pr.chains); ++k) {
     if (out && member_finished(*out / c.name(), k)) continue;
-    ++pc.members;
+    ++f.todo;
     const std::string& id = fills.member_piles[i][k];
     if (id.empty()) {
       ++f.own;
@@ -115,11 +117,12 @@ CaseFills count_case_fills(const StudyPlan& plan, std::size_t i, const SimConfig
   return f;
 }
 
-// The case's particle-steps and projected wall time: the shared piles first, `jobs` at a time; then the members,
-// `jobs` at a time: ceil(members / jobs) rounds of their mean time (the own-fill members fill, the others start
-// from a pile).
-void project_case_time(const SimConfig& cfg, const CaseFills& f, const StudyProjection& pr, PlanCase& pc) {
+// The case's particle-steps and projected wall time with members: the shared piles first, `jobs` at a time; then
+// the members, `jobs` at a time: ceil(members / jobs) rounds of their mean time (the own-fill members fill, the
+// others start from a pile).
+void project_member_case(const SimConfig& cfg, const CaseFills& f, const StudyProjection& pr, PlanCase& pc) {
   const double n = static_cast<double>(pc.c.particles);
+  pc.members = f.todo;
   pc.fills = f.own + f.shared_here;
   const double flow_steps = static_cast<double>(cfg.run_transient_steps + cfg.run_steps);
   const double fill_ps = static_cast<double>(pc.fill_steps);
@@ -132,14 +135,42 @@ void project_case_time(const SimConfig& cfg, const CaseFills& f, const StudyProj
   pc.seconds = pile_rounds * fill_seconds + rounds * mean_member;
 }
 
-}  // namespace
+// The same with chains: the shared piles, then the chains `jobs` at a time, each its own fill (unless from a pile)
+// and transient (unless its first block is done) and its unfinished blocks one after another; a round lasts as
+// long as its longest chain.
+void project_chain_case(const StudyPlan& plan, const SimConfig& cfg, std::size_t i, const StudyFills& fills,
+                        const fs::path* out, const CaseFills& f, const StudyProjection& pr, PlanCase& pc) {
+  const double n = static_cast<double>(pc.c.particles);
+  const double fill_ps = static_cast<double>(pc.fill_steps);
+  pc.fills = f.own + f.shared_here;
+  pc.members = 0;
+  double steps = pc.fills * fill_ps, longest = 0.0;
+  for (int c = 0; c < pr.chains; ++c) {
+    int blocks = 0;
+    for (int k = c; k < plan.case_members(pr.chains); k += pr.chains)
+      blocks += !(out && member_finished(*out / pc.c.name(), k));
+    const bool started = out && member_finished(*out / pc.c.name(), c);
+    const bool own_fill = !started && fills.member_piles[i][c].empty();
+    const double flow = (started ? 0.0 : static_cast<double>(cfg.run_transient_steps)) +
+                        static_cast<double>(blocks) * static_cast<double>(cfg.run_steps);
+    pc.members += blocks;
+    steps += flow;
+    longest = std::max(longest, n * ((own_fill ? fill_ps : 0.0) * pr.fill_seconds_per_particle_step +
+                                     flow * pr.flow_seconds_per_particle_step));
+  }
+  pc.particle_steps = static_cast<int64_t>(n * steps);
+  const int pile_rounds = (f.shared_here + pr.jobs - 1) / pr.jobs;
+  const int rounds = (pr.chains + pr.jobs - 1) / pr.jobs;
+  pc.seconds = pile_rounds * n * fill_ps * pr.fill_seconds_per_particle_step + rounds * longest;
+}
 
-StudyProjection project_study(const StudyPlan& plan, const fs::path* out, int jobs) {
-  StudyProjection pr;
+// Every case of `plan` under its own protocol, with the calibration of `calibrated`.
+StudyProjection project_cases(const StudyPlan& plan, const fs::path* out, const StudyProjection& calibrated) {
+  StudyProjection pr = calibrated;
+  pr.protocol = plan.protocol;
+  pr.chains = plan.chain_count(pr.jobs);
   const auto cases = plan.cases();
-  pr.jobs = jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  calibrate(plan, cases.front(), pr);
-  const StudyFills fills = study_fills(plan);
+  const StudyFills fills = study_fills(plan, pr.chains);
   std::map<std::string, std::size_t> fill_of;  // pile id -> pr.fills
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const SimConfig cfg = plan.case_config(cases[i]);
@@ -147,12 +178,26 @@ StudyProjection project_study(const StudyPlan& plan, const fs::path* out, int jo
     pc.c = cases[i];
     pc.fill_steps = expected_fill_steps(cfg);
     const CaseFills f = count_case_fills(plan, i, cfg, fills, out, fill_of, pc, pr);
-    project_case_time(cfg, f, pr, pc);
+    if (pr.chains > 0)
+      project_chain_case(plan, cfg, i, fills, out, f, pr, pc);
+    else
+      project_member_case(cfg, f, pr, pc);
     pr.projected_seconds += pc.seconds;
     pr.particle_steps += pc.particle_steps;
     pr.cases.push_back(pc);
   }
   return pr;
+}
+
+}  // namespace
+
+std::vector<StudyProjection> project_study(const StudyPlan& plan, const fs::path* out, int jobs) {
+  StudyProjection calibrated;
+  calibrated.jobs = jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  calibrate(plan, plan.cases().front(), calibrated);
+  StudyPlan other = plan;
+  other.protocol = plan.protocol == StudyProtocol::kChains ? StudyProtocol::kMembers : StudyProtocol::kChains;
+  return {project_cases(plan, out, calibrated), project_cases(other, out, calibrated)};
 }
 
 }  // namespace dem

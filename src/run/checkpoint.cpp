@@ -275,6 +275,13 @@ CheckpointData capture_checkpoint(const Simulation& sim) {
   return c;
 }
 
+CheckpointData capture_checkpoint(const Simulation& sim, const RunProgressState& progress) {
+  CheckpointData c = capture_checkpoint(sim);
+  c.progress = progress;
+  c.progress.neighbor_builds += sim.neighbor_list().builds;
+  return c;
+}
+
 Simulation restore_simulation(const SimConfig& cfg, const CheckpointData& c, const std::string& source) {
   auto refuse = [&source](const std::string& why) { throw CheckpointError(source + ": " + why); };
   const ParticleArrays& p = c.particles;

@@ -84,6 +84,14 @@ inline bool settled_pile(const RunProgressState& g) {
   return g.phase == RunPhase::kFill && g.fill_steps > 0 && g.phase_steps == g.fill_steps;
 }
 
+// A chain block's start (ensemble/chain_blocks.hpp): the end state of the chain's previous block, its transient
+// done and nothing recorded yet (phase transient, phase_steps = run.transient_steps), fill_source naming that block
+// after kBlockSourcePrefix. Like a start from a pile it is not a resume; resuming it starts recording at once.
+inline constexpr std::string_view kBlockSourcePrefix = "chain:";
+inline bool block_start(const RunProgressState& g) {
+  return g.phase == RunPhase::kTransient && g.fill_source.starts_with(kBlockSourcePrefix);
+}
+
 struct CheckpointData {
   std::string config_toml;        // the resolved config (SimConfig::to_toml)
   uint64_t config_hash = 0;       // config_hash() of it
@@ -129,6 +137,8 @@ void check_checkpoint_config(const CheckpointData& c, SimConfig& cfg, const std:
 
 // Captures the simulation's state (everything but progress and observers, which the caller fills).
 CheckpointData capture_checkpoint(const Simulation& sim);
+// The same with the run's progress (its neighbour builds counting this session's): a checkpoint, a pile, an end state.
+CheckpointData capture_checkpoint(const Simulation& sim, const RunProgressState& progress);
 // A Simulation in exactly the saved state. Its neighbour list is rebuilt on the first step; the run driver
 // forces the same rebuild at every checkpoint-grid step of an uninterrupted run, so both stay bitwise equal.
 // Refuses (CheckpointError naming `source`) a state cfg cannot step: wrong N, diameters outside the config's

@@ -96,9 +96,7 @@ class StepHooks {
 
   void write(double phase_seconds_this_session) {
     guard();  // a checkpoint never holds a broken state
-    CheckpointData c = capture_checkpoint(sim_);
-    c.progress = st_;
-    c.progress.neighbor_builds += sim_.neighbor_list().builds;
+    CheckpointData c = capture_checkpoint(sim_, st_);
     double* wall = st_.phase == RunPhase::kFill        ? &c.progress.wall_fill
                    : st_.phase == RunPhase::kTransient ? &c.progress.wall_transient
                                                        : &c.progress.wall_recorded;
@@ -219,6 +217,9 @@ class MemberRun {
       std::fprintf(stderr, "silodem: starting from the settled pile %s (%lld fill steps)\n",
                    st_.fill_source.empty() ? "of the checkpoint" : st_.fill_source.c_str(),
                    static_cast<long long>(st_.fill_steps));
+    else if (opts_.resume && block_start(st_))
+      std::fprintf(stderr, "silodem: a chain block from the end of %s (step %lld), recording at once\n",
+                   st_.fill_source.c_str() + kBlockSourcePrefix.size(), static_cast<long long>(sim_.step_count()));
     else if (opts_.resume)
       std::fprintf(stderr, "silodem: resuming at step %lld (%s phase, %lld steps into it)\n",
                    static_cast<long long>(sim_.step_count()), phase_name(st_.phase),
@@ -262,6 +263,8 @@ class MemberRun {
     for (auto& o : observers_) o->on_finish(sim_, out_dir_, run, added);
     if (cfg_.clog_enabled) write_clog_outputs(out_dir_, sim_, st_.clog, added);
     const nlohmann::json summary = summary_json(run, added);
+    // Before summary.json, which marks the run finished: a chain's next block never misses its start.
+    if (!opts_.final_state.empty()) write_checkpoint(opts_.final_state, capture_checkpoint(sim_, st_));
     write_file_atomic(out_dir_ / kDischargeFileName, discharge_csv(sim_));
     write_file_atomic(out_dir_ / kSummaryFileName, summary.dump(2) + "\n");
     std::error_code ec;
@@ -275,8 +278,9 @@ class MemberRun {
     if (opts_.resume) {
       sim_slot_.emplace(restore_simulation(cfg_, *opts_.resume, (out_dir_ / kCheckpointFileName).string()));
       st_ = opts_.resume->progress;
-      // A start from a shared pile (ensemble/piles.hpp) is not a resume: the member has done nothing yet.
-      if (!settled_pile(st_)) st_.resumes.push_back(sim_slot_->step_count());
+      // A start from a shared pile (ensemble/piles.hpp) or a chain block's start (ensemble/chain_blocks.hpp) is
+      // not a resume: the member has done nothing yet.
+      if (!settled_pile(st_) && !block_start(st_)) st_.resumes.push_back(sim_slot_->step_count());
       // Resumed inside the recorded phase: the observers continue from their saved state, refused (CheckpointError)
       // before anything is written.
       if (st_.phase == RunPhase::kRecorded) load_observer_states(*opts_.resume, observers_);
@@ -375,9 +379,7 @@ RunProgressState fill_pile(const SimConfig& cfg, const std::filesystem::path& wo
     throw RunError(e.what());
   }
   if (auto v = check_physics(sim, st.domain_top)) throw RunError("settled pile: " + v->message());
-  CheckpointData c = capture_checkpoint(sim);
-  c.progress = st;
-  c.progress.neighbor_builds += sim.neighbor_list().builds;
+  const CheckpointData c = capture_checkpoint(sim, st);
   write_checkpoint(pile_file, c);
   std::error_code ec;
   std::filesystem::remove(work_dir / kCheckpointFileName, ec);  // the fill's resume point, superseded

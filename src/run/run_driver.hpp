@@ -22,6 +22,9 @@ struct RunOptions {
   const CheckpointData* resume = nullptr;  // continue from this checkpoint (already checked against cfg)
   bool checkpoints = true;  // write out_dir/checkpoint.bin per run.checkpoint_every, and on a stop
   int64_t stop_at_step = -1;  // >= 0: checkpoint at the first checkpoint-grid step >= this, then Interrupted
+  // Non-empty: the run's end state is written there as a checkpoint before its summary.json (a study chain's
+  // next block starts from it, ensemble/chain_blocks.hpp).
+  std::filesystem::path final_state;
 };
 
 // Checkpoints are taken only at multiples of this many steps, and at each of them every run (resumed or not)
