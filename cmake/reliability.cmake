@@ -3,3 +3,6 @@
 add_test(NAME KillStudy.ThreeSigkillsOfTheProcessGroupChangeNothing
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/ensemble/kill_study.sh 3 $<TARGET_FILE:silodem>)
 set_tests_properties(KillStudy.ThreeSigkillsOfTheProcessGroupChangeNothing PROPERTIES TIMEOUT 600)
+add_test(NAME KillStudy.ThreeSigkillsOfAChainsStudyChangeNothing
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/ensemble/kill_study.sh 3 $<TARGET_FILE:silodem> 0 chains)
+set_tests_properties(KillStudy.ThreeSigkillsOfAChainsStudyChangeNothing PROPERTIES TIMEOUT 600)

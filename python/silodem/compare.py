@@ -5,8 +5,10 @@ centreline quantity, how many bins differ by more than Z combined standard error
 chance (Student t with Welch's degrees of freedom: with 4 members a side, about 5 % of bins at Z = 2.5), and the
 mean relative difference (B - A) / A over the bins, weighted by the inverse of each bin's sampling variance, with
 its standard error from those variances (bins taken as independent: neighbouring bins are correlated, so read
-it as a lower bound). phi has no standard error: its mean difference is unweighted and its error is the bins'
-scatter. bench/compare_fill.sh uses it to compare fill protocols.
+it as a lower bound). phi has no standard error in the centreline table: its mean difference is unweighted and
+its error is the bins' scatter. With --fields, every bin of the 2-D fields (v, I, phi) is tested the same way
+against merged/fields.h5's standard errors (fields_se: phi gets its test too), one row per field "NAME (field)".
+bench/compare_fill.sh uses it to compare fill protocols; docs/ANALYSIS.md "Chains" to compare chains with members.
 """
 
 from __future__ import annotations
@@ -20,10 +22,11 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from .data import read_csv, read_json
+from .data import load_run, read_csv, read_json
 from .errors import CorruptFileError, MissingFileError, SilodemDataError
 
 DEFAULT_COLUMNS = ("v", "I", "phi")
+FIELD_COLUMNS = ("v", "I", "phi")  # --fields: the 2-D fields tested bin by bin with fields_se
 
 
 @dataclass
@@ -67,10 +70,12 @@ def _welch_dof(sa, sb, members_a: int, members_b: int):
 
 
 def compare_columns(a: pd.DataFrame, b: pd.DataFrame, members_a: int, members_b: int,
-                    columns=DEFAULT_COLUMNS, z: float = 2.5, where: str = "centreline.csv") -> list[Comparison]:
-    """a, b: centreline tables (columns y, q and, for a test, q_se). Bins are matched on y. where: names the
-    tables in errors."""
-    both = a.merge(b, on="y", suffixes=("_a", "_b"))
+                    columns=DEFAULT_COLUMNS, z: float = 2.5, where: str = "centreline.csv",
+                    on: tuple[str, ...] = ("y",), label: str = "{q}") -> list[Comparison]:
+    """a, b: centreline tables (columns y, q and, for a test, q_se), or any tables of bins keyed by the columns
+    `on` (field_table: x, y). Bins are matched on those. where: names the tables in errors; label: each row's
+    quantity ("{q} (field)")."""
+    both = a.merge(b, on=list(on), suffixes=("_a", "_b"))
     out = []
     for q in columns:
         for t in (a, b):
@@ -80,7 +85,8 @@ def compare_columns(a: pd.DataFrame, b: pd.DataFrame, members_a: int, members_b:
         if f"{q}_se_a" not in both.columns:  # a quantity without a standard error: the mean difference only
             ok = np.isfinite(va) & np.isfinite(vb) & (va != 0)
             rel = (vb[ok] - va[ok]) / va[ok]
-            out.append(Comparison(q, int(ok.sum()), 0, float("nan"), float(rel.mean()) if ok.any() else float("nan"),
+            out.append(Comparison(label.format(q=q), int(ok.sum()), 0, float("nan"),
+                                  float(rel.mean()) if ok.any() else float("nan"),
                                   float(rel.std(ddof=1) / np.sqrt(ok.sum())) if ok.sum() > 1 else float("nan")))
             continue
         sa, sb = both[f"{q}_se_a"].to_numpy(float), both[f"{q}_se_b"].to_numpy(float)
@@ -95,7 +101,7 @@ def compare_columns(a: pd.DataFrame, b: pd.DataFrame, members_a: int, members_b:
         w = 1.0 / var
         mean = float((w * rel).sum() / w.sum()) if len(rel) else float("nan")
         se = float(1.0 / np.sqrt(w.sum())) if len(rel) else float("nan")
-        out.append(Comparison(q, int(ok.sum()), beyond, expected, mean, se))
+        out.append(Comparison(label.format(q=q), int(ok.sum()), beyond, expected, mean, se))
     return out
 
 
@@ -120,12 +126,32 @@ def read_centreline(p: Path) -> pd.DataFrame:
     return t
 
 
-def compare(path_a, path_b, columns=DEFAULT_COLUMNS, z: float = 2.5) -> list[Comparison]:
+def field_table(p: Path, names=FIELD_COLUMNS) -> pd.DataFrame:
+    """A merged folder's fields.h5 as one row per bin: x, y, and each field NAME with NAME_se (fields_se; NaN
+    where fewer than 2 members have the bin, or in a merge written before fields_se)."""
+    f = load_run(p).fields
+    X, Y = np.meshgrid(f["x"].values, f["y"].values)
+    cols = {"x": X.ravel(), "y": Y.ravel()}
+    for n in names:
+        if n not in f or f"{n}_se" not in f:
+            raise CorruptFileError(p / "fields.h5", f"no field {n!r} with its standard error")
+        cols[n] = f[n].values.ravel()
+        cols[f"{n}_se"] = f[f"{n}_se"].values.ravel()
+    return pd.DataFrame(cols)
+
+
+def compare(path_a, path_b, columns=DEFAULT_COLUMNS, z: float = 2.5, fields=()) -> list[Comparison]:
+    """The rate, the centreline columns, then (fields: names such as FIELD_COLUMNS) every bin of those fields."""
     pa, pb = merged_dir(path_a), merged_dir(path_b)
     ta, tb = read_centreline(pa), read_centreline(pb)
     sa, sb = read_summary(pa), read_summary(pb)
     where = f"{pa / 'tables' / 'centreline.csv'} or {pb / 'tables' / 'centreline.csv'}"
-    return [compare_rates(sa, sb, z)] + compare_columns(ta, tb, sa["members"], sb["members"], columns, z, where)
+    rows = [compare_rates(sa, sb, z)] + compare_columns(ta, tb, sa["members"], sb["members"], columns, z, where)
+    if fields:
+        fa, fb = field_table(pa, fields), field_table(pb, fields)
+        rows += compare_columns(fa, fb, sa["members"], sb["members"], fields, z, f"{pa} or {pb} fields.h5",
+                                on=("x", "y"), label="{q} (field)")
+    return rows
 
 
 def to_markdown(rows: list[Comparison], z: float) -> str:
@@ -145,9 +171,12 @@ def main(argv=None) -> int:
     ap.add_argument("b", help="ensemble folder (or its merged/) compared with it")
     ap.add_argument("--z", type=float, default=2.5, help="combined standard errors a bin may differ by")
     ap.add_argument("--columns", default=",".join(DEFAULT_COLUMNS), help="centreline columns to compare")
+    ap.add_argument("--fields", action="store_true",
+                    help=f"also test every bin of the fields {', '.join(FIELD_COLUMNS)} against fields_se")
     args = ap.parse_args(argv)
     try:
-        rows = compare(args.a, args.b, tuple(c for c in args.columns.split(",") if c), args.z)
+        rows = compare(args.a, args.b, tuple(c for c in args.columns.split(",") if c), args.z,
+                       FIELD_COLUMNS if args.fields else ())
     except (SilodemDataError, OSError, KeyError, ValueError) as e:
         print(f"silodem.compare: {e}", file=sys.stderr)
         return 2

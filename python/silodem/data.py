@@ -202,6 +202,26 @@ class Case:
             vals.append(float(v) if isinstance(v, (int, float)) else np.nan)
         return np.asarray(vals, dtype=float)
 
+    def blocks(self) -> pd.DataFrame | None:
+        """A case of a chains study (study.protocol = "chains"): one row per block, in member order, with its
+        member folder's name, chain, block and discharge_rate (summary.json); None when the members are not
+        blocks."""
+        rows = []
+        for d, s in zip(self.member_dirs, self.member_summaries):
+            if not isinstance(s.get("chain"), int) or not isinstance(s.get("block"), int):
+                return None
+            r = s.get("discharge_rate")
+            rows.append({"member": Path(d).name, "chain": s["chain"], "block": s["block"],
+                         "discharge_rate": float(r) if isinstance(r, (int, float)) else np.nan})
+        return pd.DataFrame(rows) if rows else None
+
+    @property
+    def block_autocorrelation(self) -> dict | None:
+        """merged/summary.json's block_autocorrelation (chains studies): the lag-1 autocorrelation of the block
+        means, {chains, blocks, threshold, discharge_rate, v: {bins, beyond, median}, I: {...}}; None otherwise.
+        Per bin: table("block_autocorrelation") (x, y, v, I)."""
+        return self.merged.summary.get("block_autocorrelation")
+
     def __repr__(self) -> str:
         return f"<silodem.Case {self.name}: D = {self.D:g}, H = {self.H:g}, N = {self.N}, {self.members} members>"
 
@@ -218,6 +238,17 @@ class Study:
     height_sweep_orifice: float
     manifest: dict | None = None
     skipped: list[str] = field(default_factory=list)
+
+    @property
+    def protocol(self) -> str:
+        """"members" or "chains" (study.json's chains.protocol; "members" without it)."""
+        return str(((self.manifest or {}).get("chains") or {}).get("protocol", "members"))
+
+    @property
+    def chains(self) -> int | None:
+        """Chains per case of a chains study (study.json), else None."""
+        c = ((self.manifest or {}).get("chains") or {}).get("chains")
+        return int(c) if isinstance(c, int) else None
 
     def d_sweep(self) -> list[Case]:
         return sorted((c for c in self.cases if c.H == self.orifice_sweep_height), key=lambda c: c.D)

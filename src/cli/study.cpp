@@ -1,4 +1,5 @@
-// Owns: `silodem study STUDY_CONFIG [--runs N] [--steps S] [--jobs J] [--out DIR] [--set k=v]... [--no-figures]`.
+// Owns: `silodem study STUDY_CONFIG [--runs N] [--steps S] [--jobs J] [--out DIR] [--set k=v]... [--no-figures]
+// [--protocol members|chains] [--chains C] [--plan [--json]]`.
 // Not here: the case list and running it (study.cpp).
 #include <algorithm>
 #include <cstdio>
@@ -137,6 +138,8 @@ void register_study(CLI::App& app, Action& action) {
   auto jobs = std::make_shared<int>(0);
   auto quiet = std::make_shared<bool>(false);
   auto no_figures = std::make_shared<bool>(false);
+  auto protocol = std::make_shared<std::string>();
+  auto chains = std::make_shared<int>(0);
   cmd->add_option("config", *config_path, "study config: a run config plus a [study] table (configs/paper.toml)")
       ->required();
   cmd->add_option("--runs", *runs, "members per case (default: study.runs, the paper's 50)");
@@ -144,6 +147,8 @@ void register_study(CLI::App& app, Action& action) {
   cmd->add_option("--jobs", *jobs, "members at a time on this machine (default: one per core)");
   cmd->add_option("--out", *out_dir, "study folder: one ensemble folder per case, figures/ (rerun resumes)");
   cmd->add_option("--set", *sets, "override a key for every member: section.key=value (repeatable)");
+  cmd->add_option("--protocol", *protocol, "members or chains (default: study.protocol, members)");
+  cmd->add_option("--chains", *chains, "chains per case with the chains protocol (default: study.chains, or --jobs)");
   cmd->add_flag("--quiet", *quiet, "no progress lines");
   cmd->add_flag("--no-figures", *no_figures, "skip rendering (run `silodem figures DIR` later)");
   auto plan_only = std::make_shared<bool>(false);
@@ -158,6 +163,7 @@ void register_study(CLI::App& app, Action& action) {
       StudyPlan plan = load_study(*config_path);
       resolve_config(plan.base, *sets);
       apply_study_overrides(plan, {}, *runs, *steps);  // --runs/--steps on top; validates every case
+      apply_protocol_overrides(plan, *protocol, *chains);
       if (*plan_only) {
         const std::filesystem::path out = *out_dir;
         print_plan(project_study(plan, out_opt->count() > 0 ? &out : nullptr, *jobs), plan, *json);

@@ -26,6 +26,8 @@ std::string format_length(double v) {
   return s.str();
 }
 
+constexpr int64_t kMaxChains = 100000;  // study.chains: far beyond any machine's cores, below int's range
+
 template <class T>
 std::vector<T> read_array(const toml::table& t, const char* key, const std::string& where) {
   std::vector<T> out;
@@ -47,21 +49,25 @@ T read_number(const toml::table& t, const char* key, T fallback, const std::stri
   throw ConfigError(where + ": [study] " + key + " must be a number");
 }
 
+StudyProtocol protocol_named(const std::string& name, const std::string& where) {
+  if (name == "members") return StudyProtocol::kMembers;
+  if (name == "chains") return StudyProtocol::kChains;
+  std::string why = where;
+  why.append(" must be \"members\" or \"chains\", not '").append(name).append("'");
+  throw ConfigError(why);
+}
+
 // study.protocol and study.chains (chains only: members have no chains to count).
 void read_protocol(const toml::table& t, StudyPlan& p, const std::string& where) {
   if (t.contains("protocol")) {
-    const auto name = t["protocol"].value<std::string>();
-    if (name == std::string("members")) p.protocol = StudyProtocol::kMembers;
-    else if (name == std::string("chains")) p.protocol = StudyProtocol::kChains;
-    else {
-      std::string why = where + ": study.protocol must be \"members\" or \"chains\"";
-      why.append(name ? ", not '" : " (a string)").append(name ? *name + "'" : "");
-      throw ConfigError(why);
-    }
+    const auto name = t["protocol"].value_exact<std::string>();
+    if (!name) throw ConfigError(where + ": study.protocol must be a string, \"members\" or \"chains\"");
+    p.protocol = protocol_named(*name, where + ": study.protocol");
   }
   if (!t.contains("chains")) return;
   const auto c = t["chains"].value_exact<int64_t>();
-  if (!c || *c < 1 || *c > 100000) throw ConfigError(where + ": study.chains must be an integer from 1 to 100000");
+  if (!c || *c < 1 || *c > kMaxChains)
+    throw ConfigError(where + ": study.chains must be an integer from 1 to " + std::to_string(kMaxChains));
   if (p.protocol != StudyProtocol::kChains)
     throw ConfigError(where + ": study.chains is read only with study.protocol = \"chains\"");
   p.chains = static_cast<int>(*c);
@@ -225,6 +231,16 @@ void apply_study_overrides(StudyPlan& plan, const std::vector<std::string>& sets
   if (steps > 0) plan.steps = steps;
   plan.base.validate();
   for (const auto& c : plan.cases()) plan.case_config(c);  // every case validates before anything runs
+}
+
+void apply_protocol_overrides(StudyPlan& plan, const std::string& protocol, int chains) {
+  if (!protocol.empty()) plan.protocol = protocol_named(protocol, "--protocol");
+  if (chains < 0 || chains > kMaxChains)
+    throw ConfigError("--chains must be from 1 to " + std::to_string(kMaxChains));
+  if (chains > 0 && plan.protocol != StudyProtocol::kChains)
+    throw ConfigError("--chains: only with the chains protocol (study.protocol = \"chains\" or --protocol chains)");
+  if (chains > 0) plan.chains = chains;
+  if (plan.protocol != StudyProtocol::kChains) plan.chains = 0;  // --protocol members over a chains config
 }
 
 StudyFills study_fills(const StudyPlan& plan, int chains) {

@@ -98,6 +98,9 @@ StudyFills study_fills(const StudyPlan& plan, int chains = 0);  // chains: as St
 StudyPlan load_study(const std::string& path);
 // Command-line changes, applied in this order: --set to the base (every member), then --runs/--steps.
 void apply_study_overrides(StudyPlan& plan, const std::vector<std::string>& sets, int runs, int64_t steps);
+// --protocol (replaces study.protocol; "" keeps it) and --chains (replaces study.chains; 0 keeps it), checked as the
+// keys are (ConfigError naming the flag).
+void apply_protocol_overrides(StudyPlan& plan, const std::string& protocol, int chains);
 
 struct StudyOptions {
   int jobs = 0;            // per ensemble, as `silodem ensemble --jobs`

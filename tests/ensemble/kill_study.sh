@@ -4,12 +4,14 @@
 # until it finishes; then every member's state_hash, every merged/ table and fields.h5, every figure CSV and
 # each case's discharge rate must equal those of an uninterrupted study (wall times and timings excepted).
 # With MPI=2 the study runs under `mpirun -np 2`, killed as a process group likewise. After every kill the
-# study folder is moved to a new path before the rerun: a study folder is relocatable.
+# study folder is moved to a new path before the rerun: a study folder is relocatable. With PROTOCOL=chains the
+# study runs 2 chains of 2 blocks per case (study.protocol = "chains"): the kills fall inside blocks and between
+# them, and every block must equal the uninterrupted chain's.
 # Not here: the single-run kill loop (tests/run/kill_loop.sh); ctest runs this script with KILLS=3 (cmake/reliability.cmake).
-# Usage: tests/ensemble/kill_study.sh [KILLS=20] [SILODEM=build/silodem] [MPI=0|2]
+# Usage: tests/ensemble/kill_study.sh [KILLS=20] [SILODEM=build/silodem] [MPI=0|2] [PROTOCOL=members|chains]
 # Prints "kill study: ..." and exits non-zero on any difference. ~1 min per 10 kills on 2 cores.
 set -euo pipefail
-kills=${1:-20}; bin=$(realpath "${2:-build/silodem}"); mpi=${3:-0}
+kills=${1:-20}; bin=$(realpath "${2:-build/silodem}"); mpi=${3:-0}; protocol=${4:-members}
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 cat >"$work/study.toml" <<'TOML'
 # The reduced study's shape (configs/quick-study.toml) on a 20 d wide silo: D sweep at H = 10, H sweep at D = 8.
@@ -32,6 +34,12 @@ seed = 11
 transient_steps = 4000
 checkpoint_every = 1000
 TOML
+if [ "$protocol" = chains ]; then  # 4 blocks of 4000 steps per case, 2 per chain: the same recorded steps
+  sed -i -e 's/^runs = 2$/runs = 4\nprotocol = "chains"\nchains = 2/' -e 's/^steps = 8000$/steps = 4000/' "$work/study.toml"
+  grep -q '^protocol = "chains"' "$work/study.toml" || { echo "kill study: could not make the chains config"; exit 1; }
+elif [ "$protocol" != members ]; then
+  echo "kill study: PROTOCOL must be members or chains, not $protocol"; exit 1
+fi
 launch() {  # $1: output folder. Starts the study in its own session and process group; sets pid (= its id).
   if [ "$mpi" -gt 0 ]; then
     setsid mpirun --allow-run-as-root --oversubscribe -np "$mpi" "$bin" study "$work/study.toml" --out "$1" \
@@ -102,6 +110,6 @@ while true; do
   [ "$st" -eq 137 ] || { echo "launch $launches: exit status $st"; tail -n 30 "$work/log"; exit 1; }
   if [ -d "$dir" ]; then mv "$dir" "$work/killed$round-moved$launches"; dir="$work/killed$round-moved$launches"; fi
 done
-echo "kill study (mpi=$mpi): $total SIGKILLs over $launches launches in $round rounds (uninterrupted study:" \
+echo "kill study (mpi=$mpi, $protocol): $total SIGKILLs over $launches launches in $round rounds (uninterrupted study:" \
      "$span_ms ms); rounds with results lost or changed: $lost of $round"
 [ "$lost" -eq 0 ]

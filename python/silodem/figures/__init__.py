@@ -6,10 +6,11 @@ Beverloo law over the D sweep, the outlet profile per D, a clogging study's <s>(
 it writes the CSVs and fits.json, says on stderr what is missing and exits with status 1; a folder it cannot
 read exits with 2.
 
-The package, by family: kit (what every figure draws with), maps (Figs. 1, 3 and fig3_v_error), paper (the
-paper's curves, Beverloo, mu(I)), sweeps ([study.sweeps]), clogging (avalanches), hoppers (a silo.hopper_angle
-sweep); this module declares them, draws them and is the command line of figures and clog_figures
-(command). Every name the families define is also importable from here (silodem.figures.fig3, .sweep_rows).
+The package, by family: kit (what every figure draws with), maps (Figs. 1, 3 and fig3_v_error), paper (the paper's
+curves, Beverloo, mu(I)), sweeps ([study.sweeps]), clogging (avalanches), hoppers (a silo.hopper_angle sweep),
+chains (the blocks' autocorrelation); this module declares them, draws them and is the command line of figures and
+clog_figures (command). Every name the families define is also importable from here (silodem.figures.fig3,
+.sweep_rows).
 
 Each figure is declared once, in FIGURES (its name, its caption in report.html, its function); the list
 that ends this docstring is made from it.
@@ -26,6 +27,7 @@ from typing import Callable
 
 from ..data import Case, Study, load_study  # noqa: F401
 from ..errors import run_command
+from .chains import fig_block_autocorrelation  # noqa: F401
 from .clogging import (AVALANCHE_KEYS, fig_avalanche_collapse, fig_avalanche_law,  # noqa: F401
                        fig_avalanche_sizes, fig_mean_avalanche)
 from .kit import (CENTRELINE_TOP, DPI, MARKERS, MATCH_TOL, TEX, XBAR, Figure, SweepRows, _cell,  # noqa: F401
@@ -116,6 +118,9 @@ FIGURES: list[Declared | PerSweep] = [
              "whose base case is a hopper).", fig_hopper_v),
     Declared("fig_hopper_flow", "Wedge hoppers, funnel or mass flow: the fraction of the bins of y ≤ 30 with "
              "|v| < 0.1 and the slowest bin's |v| against silo.hopper_angle.", fig_hopper_flow),
+    Declared("fig_block_autocorrelation", "Chains studies: the lag-1 autocorrelation r₁ of the base case's block "
+             "means of |v| (a) and I (b) per bin, the bins above 2/√n outlined (blocks independent: r₁ ≈ 0; the "
+             "stagnant corners keep their grains from block to block).", fig_block_autocorrelation),
     PerSweep("sweep_rate", "Discharge rate ± s.e. against {sweep}, the study's sweep of that key around its base "
              "case.", sweep_rate, _sweep_keys),
     PerSweep("sweep_outlet", "Scaled outlet profile v_o/v_o(0) against x̄ for each value of {sweep} (does the "
