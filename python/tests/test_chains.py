@@ -3,12 +3,15 @@ autocorrelation map (figures.chains), and silodem.compare's --fields test agains
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 import pandas as pd
 import pytest
 
 from conftest import TINY_STUDY, run_silodem
 from silodem import compare, load_study
+from silodem import figures
 from silodem.figures import fig_block_autocorrelation
 
 # conftest's tiny study reduced to its base case D = 8, H = 20 (N = 400), as 2 chains of 2 blocks of 4000 steps.
@@ -63,6 +66,9 @@ def test_the_map_marks_the_bins_above_the_threshold_and_is_none_for_members(chai
     assert np.array_equal(d["v_beyond"][ok] == 1.0, d["v"][ok] > thr)
     assert np.isnan(d["v_beyond"][~ok]).all()
     assert fig_block_autocorrelation(load_study(tiny_study), {}) is None
+    result = figures.render(chain_study, only=["fig_block_autocorrelation"], log=io.StringIO())
+    png = chain_study / "figures" / "fig_block_autocorrelation.png"
+    assert result["png"] == [str(png)] and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_fields_are_matched_on_x_and_y():

@@ -31,6 +31,7 @@ HEADERS = {
 }
 CLOGGING = clog_figures.FIGURES
 HOPPERS = ("fig_hopper_v", "fig_hopper_flow")
+CHAINS = ("fig_block_autocorrelation",)  # a chains study's only (test_chains.py draws it)
 
 
 def test_every_figure_renders(rendered):
@@ -38,12 +39,12 @@ def test_every_figure_renders(rendered):
     figs = study / "figures"
     # Every declaration but the per-sweep families (the tiny study has no [study.sweeps]: test_sweeps.py draws them)
     # the clogging figures (no [clog], so no merged/avalanches.csv: skipped; test_clog_figures.py draws them) and
-    # the hoppers' (no hopper: skipped; test_study_kinds.py draws them).
+    # the hoppers' (no hopper: skipped; test_study_kinds.py draws them), and the chains' (test_chains.py).
     declared = [d.name for d in figures.FIGURES if isinstance(d, figures.Declared)]
-    assert sorted(HEADERS) == sorted(set(declared) - set(CLOGGING) - set(HOPPERS))
+    assert sorted(HEADERS) == sorted(set(declared) - set(CLOGGING) - set(HOPPERS) - set(CHAINS))
     assert [d.name for d in figures.figures_of(figures.load_quietly(study))] == declared
-    assert result["skipped"] == list(CLOGGING + HOPPERS) and result["missing"] == ""
-    for name in CLOGGING + HOPPERS:
+    assert result["skipped"] == list(CLOGGING + HOPPERS + CHAINS) and result["missing"] == ""
+    for name in CLOGGING + HOPPERS + CHAINS:
         assert not (figs / f"{name}.csv").exists()
     for name, header in HEADERS.items():
         png, pdf, csv = (figs / f"{name}.{e}" for e in ("png", "pdf", "csv"))

@@ -106,11 +106,11 @@ void print_block_autocorrelation(const std::string& name, const fs::path& merged
   const nlohmann::json& a = j["block_autocorrelation"];
   const auto r = [](const nlohmann::json& x) { return x.is_number() ? x.get<double>() : NAN; };
   std::fprintf(stderr,
-               "study: %s: lag-1 autocorrelation of %d block means (%d chains; independent: about 0 +- %.2f): "
-               "discharge rate %.3f; above %.2f in %d of %d v bins, %d of %d I bins (chance: about 2.3 %% of them)\n",
-               name.c_str(), a["blocks"].get<int>(), a["chains"].get<int>(), r(a["threshold"]) / 2.0,
-               r(a["discharge_rate"]), r(a["threshold"]), a["v"]["beyond"].get<int>(), a["v"]["bins"].get<int>(),
-               a["I"]["beyond"].get<int>(), a["I"]["bins"].get<int>());
+               "study: %s: lag-1 autocorrelation r1 of %d block means (%d chains): discharge rate %.3f; v: median %.3f "
+               "over %d bins, above 2/sqrt(n) = %.2f in %d; I: median %.3f over %d bins, above in %d\n",
+               name.c_str(), a["blocks"].get<int>(), a["chains"].get<int>(), r(a["discharge_rate"]),
+               r(a["v"]["median"]), a["v"]["bins"].get<int>(), r(a["threshold"]), a["v"]["beyond"].get<int>(),
+               r(a["I"]["median"]), a["I"]["bins"].get<int>(), a["I"]["beyond"].get<int>());
 }
 
 // Case i: its piles, then its ensemble. Returns its entry of study.json's wall_seconds.cases.

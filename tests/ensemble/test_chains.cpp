@@ -71,7 +71,7 @@ TEST(Chains, BlocksAreMemberFoldersOfTheirChainAndAChainIsBitwiseOneLongRun) {
   const auto r = test::run_silodem("study " + (dir / "study.toml").string() + " --no-figures --jobs 2 --out " +
                                    study.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("lag-1 autocorrelation of 4 block means (2 chains"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("lag-1 autocorrelation r1 of 4 block means (2 chains)"), std::string::npos) << r.output;
   for (int k = 0; k < 4; ++k) {
     SCOPED_TRACE(member_name(k));
     const auto s = json_of(ens / member_name(k) / "summary.json");
