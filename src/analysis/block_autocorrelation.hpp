@@ -28,7 +28,9 @@ double lag1_autocorrelation(std::span<const double> values, std::span<const Bloc
 
 // The autocorrelation of the merged blocks: "block_autocorrelation" of merged/summary.json ({chains, blocks,
 // threshold = 2 / sqrt(n), discharge_rate, v and I: {bins with a finite r1, beyond = bins with r1 > threshold,
-// median}}), and the per-bin table (x, y, v, I: r1 in each bin of the grid, nan where a block has no value).
+// expected_beyond = the bins above it if the blocks were exchangeable (each bin's blocks randomly reordered: for
+// few blocks 2 / sqrt(n) is far out in r1's tail), median}}), and the per-bin table (x, y, v, I: r1 in each bin of
+// the grid, nan where a block has no value).
 struct BlockAutocorrelation {
   nlohmann::json summary;
   std::string table_csv;

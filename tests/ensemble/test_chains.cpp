@@ -3,6 +3,7 @@
 // Not here: killing a chains study (tests/ensemble/kill_study.sh with PROTOCOL=chains), shared fills, members.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -177,6 +178,36 @@ TEST(BlockAutocorrelation, Lag1OfAHandComputedPairOfChains) {
   EXPECT_TRUE(std::isnan(analysis::lag1_autocorrelation(std::vector<double>{2, 2, 2, 2}, trend_at)));
   const std::vector<BlockPlace> one_block_each = {{0, 0}, {1, 0}, {2, 0}};
   EXPECT_TRUE(std::isnan(analysis::lag1_autocorrelation(std::vector<double>{1, 2, 3}, one_block_each)));
+}
+
+// Two bins of 8 blocks in 2 chains of 4: bin 0 is 0 0 0 0 | 1 1 1 1 (r1 = 0.75, above 2/sqrt(8) = 0.707; of the
+// 8! orderings of its values 2/70 = 0.0286 are above), bin 1 is 1 2 3 4 | 5 6 7 8 (m = 4.5, num 26.5, den 42: r1 =
+// 0.631, below; of its orderings 24/40320 are above, counted by enumeration). The chance count is the sum of those
+// shares, each estimated from 200 random orderings (s.e. about 0.012).
+TEST(BlockAutocorrelation, CountsTheBinsAboveTheThresholdAndHowManyChanceWouldGive) {
+  using analysis::BlockPlace;
+  analysis::BinGrid grid;
+  grid.nx = 2;
+  grid.ny = 1;
+  std::vector<analysis::MemberFields> blocks(8);
+  std::vector<BlockPlace> at;
+  for (int j = 0; j < 8; ++j) {
+    blocks[j].v = {j < 4 ? 0.0 : 1.0, static_cast<double>(j + 1)};
+    blocks[j].I = blocks[j].v;
+    at.push_back({j / 4, j % 4});
+  }
+  const std::vector<double> rates = {1, 2, 3, 4, 5, 6, 7, 8};
+  const auto ac = analysis::block_autocorrelation(grid, blocks, rates, at);
+  const auto& v = ac.summary.at("v");
+  EXPECT_NEAR(ac.summary.at("threshold").get<double>(), 2.0 / std::sqrt(8.0), 1e-15);
+  EXPECT_EQ(v.at("bins").get<int>(), 2);
+  EXPECT_EQ(v.at("beyond").get<int>(), 1);
+  EXPECT_NEAR(v.at("median").get<double>(), (0.75 + 26.5 / 42) / 2, 1e-12);
+  EXPECT_NEAR(v.at("expected_beyond").get<double>(), 2.0 / 70 + 24.0 / 40320, 0.05);
+  EXPECT_EQ(ac.summary.at("I"), v);
+  EXPECT_DOUBLE_EQ(ac.summary.at("discharge_rate").get<double>(), analysis::lag1_autocorrelation(rates, at));
+  EXPECT_EQ(ac.table_csv.substr(0, ac.table_csv.find('\n')), "x,y,v,I");
+  EXPECT_EQ(std::count(ac.table_csv.begin(), ac.table_csv.end(), '\n'), 3);
 }
 
 }  // namespace
