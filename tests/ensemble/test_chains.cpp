@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -110,6 +111,35 @@ TEST(Chains, BlocksAreMemberFoldersOfTheirChainAndAChainIsBitwiseOneLongRun) {
             whole.at("exits_recorded").get<int64_t>());
   EXPECT_GT(whole.at("exits_recorded").get<int64_t>(), 10) << "too few exits for the split to mean anything";
   fs::remove_all(dir);
+}
+
+// Under mpirun chain c's blocks run on rank c % size, one after another: the result is the local study's. 3 chains of
+// 2 blocks on 2 ranks: rank 0 runs chains 0 and 2, rank 1 chain 1 (a split by member index would part a chain).
+TEST(Chains, MpiChainsStudyEqualsTheLocalOne) {
+#ifndef SILODEM_HAVE_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not on PATH";
+  const fs::path dir = write_study("chains_mpi", kChainStudy);
+  const std::string args =
+      " study " + (dir / "study.toml").string() + " --runs 6 --chains 3 --no-figures --quiet --out ";
+  const auto local = test::run_silodem(args + (dir / "local").string() + " --jobs 2");
+  ASSERT_EQ(local.status, 0) << local.output;
+  const auto mpi = test::run_shell("mpirun --allow-run-as-root --oversubscribe -np 2 " + std::string(SILODEM_BINARY) +
+                                   args + (dir / "mpi").string() + " 2>&1");
+  ASSERT_EQ(mpi.status, 0) << mpi.output;
+  for (int k = 0; k < 6; ++k) {
+    SCOPED_TRACE(member_name(k));
+    const fs::path a = dir / "mpi" / "D8-H20" / member_name(k), b = dir / "local" / "D8-H20" / member_name(k);
+    const auto sa = json_of(a / "summary.json"), sb = json_of(b / "summary.json");
+    for (const char* key : {"chain", "block", "fill_source", "state_hash", "exits_recorded"})
+      EXPECT_EQ(sa.at(key), sb.at(key)) << key;
+    EXPECT_EQ(read_file(a / "discharge.csv"), read_file(b / "discharge.csv"));
+  }
+  EXPECT_EQ(json_of(dir / "mpi" / "D8-H20" / "merged" / "summary.json").at("block_autocorrelation"),
+            json_of(dir / "local" / "D8-H20" / "merged" / "summary.json").at("block_autocorrelation"));
+  fs::remove_all(dir);
+#endif
 }
 
 TEST(Chains, BadKeysAndAFolderOfTheOtherProtocolAreRefusedByName) {
