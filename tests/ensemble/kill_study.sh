@@ -5,8 +5,9 @@
 # each case's discharge rate must equal those of an uninterrupted study (wall times and timings excepted).
 # With MPI=2 the study runs under `mpirun -np 2`, killed as a process group likewise. After every kill the
 # study folder is moved to a new path before the rerun: a study folder is relocatable. With PROTOCOL=chains the
-# study runs 2 chains of 2 blocks per case (study.protocol = "chains"): the kills fall inside blocks and between
-# them, and every block must equal the uninterrupted chain's.
+# study runs 2 chains of 2 blocks of 40000 steps per case (study.protocol = "chains") without the figures (the
+# members' run draws them): the kills fall inside blocks and between them, and every block must equal the
+# uninterrupted chain's.
 # Not here: the single-run kill loop (tests/run/kill_loop.sh); ctest runs this script with KILLS=3 (cmake/reliability.cmake).
 # Usage: tests/ensemble/kill_study.sh [KILLS=20] [SILODEM=build/silodem] [MPI=0|2] [PROTOCOL=members|chains]
 # Prints "kill study: ..." and exits non-zero on any difference. ~1 min per 10 kills on 2 cores.
@@ -34,8 +35,10 @@ seed = 11
 transient_steps = 4000
 checkpoint_every = 1000
 TOML
-if [ "$protocol" = chains ]; then  # 4 blocks of 4000 steps per case, 2 per chain: the same recorded steps
-  sed -i -e 's/^runs = 2$/runs = 4\nprotocol = "chains"\nchains = 2/' -e 's/^steps = 8000$/steps = 4000/' "$work/study.toml"
+figures=""
+if [ "$protocol" = chains ]; then  # 4 blocks of 40000 steps per case, 2 per chain, no figures: the blocks take most of the time
+  figures="--no-figures"
+  sed -i -e 's/^runs = 2$/runs = 4\nprotocol = "chains"\nchains = 2/' -e 's/^steps = 8000$/steps = 40000/' "$work/study.toml"
   grep -q '^protocol = "chains"' "$work/study.toml" || { echo "kill study: could not make the chains config"; exit 1; }
 elif [ "$protocol" != members ]; then
   echo "kill study: PROTOCOL must be members or chains, not $protocol"; exit 1
@@ -43,9 +46,9 @@ fi
 launch() {  # $1: output folder. Starts the study in its own session and process group; sets pid (= its id).
   if [ "$mpi" -gt 0 ]; then
     setsid mpirun --allow-run-as-root --oversubscribe -np "$mpi" "$bin" study "$work/study.toml" --out "$1" \
-      --quiet >>"$work/log" 2>&1 &
+      --quiet $figures >>"$work/log" 2>&1 &
   else
-    setsid "$bin" study "$work/study.toml" --out "$1" --quiet >>"$work/log" 2>&1 &
+    setsid "$bin" study "$work/study.toml" --out "$1" --quiet $figures >>"$work/log" 2>&1 &
   fi
   pid=$!  # setsid execs in place (a background job is no group leader): the study's pid is the group's id
 }
@@ -74,7 +77,7 @@ sys.exit(1 if bad else 0)
 PY
 }
 t0=$(date +%s%3N)
-"$bin" study "$work/study.toml" --out "$work/ref" --quiet >"$work/ref.log" 2>&1 || { cat "$work/ref.log"; exit 1; }
+"$bin" study "$work/study.toml" --out "$work/ref" --quiet $figures >"$work/ref.log" 2>&1 || { cat "$work/ref.log"; exit 1; }
 span_ms=$(( $(date +%s%3N) - t0 ))
 # Kill moments: uniform over the first half of the uninterrupted study's duration after each launch; as each
 # rerun resumes from whatever the last one left, the kills fall on every part of the study (fills, transients,
