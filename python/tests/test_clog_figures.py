@@ -9,7 +9,7 @@ import pytest
 
 from silodem import clog_figures, figures
 from silodem.errors import SilodemDataError
-from test_figures import HOPPERS
+from test_figures import CHAINS, HOPPERS
 from test_load import parse_csv
 
 SIZES = [[3, 5, 9, 2], [30, 50, 90]]  # pooled sizes of the D sweep's first two cases
@@ -52,7 +52,7 @@ def test_figures_draws_them_beside_the_others(clogging_study):
     pytest.importorskip("matplotlib")
     s, Ds = clogging_study
     r = figures.render(s)
-    assert r["skipped"] == list(HOPPERS), "every figure but the hoppers'"
+    assert r["skipped"] == list(HOPPERS + CHAINS), "every figure but the hoppers' and the chains'"
     for name in clog_figures.FIGURES:
         assert (s / "figures" / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert (s / "figures" / f"{name}.pdf").exists()

@@ -177,8 +177,9 @@ void register_study(CLI::App& app, Action& action) {
       opts.figures = !*no_figures;
       run_study(plan, *out_dir, opts);
       if (opts.world.rank == 0)
-        std::printf("study: %zu cases of %d members -> %s%s\n", plan.cases().size(), plan.runs, out_dir->c_str(),
-                    opts.figures ? " (figures in figures/)" : "");
+        std::printf("study: %zu cases of %d %s -> %s%s\n", plan.cases().size(), plan.runs,
+                    plan.protocol == StudyProtocol::kChains ? "samples (blocks of chains)" : "members",
+                    out_dir->c_str(), opts.figures ? " (figures in figures/)" : "");
       return kExitOk;
     };
   });
