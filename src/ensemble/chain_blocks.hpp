@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "analysis/block_autocorrelation.hpp"
 #include "core/config.hpp"
 #include "run/checkpoint.hpp"
 
@@ -13,9 +14,7 @@ namespace dem::ensemble_detail {
 // A finished block's end state (its member folder), kept until the chain's next block is finished.
 inline constexpr const char* kFinalStateFileName = "final_state.bin";
 
-struct BlockPlace {
-  int chain = 0, block = 0;
-};
+using analysis::BlockPlace;  // a block's chain and block, as the merge reads them back from summary.json
 // Member k of an ensemble of `chains` chains (> 0): block k / chains of chain k % chains.
 inline BlockPlace block_place(int k, int chains) { return {k % chains, k / chains}; }
 // The member whose end state member k starts from: k - chains, or -1 (independent members, a chain's first block).
