@@ -145,5 +145,19 @@ TEST(HistoryKernelSelection, KernelsCommandListsWhichHaveHistory) {
   }
 }
 
+TEST(HistoryKernelSelection, KernelsCommandKeepsItsColumnsAlignedForLongNames) {
+  const auto r = test::run_silodem("kernels");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto header_end = r.output.find('\n');
+  const std::size_t column = r.output.substr(0, header_end).find("supported");
+  ASSERT_NE(column, std::string::npos) << r.output;
+  for (const KernelInfo& k : available_kernels()) {
+    const auto at = r.output.find("\n" + std::string(k.name) + " ");
+    ASSERT_NE(at, std::string::npos) << k.name;
+    const std::string line = r.output.substr(at + 1, r.output.find('\n', at + 1) - at - 1);
+    EXPECT_EQ(line.find_first_not_of(' ', k.name.size()), column) << line;  // "yes"/"no" under "supported"
+  }
+}
+
 }  // namespace
 }  // namespace dem
