@@ -13,7 +13,7 @@ namespace dem::cli {
 const KernelInfo& resolve_config(SimConfig& cfg, const std::vector<std::string>& sets) {
   for (const auto& s : sets) apply_override(cfg, s);
   cfg.validate();
-  return kernel_for(cfg);  // with contact history when contact.k_t > 0
+  return kernel_for(cfg);  // run.kernel, or auto's first kernel here, for the run's contact law
 }
 
 int guarded(const std::function<int()>& body) {

@@ -23,11 +23,12 @@ bool NeighborList::needs_rebuild(const ParticleArrays& p) const {
   return stale(max_sq);
 }
 
-void build_neighbor_list(ParticleArrays& p, const SiloGeometry& g, double d_max, double skin, NeighborList& nl,
-                         CellGrid& grid) {
-  const std::size_t n = p.size();
+namespace {
+
+// The cells (side kCellSizeFactor (d_max + skin)) over the silo's width and the grains' height, the exit below.
+void size_grid(const ParticleArrays& p, const SiloGeometry& g, double d_max, double skin, CellGrid& grid) {
   double ymin = -g.exit_depth - d_max, ymax = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
     ymin = std::min(ymin, p.y[i]);
     ymax = std::max(ymax, p.y[i]);
   }
@@ -36,9 +37,12 @@ void build_neighbor_list(ParticleArrays& p, const SiloGeometry& g, double d_max,
   grid.y0 = ymin - 1e-9;
   grid.nx = std::max(1, static_cast<int>(std::ceil((g.width + 2.0 * d_max) / grid.cell)));
   grid.ny = std::max(1, static_cast<int>(std::ceil((ymax - grid.y0) / grid.cell)) + 1);
-  const int ncell = grid.nx * grid.ny;
+}
 
-  // counting sort
+// Counting sort: every particle array permuted into cell order, grid.cell_start the first grain of each cell.
+void sort_into_cells(ParticleArrays& p, CellGrid& grid) {
+  const std::size_t n = p.size();
+  const int ncell = grid.nx * grid.ny;
   std::vector<uint32_t> cell_of(n);
   for (std::size_t i = 0; i < n; ++i) {
     const int cx = std::clamp(static_cast<int>((p.x[i] - grid.x0) / grid.cell), 0, grid.nx - 1);
@@ -54,10 +58,14 @@ void build_neighbor_list(ParticleArrays& p, const SiloGeometry& g, double d_max,
     for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<uint32_t>(i);
   }
   p.permute(order);
+}
 
-  // half list: same cell (j > i) and the forward half stencil (+1,0), (-1,+1), (0,+1), (+1,+1)
+// The CSR half list of the sorted grains and their wall candidates: same cell (j > i) and the forward half
+// stencil (+1,0), (-1,+1), (0,+1), (+1,+1).
+void fill_half_list(const ParticleArrays& p, const SiloGeometry& g, double skin, const CellGrid& grid,
+                    NeighborList& nl) {
   nl.skin = skin;
-  nl.offsets.assign(n + 1, 0);
+  nl.offsets.assign(p.size() + 1, 0);
   nl.neighbors.clear();
   nl.pair_i.clear();
   nl.wall_candidates.clear();
@@ -87,6 +95,15 @@ void build_neighbor_list(ParticleArrays& p, const SiloGeometry& g, double d_max,
       }
     }
   }
+}
+
+}  // namespace
+
+void build_neighbor_list(ParticleArrays& p, const SiloGeometry& g, double d_max, double skin, NeighborList& nl,
+                         CellGrid& grid) {
+  size_grid(p, g, d_max, skin, grid);
+  sort_into_cells(p, grid);
+  fill_half_list(p, g, skin, grid, nl);
   nl.x_at_build.assign(p.x.begin(), p.x.end());
   nl.y_at_build.assign(p.y.begin(), p.y.end());
   ++nl.builds;
