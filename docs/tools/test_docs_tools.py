@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-# Owns: the tests that the docs' drift checks can fail: each of code_map.py, param_table.py and
-# recipe_snippets.py run with --check on a deliberately stale copy of its page must exit 1 naming what is stale.
+# Owns: the tests that the docs' drift checks can fail: each of code_map.py, param_table.py, recipe_snippets.py and
+# prose_names.py run with --check on a deliberately stale copy of its page must exit 1 naming what is stale.
 # Not here: the checks of the real pages (ctest Docs.CodeMap, Docs.ParameterTable, Docs.RecipeSnippets).
 """python3 docs/tools/test_docs_tools.py (SILODEM_BINARY: the binary param_table.py runs; default build/silodem)"""
 import os
@@ -97,6 +97,26 @@ class RecipeSnippets(unittest.TestCase):
         status, err = check("recipe_snippets.py", text)
         self.assertEqual(status, 1, err)
         self.assertIn("src/core/config_table.cpp: no line contains '{\"neighbor.no_such_key\",'", err)
+
+
+class ProseNames(unittest.TestCase):
+    def test_the_real_prose_passes(self):
+        status, err = check("prose_names.py", read("docs/HACKING.md"))
+        self.assertEqual(status, 0, err)
+
+    def test_a_renamed_function_a_moved_file_and_a_wrong_home_fail(self):
+        text = read("docs/HACKING.md")
+        gone = "fill_with_" + "hookz"  # spelled apart: this file is a source the check reads too
+        text = replace_once(text, r"`fill_with_hooks`", f"`{gone}`")                           # renamed
+        text = replace_once(text, r"`src/run/fill\.hpp`", "`src/run/filling.hpp`")              # moved
+        text = replace_once(text, r"`kick_drift_reset`, `src/engine/integrator\.cpp`",
+                            "`kick_drift_reset`, `src/engine/insertion.cpp`")                    # said to live elsewhere
+        status, err = check("prose_names.py", text)
+        self.assertEqual(status, 1, err)
+        self.assertIn(f"`{gone}`: no source names it", err)
+        self.assertIn("`src/run/filling.hpp`: no such file", err)
+        self.assertIn("`kick_drift_reset` is not in src/engine/insertion.cpp", err)
+        self.assertEqual(len(err.strip().splitlines()), 4, err)  # the three, and the hint
 
 
 if __name__ == "__main__":

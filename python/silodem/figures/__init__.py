@@ -80,7 +80,8 @@ class PerSweep:
         return f"{self.name}_<sweep>", self.caption
 
 
-# In report.html's order. Adding a figure: its function above, one line here (docs/ANALYSIS.md, "Figures").
+# In report.html's order. Adding a figure: its function in its family's module, one line here, a test
+# (docs/HACKING.md, "How to add a figure").
 FIGURES: list[Declared | PerSweep] = [
     Declared("fig1", "Fig. 1: snapshot of the base case's first member (reinserted grains green).", fig1),
     Declared("fig2", "Fig. 2: outlet velocity profiles v_o(x̄) for each fill height H.", fig2),
