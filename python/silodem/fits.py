@@ -128,16 +128,21 @@ def _curve_fit(model, x, y, se, p0, bounds, names, what, floor_median=False):
                      weighted=bool(weighted), message=msg)
 
 
+def _finite_points(x, y, se, inside=None):
+    """x, y and se (None, or y's standard errors) as float arrays, kept where x and y are finite (and `inside`,
+    a mask of x, holds)."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    keep = np.isfinite(x) & np.isfinite(y)
+    if inside is not None:
+        keep &= inside(x)
+    return x[keep], y[keep], None if se is None else np.asarray(se, dtype=float)[keep]
+
+
 def fit_beverloo(D, W, W_se=None, g: float = 1.0, d: float = 1.0) -> FitResult:
     """Fits W = C sqrt(g) (D - k d)^(3/2). W_se: the standard errors of W (None or NaN: one member, then the
     errors are NaN). k may be negative (short runs can favour it) but stays below min(D)/d."""
-    D = np.asarray(D, dtype=float)
-    W = np.asarray(W, dtype=float)
-    se = None if W_se is None else np.asarray(W_se, dtype=float)
-    keep = np.isfinite(D) & np.isfinite(W)
-    D, W = D[keep], W[keep]
-    if se is not None:
-        se = se[keep]
+    D, W, se = _finite_points(D, W, W_se)
     names = ("C", "k")
     if len(D) < 2:
         return _nan_result(names, len(D), f"Beverloo: {len(D)} orifice width(s) with a rate; a fit needs two")
@@ -152,13 +157,7 @@ def fit_beverloo(D, W, W_se=None, g: float = 1.0, d: float = 1.0) -> FitResult:
 
 def fit_outlet_profile(x_bar, v, v_se=None) -> FitResult:
     """Fits v = v_max (1 - x_bar^2)^nu over the points with |x_bar| < 1 and finite v."""
-    x = np.asarray(x_bar, dtype=float)
-    v = np.asarray(v, dtype=float)
-    se = None if v_se is None else np.asarray(v_se, dtype=float)
-    keep = np.isfinite(x) & np.isfinite(v) & (np.abs(x) < 1.0 - 1e-9)
-    x, v = x[keep], v[keep]
-    if se is not None:
-        se = se[keep]
+    x, v, se = _finite_points(x_bar, v, v_se, inside=lambda x: np.abs(x) < 1.0 - 1e-9)
     names = ("v_max", "nu")
     if len(x) < 3:
         return _nan_result(names, len(x), f"outlet profile: {len(x)} bins with |x_bar| < 1; a fit needs three")

@@ -164,6 +164,14 @@ def _equi_rows(st: Study, extra=()) -> SweepRows:
     return sweep_rows(st.d_sweep(), "D", "equi_inertial", ["I_star", "x_bar", *cols], optional=cols)
 
 
+def _equi_figure(st: Study, extra, draw) -> Figure | None:
+    """The Figure of _equi_rows(st, extra) drawn by draw(plt, d, ds) (ds: the D values), or None without rows."""
+    sw = _equi_rows(st, extra)
+    if not sw.values:
+        return None
+    return Figure(sw.columns, sw.rows, lambda plt, d: draw(plt, d, sw.values))
+
+
 def _equi_panel(ax, d, ds, istar, col, err, letter, legend):
     drawn = per_value(ax, d, "D", ds, "x_bar", col, err, where=np.abs(d["I_star"] - istar) < MATCH_TOL,
                       label=dlabel)
@@ -198,36 +206,23 @@ def equi_figure(istars, top, top_err, bottom, bottom_err=None):
     each I* of istars. An error column not in EQUI_COLS is added to the figure's CSV after them."""
     extra = tuple(e for e in (top_err, bottom_err) if e is not None and e not in EQUI_COLS)
 
-    def make(st: Study, fits: dict) -> Figure | None:
-        sw = _equi_rows(st, extra)
-        ds = sw.values
-        if not ds:
-            return None
+    def draw(plt, d, ds):
+        n = len(istars)
+        fig, axes = plt.subplots(2, n, figsize=(3.9 * n + 1.2, 7.2), squeeze=False)
+        for i, istar in enumerate(istars):
+            _equi_panel(axes[0, i], d, ds, istar, top, top_err, chr(ord("a") + i), False)
+            _equi_panel(axes[1, i], d, ds, istar, bottom, bottom_err, chr(ord("a") + n + i), False)
+        _legend_from(fig, list(axes.flat), ds, axes[0, n - 1])
+        return fig
 
-        def draw(plt, d):
-            n = len(istars)
-            fig, axes = plt.subplots(2, n, figsize=(3.9 * n + 1.2, 7.2), squeeze=False)
-            for i, istar in enumerate(istars):
-                _equi_panel(axes[0, i], d, ds, istar, top, top_err, chr(ord("a") + i), False)
-                _equi_panel(axes[1, i], d, ds, istar, bottom, bottom_err, chr(ord("a") + n + i), False)
-            _legend_from(fig, list(axes.flat), ds, axes[0, n - 1])
-            return fig
-
-        return Figure(sw.columns, sw.rows, draw)
-
-    return make
+    return lambda st, fits: _equi_figure(st, extra, draw)
 
 
 FIG9_ERRORS = ("v_hat_r_se", "v_bar_r_se")
 
 
 def fig9(st: Study, fits: dict) -> Figure | None:
-    sw = _equi_rows(st, FIG9_ERRORS)
-    ds = sw.values
-    if not ds:
-        return None
-
-    def draw(plt, d):
+    def draw(plt, d, ds):
         n = len(MAIN_I)
         fig, axes = plt.subplots(1, n, figsize=(3.9 * n + 1.2, 4.6))
         for i, istar in enumerate(MAIN_I):
@@ -251,7 +246,7 @@ def fig9(st: Study, fits: dict) -> Figure | None:
         _legend_from(fig, list(axes), ds, axes[n - 1])
         return fig
 
-    return Figure(sw.columns, sw.rows, draw)
+    return _equi_figure(st, FIG9_ERRORS, draw)
 
 
 def fig10(st: Study, fits: dict) -> Figure | None:
