@@ -1,14 +1,11 @@
-// Owns: the sampling loops (grain membership, bilinear weights, branch-segment splitting), merging and
-// saving the sums (their walk). Not here: the mean fields and stresses computed from them (derived_fields).
+// Owns: the sampling loops (grain membership, bilinear weights, branch splitting), one form per ISA (forms()),
+// merging and saving the sums (their walk). Not here: the mean fields and stresses computed from them (derived_fields).
 #include "analysis/cg_accumulators.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 #endif
@@ -22,29 +19,13 @@ inline int floor_int(double u) {
   return t - (u < static_cast<double>(t));
 }
 
-// c ? a : b, std::min and std::max (the same values, NaNs included), without a branch: GCC turns the plain
-// forms into jumps here, and the contact split's conditions are data (each mispredicts about every other time).
-#if defined(__SSE2__)
-inline double select(bool c, double a, double b) {
-  const __m128d m = _mm_castsi128_pd(_mm_set1_epi64x(-static_cast<int64_t>(c)));
-  return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(m, _mm_set_sd(a)), _mm_andnot_pd(m, _mm_set_sd(b))));
-}
-inline double min_of(double a, double b) { return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(b), _mm_set_sd(a))); }  // b < a ? b : a
-inline double max_of(double a, double b) { return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(b), _mm_set_sd(a))); }  // b > a ? b : a
-#else
-inline double select(bool c, double a, double b) { return c ? a : b; }
-inline double min_of(double a, double b) { return std::min(a, b); }
-inline double max_of(double a, double b) { return std::max(a, b); }
-#endif
+// c ? a : b by a mask: GCC turns the plain form into a jump, and the contact split's conditions are data (each
+// mispredicts about every other time).
 template <class T>
-inline T select_int(bool c, T a, T b) {  // c ? a : b by a mask (GCC would jump)
+inline T select_int(bool c, T a, T b) {
   return b ^ ((a ^ b) & (T{0} - static_cast<T>(c)));
 }
 
-#if defined(__SSE2__)
-// The three pieces [0, t1], [t1, t2], [t2, 1] of a branch from bin (i, j) to (i + ni, j + nj), |ni|, |nj| <= 1,
-// into the contact block: f (x) b times each piece's length share, c_x = (cxx, cxy), c_y = (cyx, cyy). An empty
-// piece, or one outside the grid, goes to sink + k (the walk skips both).
 // Where the three pieces [0, t1], [t1, t2], [t2, 1] of a branch from bin (i, j) to (i + ni, j + nj),
 // |ni|, |nj| <= 1, go in the contact block: their bins, or sink + k for an empty piece or one outside the grid
 // (the walk skips both).
@@ -67,21 +48,6 @@ inline void piece_bins(const BinGrid& g, int i, int j, int ni, int nj, bool x_fi
     }
   }
 }
-
-// The pieces into the contact block: f (x) b times each piece's length share, c_x = (cxx, cxy), c_y = (cyx, cyy).
-inline void deposit_pieces(double* contact, const BinGrid& g, int i, int j, int ni, int nj, bool x_first, double t1,
-                           double t2, __m128d c_x, __m128d c_y, std::size_t sink) {
-  const double frac[3] = {t1, t2 - t1, 1.0 - t2};
-  std::size_t at[3];
-  piece_bins(g, i, j, ni, nj, x_first, frac, sink, at);
-  for (int k = 0; k < 3; ++k) {
-    double* dst = contact + at[k] * CgAccumulators::kContactScalars;
-    const __m128d f = _mm_set1_pd(frac[k]);
-    _mm_storeu_pd(dst, _mm_add_pd(_mm_loadu_pd(dst), _mm_mul_pd(f, c_x)));
-    _mm_storeu_pd(dst + 2, _mm_add_pd(_mm_loadu_pd(dst + 2), _mm_mul_pd(f, c_y)));
-  }
-}
-#endif
 
 }  // namespace
 
@@ -165,40 +131,6 @@ void CgAccumulators::add_branch(double ax, double ay, double bx, double by, doub
 // contact). Longer ones (bins narrower than a grain) take the walk. The arithmetic is the walk's, so the
 // pieces are the same to the last bit: t of the column edge (2 when none) and of the row edge, the first
 // crossing first (ties: the column edge), each t clamped to [t_before, 1].
-#if defined(__SSE2__)
-// The same arithmetic on (x, y) pairs, one SSE2 operation for both axes (each lane the scalar code's value).
-inline void CgAccumulators::split_branch(double ax, double ay, double bx, double by, double fx, double fy,
-                                         double inv_w, std::size_t sink) {
-  const __m128d one = _mm_set1_pd(1.0), iw = _mm_set1_pd(inv_w), half = _mm_set1_pd(0.5);
-  const __m128d a = _mm_set_pd(ay, ax), b = _mm_set_pd(by, bx);  // lane 0: x, lane 1: y
-  const __m128d ua = _mm_add_pd(_mm_mul_pd(a, iw), half), ub = _mm_add_pd(_mm_mul_pd(b, iw), half);
-  auto floor2 = [&](__m128d u) {  // floor, as floor_int: truncate, then one less where that rounded up
-    const __m128d t = _mm_cvtepi32_pd(_mm_cvttpd_epi32(u));
-    return _mm_sub_pd(t, _mm_and_pd(_mm_cmplt_pd(u, t), one));
-  };
-  const __m128d fa = floor2(ua), fb = floor2(ub);
-  const __m128i ka = _mm_cvttpd_epi32(fa), kb = _mm_cvttpd_epi32(fb);
-  const int i = _mm_cvtsi128_si32(ka), j = _mm_cvtsi128_si32(_mm_shuffle_epi32(ka, 1));
-  const int ib = _mm_cvtsi128_si32(kb), jb = _mm_cvtsi128_si32(_mm_shuffle_epi32(kb, 1));
-  const int ni = ib - i, nj = jb - j;
-  if (static_cast<unsigned>(ni + 1) > 2u || static_cast<unsigned>(nj + 1) > 2u) [[unlikely]] {
-    add_branch_walk(ax, ay, bx, by, fx, fy);
-    return;
-  }
-  const __m128d d = _mm_sub_pd(b, a);                                         // (dx, dy)
-  const __m128d c_x = _mm_mul_pd(_mm_set1_pd(fx), d), c_y = _mm_mul_pd(_mm_set1_pd(fy), d);  // (cxx, cxy), (cyx, cyy)
-  const __m128d crosses = _mm_cmpneq_pd(fb, fa);
-  const __m128d edge = _mm_add_pd(fa, _mm_and_pd(_mm_cmpgt_pd(fb, fa), one));  // i + (ni > 0), j + (nj > 0)
-  const __m128d q = _mm_div_pd(_mm_sub_pd(edge, ua), _mm_sub_pd(ub, ua));
-  const __m128d t = _mm_or_pd(_mm_and_pd(crosses, q), _mm_andnot_pd(crosses, _mm_set1_pd(2.0)));
-  const double tx = _mm_cvtsd_f64(t), ty = _mm_cvtsd_f64(_mm_unpackhi_pd(t, t));
-  const bool cx = ni != 0, cy = nj != 0;
-  const bool x_first = cx & (!cy | (tx <= ty));
-  const double t1 = min_of(1.0, max_of(0.0, select(x_first, tx, ty)));
-  const double t2 = min_of(1.0, max_of(t1, select(x_first, ty, tx)));
-  deposit_pieces(contact_.data(), grid, i, j, ni, nj, x_first, t1, t2, c_x, c_y, sink);
-}
-#else
 inline void CgAccumulators::split_branch(double ax, double ay, double bx, double by, double fx, double fy,
                                          double inv_w, std::size_t sink) {
   // Bin units u = x/w + 1/2, where bin edges are the integers (as in add_branch_walk).
@@ -210,36 +142,81 @@ inline void CgAccumulators::split_branch(double ax, double ay, double bx, double
     return;
   }
   const double dx = bx - ax, dy = by - ay;
-  const double cxx = fx * dx, cxy = fx * dy, cyx = fy * dx, cyy = fy * dy;
+  const double c[kContactScalars] = {fx * dx, fx * dy, fy * dx, fy * dy};  // cxx, cxy, cyx, cyy
   const bool cx = ni != 0, cy = nj != 0;
   const double du = ub - ua, dv = vb - va;
   // Both quotients always (a 0/0 where there is no crossing is selected away).
   const double qx = (static_cast<double>(i + (ni > 0)) - ua) / du, qy = (static_cast<double>(j + (nj > 0)) - va) / dv;
-  const double tx = select(cx, qx, 2.0), ty = select(cy, qy, 2.0);
+  const double tx = cx ? qx : 2.0, ty = cy ? qy : 2.0;
   const bool x_first = cx & (!cy | (tx <= ty));
-  const double t1 = min_of(1.0, max_of(0.0, select(x_first, tx, ty)));
-  const double t2 = min_of(1.0, max_of(t1, select(x_first, ty, tx)));
-  // Pieces: [0, t1] in the start bin, [t1, t2] in the bin after the first edge, [t2, 1] in the end bin. An
-  // empty piece, or one outside the grid, goes to a sink bin (the walk skips both); piece k to sink + k.
+  const double t1 = std::min(1.0, std::max(0.0, x_first ? tx : ty));
+  const double t2 = std::min(1.0, std::max(t1, x_first ? ty : tx));
+  // Pieces: [0, t1] in the start bin, [t1, t2] in the bin after the first edge, [t2, 1] in the end bin.
   const double frac[3] = {t1, t2 - t1, 1.0 - t2};
-  const int bi[3] = {i, select_int(x_first, ib, i), ib}, bj[3] = {j, select_int(x_first, j, jb), jb};
-  const unsigned nx = static_cast<unsigned>(grid.nx), ny = static_cast<unsigned>(grid.ny);
+  std::size_t at[3];
+  piece_bins(grid, i, j, ni, nj, x_first, frac, sink, at);
   for (int k = 0; k < 3; ++k) {
-    const unsigned ix = static_cast<unsigned>(bi[k] - grid.k_min), iy = static_cast<unsigned>(bj[k] - grid.l_min);
-    const bool in = (frac[k] > 0.0) & (ix < nx) & (iy < ny);
-    double* d = contact_.data() + select_int(in, static_cast<std::size_t>(iy) * nx + ix, sink + k) * kContactScalars;
-    d[0] += frac[k] * cxx;
-    d[1] += frac[k] * cxy;
-    d[2] += frac[k] * cyx;
-    d[3] += frac[k] * cyy;
+    double* d = contact_.data() + at[k] * kContactScalars;
+    for (int s = 0; s < kContactScalars; ++s) d[s] += frac[k] * c[s];
   }
 }
-#endif
+
+std::size_t CgAccumulators::split_pairs(const ParticleArrays& p, const std::vector<PairContact>& pairs, double inv_w) {
+  const std::size_t nb = grid.size();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const PairContact& c = pairs[k];
+    split_branch(p.x[c.j], p.y[c.j], p.x[c.i], p.y[c.i], c.fx, c.fy, inv_w, nb + 3 * (k & 3));
+  }
+  return pairs.size();
+}
 
 #if defined(__x86_64__) && defined(__GNUC__)
-// Four pair contacts at a time: split_branch's arithmetic on four lanes of AVX2 (no FMA, so every lane has
-// split_branch's bits), then each contact's pieces deposited in log order as split_branch deposits them. A
-// group with a branch longer than a bin step goes through split_branch contact by contact. Returns how many
+namespace {
+
+// f (x) b of four lanes as one vector each, cl[l] = (cxx, cxy, cyx, cyy) of lane l: a 4 x 4 transpose.
+__attribute__((target("avx2"))) inline void branch_tensors(__m256d fx, __m256d fy, __m256d dx, __m256d dy,
+                                                          __m256d cl[4]) {
+  const __m256d vxx = _mm256_mul_pd(fx, dx), vxy = _mm256_mul_pd(fx, dy);
+  const __m256d vyx = _mm256_mul_pd(fy, dx), vyy = _mm256_mul_pd(fy, dy);
+  const __m256d lo01 = _mm256_unpacklo_pd(vxx, vxy), hi01 = _mm256_unpackhi_pd(vxx, vxy);  // (xx0 xy0 xx2 xy2), (xx1 xy1 xx3 xy3)
+  const __m256d lo23 = _mm256_unpacklo_pd(vyx, vyy), hi23 = _mm256_unpackhi_pd(vyx, vyy);
+  cl[0] = _mm256_permute2f128_pd(lo01, lo23, 0x20);
+  cl[1] = _mm256_permute2f128_pd(hi01, hi23, 0x20);
+  cl[2] = _mm256_permute2f128_pd(lo01, lo23, 0x31);
+  cl[3] = _mm256_permute2f128_pd(hi01, hi23, 0x31);
+}
+
+// The pieces of four contacts, k .. k + 3, into the contact block in lane order, as split_branch deposits them:
+// lane l starts in bin (i[l], j[l]), steps (ni[l], nj[l]), crosses at t1[l], t2[l], the column edge first where
+// bit l of x_first is set.
+__attribute__((target("avx2"))) inline void deposit_four(double* contact, const BinGrid& g, std::size_t k,
+                                                        std::size_t nb, __m256d t1, __m256d t2, __m128i i,
+                                                        __m128i j, __m128i ni, __m128i nj, int x_first,
+                                                        const __m256d cl[4]) {
+  alignas(32) double t1s[4], t2s[4];
+  alignas(16) int is[4], js[4], nis[4], njs[4];
+  _mm256_store_pd(t1s, t1);
+  _mm256_store_pd(t2s, t2);
+  _mm_store_si128(reinterpret_cast<__m128i*>(is), i);
+  _mm_store_si128(reinterpret_cast<__m128i*>(js), j);
+  _mm_store_si128(reinterpret_cast<__m128i*>(nis), ni);
+  _mm_store_si128(reinterpret_cast<__m128i*>(njs), nj);
+  for (int l = 0; l < 4; ++l) {
+    const double frac[3] = {t1s[l], t2s[l] - t1s[l], 1.0 - t2s[l]};
+    std::size_t at[3];
+    piece_bins(g, is[l], js[l], nis[l], njs[l], (x_first >> l) & 1, frac, nb + 3 * ((k + l) & 3), at);
+    for (int m = 0; m < 3; ++m) {
+      double* dst = contact + at[m] * CgAccumulators::kContactScalars;
+      _mm256_storeu_pd(dst, _mm256_add_pd(_mm256_loadu_pd(dst), _mm256_mul_pd(_mm256_set1_pd(frac[m]), cl[l])));
+    }
+  }
+}
+
+}  // namespace
+
+// The avx2 form. Four pair contacts at a time: split_branch's arithmetic on four lanes of AVX2 (no FMA, so every
+// lane has split_branch's bits), then each contact's pieces deposited in log order as split_branch deposits them.
+// A group with a branch longer than a bin step goes through split_branch contact by contact. Returns how many
 // contacts it added (a multiple of four); the caller adds the rest.
 __attribute__((target("avx2"))) std::size_t CgAccumulators::split_pairs_avx2(const ParticleArrays& p,
                                                                             const std::vector<PairContact>& pairs,
@@ -249,8 +226,6 @@ __attribute__((target("avx2"))) std::size_t CgAccumulators::split_pairs_avx2(con
   const __m256d zero = _mm256_setzero_pd(), two = _mm256_set1_pd(2.0);
   const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   const __m128i one_i = _mm_set1_epi32(1);
-  alignas(32) double t1s[4], t2s[4];
-  alignas(16) int is[4], js[4], nis[4], njs[4];
   for (std::size_t k = 0; k < n; k += 4) {
     const PairContact* c = pairs.data() + k;
     // Lane l is contact k + l; the segment runs from j to i.
@@ -273,14 +248,8 @@ __attribute__((target("avx2"))) std::size_t CgAccumulators::split_pairs_avx2(con
     }
     const __m256d fx = _mm256_set_pd(c[3].fx, c[2].fx, c[1].fx, c[0].fx);
     const __m256d fy = _mm256_set_pd(c[3].fy, c[2].fy, c[1].fy, c[0].fy);
-    const __m256d dx = _mm256_sub_pd(bx, ax), dy = _mm256_sub_pd(by, ay);
-    // f (x) b of each lane as one vector (cxx, cxy, cyx, cyy): a 4 x 4 transpose.
-    const __m256d vxx = _mm256_mul_pd(fx, dx), vxy = _mm256_mul_pd(fx, dy);
-    const __m256d vyx = _mm256_mul_pd(fy, dx), vyy = _mm256_mul_pd(fy, dy);
-    const __m256d lo01 = _mm256_unpacklo_pd(vxx, vxy), hi01 = _mm256_unpackhi_pd(vxx, vxy);  // (xx0 xy0 xx2 xy2), (xx1 xy1 xx3 xy3)
-    const __m256d lo23 = _mm256_unpacklo_pd(vyx, vyy), hi23 = _mm256_unpackhi_pd(vyx, vyy);
-    const __m256d cl[4] = {_mm256_permute2f128_pd(lo01, lo23, 0x20), _mm256_permute2f128_pd(hi01, hi23, 0x20),
-                           _mm256_permute2f128_pd(lo01, lo23, 0x31), _mm256_permute2f128_pd(hi01, hi23, 0x31)};
+    __m256d cl[4];
+    branch_tensors(fx, fy, _mm256_sub_pd(bx, ax), _mm256_sub_pd(by, ay), cl);
     const __m256d cxm = _mm256_cmp_pd(fub, fua, _CMP_NEQ_UQ), cym = _mm256_cmp_pd(fvb, fva, _CMP_NEQ_UQ);
     const __m256d ex = _mm256_add_pd(fua, _mm256_and_pd(_mm256_cmp_pd(fub, fua, _CMP_GT_OQ), one));
     const __m256d ey = _mm256_add_pd(fva, _mm256_and_pd(_mm256_cmp_pd(fvb, fva, _CMP_GT_OQ), one));
@@ -292,24 +261,15 @@ __attribute__((target("avx2"))) std::size_t CgAccumulators::split_pairs_avx2(con
     const __m256d first = _mm256_blendv_pd(ty, tx, xf), second = _mm256_blendv_pd(tx, ty, xf);
     const __m256d t1 = _mm256_min_pd(_mm256_max_pd(first, zero), one);   // min_of(1, max_of(0, first))
     const __m256d t2 = _mm256_min_pd(_mm256_max_pd(second, t1), one);    // min_of(1, max_of(t1, second))
-    _mm256_store_pd(t1s, t1);
-    _mm256_store_pd(t2s, t2);
-    _mm_store_si128(reinterpret_cast<__m128i*>(is), ki);
-    _mm_store_si128(reinterpret_cast<__m128i*>(js), kj);
-    _mm_store_si128(reinterpret_cast<__m128i*>(nis), ni);
-    _mm_store_si128(reinterpret_cast<__m128i*>(njs), nj);
-    const int xfirst = _mm256_movemask_pd(xf);
-    for (int l = 0; l < 4; ++l) {
-      const double frac[3] = {t1s[l], t2s[l] - t1s[l], 1.0 - t2s[l]};
-      std::size_t at[3];
-      piece_bins(grid, is[l], js[l], nis[l], njs[l], (xfirst >> l) & 1, frac, nb + 3 * ((k + l) & 3), at);
-      for (int m = 0; m < 3; ++m) {
-        double* dst = contact_.data() + at[m] * kContactScalars;
-        _mm256_storeu_pd(dst, _mm256_add_pd(_mm256_loadu_pd(dst), _mm256_mul_pd(_mm256_set1_pd(frac[m]), cl[l])));
-      }
-    }
+    deposit_four(contact_.data(), grid, k, nb, t1, t2, ki, kj, ni, nj, _mm256_movemask_pd(xf), cl);
   }
   return n;
+}
+
+// The grain pass compiled for AVX2 (no FMA: the same bits), where the quadrant sums' updates take half the
+// instructions.
+__attribute__((target("avx2"))) void CgAccumulators::grain_pass_avx2(const ParticleArrays& p, double inv_w) {
+  grain_pass(p, inv_w);
 }
 #endif
 
@@ -379,29 +339,38 @@ inline void CgAccumulators::grain_pass(const ParticleArrays& p, double inv_w) {
   }
 }
 
+
+// The kernels' kind of table (kernels/registry.cpp): best first, the first this CPU runs is the one used. Every
+// form gives the same sums to the last bit (AnalysisOracle.EveryFormIsThePlainGrainLoopAndTheWalkBitForBit).
+// Measured (bench sample/run_pile_N10920, CPU time, Zen 5): the plain form alone takes 1.44x (cold) to 1.62x (hot)
+// a sample, an SSE2 split 1.2x; not kept, as only an x86 CPU without AVX2 would run it (~0.6 % of a run's time).
+std::span<const CgAccumulators::Form> CgAccumulators::forms() {
+  static constexpr Form kForms[] = {
 #if defined(__x86_64__) && defined(__GNUC__)
-// The same pass compiled for AVX2 (no FMA: the same bits), where the quadrant sums' updates take half the
-// instructions.
-__attribute__((target("avx2"))) void CgAccumulators::grain_pass_avx2(const ParticleArrays& p, double inv_w) {
-  grain_pass(p, inv_w);
-}
+      {"avx2", isa::kAvx2Fma, &CgAccumulators::grain_pass_avx2, &CgAccumulators::split_pairs_avx2},
 #endif
+      {"plain", 0, &CgAccumulators::grain_pass, &CgAccumulators::split_pairs},
+  };
+  return kForms;
+}
+
+bool CgAccumulators::Form::runs_here() const { return (required_isa & ~cpu_isa()) == 0; }
+
+const CgAccumulators::Form& CgAccumulators::best_form() {
+  static const Form& best = *std::find_if(forms().begin(), forms().end(), [](const Form& f) { return f.runs_here(); });
+  return best;
+}
 
 void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
                                 const std::vector<WallContact>& walls) {
+  add_sample(p, pairs, walls, best_form());
+}
+
+void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
+                                const std::vector<WallContact>& walls, const Form& form) {
   const std::size_t nb = grid.size();
   const double inv_w = 1.0 / grid.w;
-#if defined(__x86_64__) && defined(__GNUC__)
-  static const bool avx2_grains = __builtin_cpu_supports("avx2");
-  if (avx2_grains) grain_pass_avx2(p, inv_w);
-  else grain_pass(p, inv_w);
-#else
-  grain_pass(p, inv_w);
-#endif
-  // f_ij (x) (x_i - x_j): the segment runs from j to i; f_iw (x) (x_i - c): from the contact point to the
-  // centre. Consecutive contacts take turns among four sets of sink bins, so their empty pieces do not wait on
-  // each other's additions.
-  std::size_t k = 0;
+  (this->*form.grain_pass)(p, inv_w);
   // The contact block (32 B a bin, ~400 KB at D = 14) fetched in one forward sweep before the contacts come
   // to it in their own order.
   {
@@ -409,10 +378,10 @@ void CgAccumulators::add_sample(const ParticleArrays& p, const std::vector<PairC
     const std::size_t bytes = nb * kContactScalars * sizeof(double);
     for (std::size_t off = 0; off < bytes; off += 64) __builtin_prefetch(c0 + off, 1, 3);
   }
-#if defined(__x86_64__) && defined(__GNUC__)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) k = split_pairs_avx2(p, pairs, inv_w);
-#endif
+  // f_ij (x) (x_i - x_j): the segment runs from j to i; f_iw (x) (x_i - c): from the contact point to the
+  // centre. Consecutive contacts take turns among four sets of sink bins, so their empty pieces do not wait on
+  // each other's additions.
+  std::size_t k = (this->*form.split_pairs)(p, pairs, inv_w);
   for (; k < pairs.size(); ++k) {
     const PairContact& c = pairs[k];
     split_branch(p.x[c.j], p.y[c.j], p.x[c.i], p.y[c.i], c.fx, c.fy, inv_w, nb + 3 * (k & 3));

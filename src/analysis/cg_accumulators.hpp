@@ -4,6 +4,8 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <span>
+#include <string_view>
 #include <vector>
 
 #include "analysis/cg_grid.hpp"
@@ -31,6 +33,8 @@ inline int quad_node_dx(int q, int a) { return (a & 1) - 1 + (q & 1); }
 inline int quad_node_dy(int q, int a) { return (a >> 1) - 1 + (q >> 1); }
 
 struct CgAccumulators {
+  struct Form;  // one way of making a sample, per ISA (below)
+
   enum Scalar : int {
     kCount,   // grain-samples in the bin [1]
     kArea,    // sum of grain areas pi r^2 [d^2]
@@ -68,9 +72,14 @@ struct CgAccumulators {
   void set_quad_array(const std::vector<double>& v);
 
   void reset(const BinGrid& g);
-  // One snapshot: every grain in the grid, every contact (pairs centre to centre, walls centre to contact).
+  // One snapshot: every grain in the grid, every contact (pairs centre to centre, walls centre to contact), by
+  // best_form() or the form given (every form gives the same sums to the last bit).
   void add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
                   const std::vector<WallContact>& walls);
+  void add_sample(const ParticleArrays& p, const std::vector<PairContact>& pairs,
+                  const std::vector<WallContact>& walls, const Form& form);
+  static std::span<const Form> forms();  // best first
+  static const Form& best_form();         // the first form this CPU runs, chosen once
   void add_grain(double x, double y, double ux, double uy, double radius, double mass);
   // Splits f (x) (b_end - a) over the bins the segment a -> b_end crosses, by length fraction.
   void add_branch(double ax, double ay, double bx, double by, double fx, double fy);
@@ -91,13 +100,27 @@ struct CgAccumulators {
                     double mass);
 
   void split_branch(double ax, double ay, double bx, double by, double fx, double fy, double inv_w, std::size_t sink);
+  // The forms' two passes: the grains, and the pair contacts (returns how many it added; add_sample splits the
+  // rest, then the wall contacts, by split_branch).
   void grain_pass(const ParticleArrays& p, double inv_w);
+  std::size_t split_pairs(const ParticleArrays& p, const std::vector<PairContact>& pairs, double inv_w);
   void grain_pass_avx2(const ParticleArrays& p, double inv_w);
   std::size_t split_pairs_avx2(const ParticleArrays& p, const std::vector<PairContact>& pairs, double inv_w);
 
   std::vector<double> grain_;    // grid.size() * kGrainScalars
   std::vector<double> contact_;  // (grid.size() + kSinkBins) * kContactScalars
   std::vector<double> quad_;     // grid.size() * kQuadPerBin
+};
+
+// A row of CgAccumulators::forms(), the kernels' kind of table (kernels/registry.cpp): "avx2" (four contacts
+// at a time, the grain pass compiled for AVX2) where the CPU has it, else "plain" (portable C++). The plain form
+// alone makes a sample ~1.5x slower on Zen 5, so both are kept (the measurement: forms() in the .cpp).
+struct CgAccumulators::Form {
+  std::string_view name;
+  uint32_t required_isa;  // isa:: bits (kernels/contact_kernel.hpp); 0 runs anywhere
+  void (CgAccumulators::*grain_pass)(const ParticleArrays&, double);
+  std::size_t (CgAccumulators::*split_pairs)(const ParticleArrays&, const std::vector<PairContact>&, double);
+  bool runs_here() const;
 };
 
 }  // namespace dem::analysis

@@ -280,27 +280,40 @@ TEST(AnalysisOracle, ThreePieceSplitIsTheWalkBitForBit) {
   }
 }
 
-// add_sample (its grain pass with prefetches, its contact pass four contacts at a time where the CPU has AVX2)
-// gives the sums of the plain per-grain add_grain and per-contact walk, in the same order, to the last bit.
-TEST(AnalysisOracle, SampleIsThePlainGrainLoopAndTheWalkBitForBit) {
+// add_sample by every form this CPU runs (its grain pass with prefetches; its contact pass four contacts at a time
+// in the avx2 form) gives the sums of the plain per-grain add_grain and per-contact walk, in the same order, to the
+// last bit; and the form add_sample picks is the first of the table that runs here.
+TEST(AnalysisOracle, EveryFormIsThePlainGrainLoopAndTheWalkBitForBit) {
   const RealSamples& rs = real_samples();
-  for (double w : {1.0, 0.4}) {
-    CgAccumulators fast, plain;
-    fast.reset(grid_for(rs, w, 0.6 * rs.pile_top));
-    plain.reset(fast.grid);
-    for (const Sample& s : rs.samples) {
-      fast.add_sample(s.p, s.pairs, s.walls);
-      for (std::size_t i = 0; i < s.p.size(); ++i)
-        plain.add_grain(s.p.x[i], s.p.y[i], s.p.vx[i], s.p.vy[i], s.p.radius[i], s.p.mass[i]);
-      for (const PairContact& c : s.pairs)
-        plain.add_branch_walk(s.p.x[c.j], s.p.y[c.j], s.p.x[c.i], s.p.y[c.i], c.fx, c.fy);
-      for (const WallContact& c : s.walls) plain.add_branch_walk(c.cx, c.cy, s.p.x[c.i], s.p.y[c.i], c.fx, c.fy);
+  int forms_run = 0;
+  for (const CgAccumulators::Form& form : CgAccumulators::forms()) {
+    if (!form.runs_here()) continue;
+    ++forms_run;
+    for (double w : {1.0, 0.4}) {
+      CgAccumulators fast, plain;
+      fast.reset(grid_for(rs, w, 0.6 * rs.pile_top));
+      plain.reset(fast.grid);
+      for (const Sample& s : rs.samples) {
+        fast.add_sample(s.p, s.pairs, s.walls, form);
+        for (std::size_t i = 0; i < s.p.size(); ++i)
+          plain.add_grain(s.p.x[i], s.p.y[i], s.p.vx[i], s.p.vy[i], s.p.radius[i], s.p.mass[i]);
+        for (const PairContact& c : s.pairs)
+          plain.add_branch_walk(s.p.x[c.j], s.p.y[c.j], s.p.x[c.i], s.p.y[c.i], c.fx, c.fy);
+        for (const WallContact& c : s.walls) plain.add_branch_walk(c.cx, c.cy, s.p.x[c.i], s.p.y[c.i], c.fx, c.fy);
+      }
+      for (int k = 0; k < CgAccumulators::kNumScalar; ++k)
+        for (std::size_t b = 0; b < fast.grid.size(); ++b)
+          ASSERT_EQ(fast.sum(k, b), plain.sum(k, b)) << form.name << ", w = " << w << " sum " << k << " bin " << b;
+      EXPECT_EQ(fast.quad_array(), plain.quad_array()) << form.name << ", w = " << w;
     }
-    for (int k = 0; k < CgAccumulators::kNumScalar; ++k)
-      for (std::size_t b = 0; b < fast.grid.size(); ++b)
-        ASSERT_EQ(fast.sum(k, b), plain.sum(k, b)) << "w = " << w << " sum " << k << " bin " << b;
-    EXPECT_EQ(fast.quad_array(), plain.quad_array()) << "w = " << w;
   }
+  EXPECT_GE(forms_run, 1);
+  if ((cpu_isa() & isa::kAvx2Fma) != 0) EXPECT_EQ(forms_run, static_cast<int>(CgAccumulators::forms().size()));
+  EXPECT_EQ(CgAccumulators::forms().back().required_isa, 0u) << "the last form must run anywhere";
+  const auto first_here = std::find_if(CgAccumulators::forms().begin(), CgAccumulators::forms().end(),
+                                       [](const CgAccumulators::Form& f) { return f.runs_here(); });
+  EXPECT_EQ(&CgAccumulators::best_form(), &*first_here);
+  if ((cpu_isa() & isa::kAvx2Fma) != 0) EXPECT_EQ(CgAccumulators::best_form().name, "avx2");
 }
 
 // Merging accumulators of different heights (the sink bin past the last row must not leak into the taller
