@@ -1,5 +1,6 @@
 # Owns: loading a study's [study.sweeps] as xarray: one Dataset per swept key, the key a dimension (rates, outlet
-# profile, centreline, fields of every value's merged case). Not here: a run or a study's D and H cases (data.py).
+# profile, centreline, fields, stagnant angle, avalanches of every value's merged case). Not here: a run or a study's
+# D and H cases (data.py), how the stagnant angle is measured (stagnant.py).
 """A study's sweeps (`[study.sweeps]` of a study config, `silodem study`) as xarray objects.
 
     import silodem
@@ -15,6 +16,10 @@ the values (numbers ascending; true/false and strings in the config's order), wi
 and `members` beside it. Data variables:
     discharge_rate, discharge_rate_se, discharge_mass_rate, discharge_mass_rate_se   (key)  merged/summary.json
     member_discharge_rate                                     (key, member)  each member's summary.json
+    stagnant_angle, stagnant_angle_se, stagnant_angle_left, stagnant_angle_right   (key)  [deg] silodem.stagnant
+    member_stagnant_angle                                     (key, member)  on each member's own |v|
+    avalanches, clogs, mean_avalanche_size(_se), mean_avalanche_size_censored(_se), clogging_probability(_se)
+                                                              (key)   merged/summary.json ([clog]; else NaN)
     v_o, v_o_se, v_bar_o, v_bar_o_se                          (key, x_bar)   merged/tables/outlet_velocity.csv
     centreline_<column> (v, v_se, v_bar, v_bar_se, I, I_se, P, P_se, gammadot, gammadot_se, phi, mu, vy)
                                                               (key, y)       merged/tables/centreline.csv
@@ -35,10 +40,13 @@ import xarray as xr
 
 from .data import load_run, read_json
 from .errors import CorruptFileError, MissingFileError
+from .stagnant import stagnant_angles
 
 _SWEEP_DIR_RE = re.compile(r"sweep-([a-z_]+\.[a-z_0-9]+)-(.+)")
 _MEMBER_RE = re.compile(r"member-(\d+)")
 RATE_KEYS = ("discharge_rate", "discharge_rate_se", "discharge_mass_rate", "discharge_mass_rate_se")
+CLOG_KEYS = ("avalanches", "clogs", "mean_avalanche_size", "mean_avalanche_size_se", "mean_avalanche_size_censored",
+             "mean_avalanche_size_censored_se", "clogging_probability", "clogging_probability_se")
 OUTLET_COLUMNS = ("v_o", "v_o_se", "v_bar_o", "v_bar_o_se")
 CENTRELINE_COLUMNS = ("v", "v_se", "v_bar", "v_bar_se", "I", "I_se", "P", "P_se", "gammadot", "gammadot_se", "phi",
                       "mu", "vy")
@@ -109,10 +117,18 @@ def _case_dataset(case_dir: Path, key: str) -> xr.Dataset:
     ds = run.fields.copy()
     ds.attrs = {}
     s = run.summary
-    for k in RATE_KEYS:
+    for k in RATE_KEYS + CLOG_KEYS:
         ds[k] = ((), _number(s.get(k)))
     rates = [_number(m.get("discharge_rate")) for m in _member_summaries(case_dir)]
     ds["member_discharge_rate"] = (("member",), np.asarray(rates, dtype=float))
+    angles = stagnant_angles(run)
+    for name, value in (("stagnant_angle", angles.angle), ("stagnant_angle_se", angles.angle_se),
+                        ("stagnant_angle_left", angles.left.angle), ("stagnant_angle_right", angles.right.angle)):
+        ds[name] = ((), value)
+    if angles.member_angles.size == len(rates):
+        ds["member_stagnant_angle"] = (("member",), angles.member_angles)
+    else:  # a merge without its members' fields
+        ds["member_stagnant_angle"] = (("member",), np.full(len(rates), np.nan))
     t = run.tables.get("outlet_velocity")
     if t is not None:
         xb = t["x_bar"].to_numpy(dtype=float)
@@ -172,6 +188,9 @@ def load_sweep(path: os.PathLike | str, key: str) -> xr.Dataset:
             out[name].attrs["units"] = units[name].attrs["units"]
     for name in RATE_KEYS[:2] + ("member_discharge_rate",):
         out[name].attrs["units"] = "1/sqrt(d/g)"
+    for name in ("stagnant_angle", "stagnant_angle_se", "stagnant_angle_left", "stagnant_angle_right",
+                 "member_stagnant_angle"):
+        out[name].attrs["units"] = "deg"
     out.attrs = {"key": key, "base": entry["base"], "base_case": entry["base_case"], "study": str(path),
                  "skipped": skipped}
     return out

@@ -163,3 +163,57 @@ def test_a_study_without_sweeps_draws_no_sweep_figure(tiny_study):
 
     st = figures.load_quietly(tiny_study)
     assert [d.name for d in figures.figures_of(st) if d.family.startswith("sweep_")] == []
+
+
+def test_the_stagnant_angle_of_each_value_and_its_figure(sweep_study, tmp_path):
+    from silodem import figures
+    from silodem.stagnant import stagnant_angles
+
+    ds = silodem.load_sweep(sweep_study, KEY)
+    copy = tmp_path / "copy"
+    shutil.copytree(sweep_study, copy, ignore=shutil.ignore_patterns("piles", "member-*.tmp"))
+    r = figures.render(copy, only=["sweep_stagnant"])
+    assert [Path(p).name for p in r["png"]] == [f"sweep_stagnant_{KEY}.png"]
+    drawn = silodem.read_csv(copy / "figures" / f"sweep_stagnant_{KEY}.csv")
+    for value, case in CASES.items():
+        a = stagnant_angles(data.load_run(sweep_study / case / "merged"))
+        one = ds.sel({KEY: value})
+        np.testing.assert_array_equal([float(one[n]) for n in ("stagnant_angle", "stagnant_angle_se",
+                                                               "stagnant_angle_left", "stagnant_angle_right")],
+                                      [a.angle, a.angle_se, a.left.angle, a.right.angle])
+        np.testing.assert_array_equal(one["member_stagnant_angle"].values, a.member_angles)
+        rows = drawn[drawn["value"] == value]
+        assert len(rows) == max(1, a.left.x.size + a.right.x.size)
+        np.testing.assert_allclose(rows["angle"].unique(), [a.angle], rtol=1e-9)  # the CSV's 10 digits
+        right = rows[rows["side"] == 1]
+        np.testing.assert_allclose(right["x_b"], a.right.x, rtol=1e-9)
+    assert ds["stagnant_angle"].attrs["units"] == "deg"
+
+
+def test_the_mean_avalanche_size_of_each_value_and_its_figure(sweep_study, tmp_path):
+    from silodem import figures
+
+    copy = tmp_path / "copy"
+    shutil.copytree(sweep_study, copy, ignore=shutil.ignore_patterns("piles", "member-*.tmp"))
+    r = figures.render(copy, only=["sweep_avalanche"])  # no [clog]: no avalanche, no figure
+    assert r["png"] == [] and r["skipped"] == [f"sweep_avalanche_{KEY}"]
+    assert np.isnan(silodem.load_sweep(copy, KEY)["avalanches"].values).all()
+    # A clogging study's merged summary.json keys (docs/ANALYSIS.md "Clogging"), written into each value's merge.
+    sizes = {0.1: (12, 40.0, 9.0, 55.0, 14.0), 0.4: (20, 25.0, 5.0, 31.0, 6.0), 0.8: (31, 11.0, 2.0, 13.0, 2.5)}
+    for value, case in CASES.items():
+        p = copy / case / "merged" / "summary.json"
+        s = json.loads(p.read_text())
+        n, mean, se, cens, cens_se = sizes[value]
+        s.update(avalanches=n, clogs=n + 2, mean_avalanche_size=mean, mean_avalanche_size_se=se,
+                 mean_avalanche_size_censored=cens, mean_avalanche_size_censored_se=cens_se)
+        p.write_text(json.dumps(s))
+    r = figures.render(copy, only=["sweep_avalanche"])
+    assert [Path(p).name for p in r["png"]] == [f"sweep_avalanche_{KEY}.png"]
+    drawn = silodem.read_csv(copy / "figures" / f"sweep_avalanche_{KEY}.csv")
+    assert drawn["value"].tolist() == [0.1, 0.4, 0.8]
+    expect = np.array([sizes[v] for v in (0.1, 0.4, 0.8)], dtype=float)
+    np.testing.assert_array_equal(drawn[["avalanches", "mean_avalanche_size", "mean_avalanche_size_se",
+                                         "mean_avalanche_size_censored", "mean_avalanche_size_censored_se"]].values,
+                                  expect)
+    np.testing.assert_array_equal(drawn["clogs"], expect[:, 0] + 2)
+    np.testing.assert_array_equal(drawn["members"], [2, 2, 2])

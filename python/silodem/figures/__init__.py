@@ -35,7 +35,8 @@ from .hoppers import HOPPER_KEY, fig_hopper_flow, fig_hopper_v, hopper_flow, hop
 from .maps import I_QUASI_STATIC, I_RAPID, MAP_TOP, fig1, fig3, fig3_v_error  # noqa: F401
 from .paper import (EQUI_COLS, FIG6A_Y, FIG6B_Y, INSET_TOP, MAIN_I, S1_I, S2_I, equi_figure, fig2,  # noqa: F401
                     fig4, fig5, fig6, fig9, fig10, fig_beverloo, fig_mu_i)
-from .sweeps import _sweep_keys, sweep_centreline, sweep_outlet, sweep_rate
+from ..stagnant import STAGNANT_SPEED
+from .sweeps import _sweep_keys, sweep_avalanche, sweep_centreline, sweep_outlet, sweep_rate, sweep_stagnant
 
 # ---------------------------------------------------------------- the declarations: one per figure
 
@@ -122,6 +123,11 @@ FIGURES: list[Declared | PerSweep] = [
              "collapse of Fig. 4 hold?).", sweep_outlet, _sweep_keys),
     PerSweep("sweep_centreline", "Centreline v(y) and I(y) at x = 0 for each value of {sweep}.", sweep_centreline,
              _sweep_keys),
+    PerSweep("sweep_stagnant", f"The stagnant zones' angle to the horizontal (the |v| = {STAGNANT_SPEED:g} boundary "
+             "of the mean field, a line fitted on each side; ± s.e. over the members' own fields) against {sweep}, "
+             "and the boundaries.", sweep_stagnant, _sweep_keys),
+    PerSweep("sweep_avalanche", "Mean avalanche size ⟨s⟩ ± s.e. against {sweep} (clogging studies: the censored "
+             "mean and the complete avalanches' mean).", sweep_avalanche, _sweep_keys),
 ]
 NAMES = [f.name for f in FIGURES]  # the declarations' names: --only's choices
 

@@ -1,15 +1,17 @@
 # Owns: the figures of a study's sweeps over other config keys ([study.sweeps]): the discharge rate, the scaled
-# outlet profile and the centreline against the swept value. Not here: loading a sweep (silodem.sweeps).
+# outlet profile, the centreline, the stagnant zones' angle and (clogging) the mean avalanche size against the swept
+# value. Not here: loading a sweep (silodem.sweeps), measuring the angle (silodem.stagnant).
 """One figure of each family per sweep (figures/__init__.py's PerSweep declarations)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..data import Study
+from ..data import Study, load_run
 from ..errors import MissingFileError
+from ..stagnant import STAGNANT_SPEED, stagnant_angles
 from ..sweeps import load_sweep, sweep_keys
-from .kit import CENTRELINE_TOP, TEX, XBAR, Figure, _no_data, _series, per_value
+from .kit import CENTRELINE_TOP, TEX, XBAR, Figure, _no_data, _series, each_value, per_value
 
 
 def _sweep_keys(st: Study) -> list[str]:
@@ -138,3 +140,101 @@ def sweep_centreline(st: Study, fits: dict, key: str) -> Figure | None:
 
     return Figure(["value", "y", "v", "v_se", "I", "I_se"], rows, draw)
 
+
+
+def _per_value(d: dict, column: str, values, where=None) -> np.ndarray:
+    """d[column] of the first row of each value (and `where`), NaN for a value without such a row."""
+    out = np.full(len(values), np.nan)
+    for i, v in enumerate(values):
+        m = np.flatnonzero((d["value"] == v) & (True if where is None else where))
+        if m.size:
+            out[i] = d[column][m[0]]
+    return out
+
+
+STAGNANT_COLUMNS = ["value", "side", "y", "x_b", "x_fit", "side_angle", "angle", "angle_se", "members"]
+
+
+def sweep_stagnant(st: Study, fits: dict, key: str) -> Figure | None:
+    """(a) The stagnant zones' angle (silodem.stagnant: the boundary |v| = STAGNANT_SPEED of the merged field, a
+    line fitted on each side) against the value, the two sides' mean +- s.e. over the members' own fields and each
+    side; (b) the boundary points and fitted lines of each value. CSV: one row per boundary point."""
+    ds = _sweep_of(st, key)
+    if ds is None:
+        return None
+    x, labels = _sweep_x(ds)
+    rows = []
+    for v, case in zip(x.tolist(), ds["case"].values):
+        a = stagnant_angles(load_run(st.path / str(case) / "merged"))
+        for sign, side in ((-1, a.left), (1, a.right)):
+            fit = side.intercept + side.slope * side.y
+            rows += [[v, sign, yb, xb, xf, side.angle, a.angle, a.angle_se, a.members]
+                     for yb, xb, xf in zip(side.y, side.x, fit)]
+        if not (a.left.x.size or a.right.x.size):  # no boundary at all: the value keeps its (NaN) angle row
+            rows.append([v, 0, np.nan, np.nan, np.nan, np.nan, a.angle, a.angle_se, a.members])
+    name = dict(zip(x.tolist(), labels))
+
+    def draw(plt, d):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(9.0, 3.8))
+        vals = np.unique(d["value"])
+        if not _series(a, vals, _per_value(d, "angle", vals), _per_value(d, "angle_se", vals), colour="k",
+                       marker="o", label=r"mean of both sides $\pm$ s.e."):
+            _no_data(a)
+        for sign, colour, marker, what in ((-1, "tab:blue", "<", "left"), (1, "tab:red", ">", "right")):
+            a.plot(vals, _per_value(d, "side_angle", vals, d["side"] == sign), marker=marker, ls="none",
+                   color=colour, ms=5, label=f"{what} side")
+        if labels and ds[key].dtype.kind not in "fiu":
+            a.set_xticks(x, labels)
+        a.set_xlabel(key)
+        a.set_ylabel("stagnant zone angle [deg]")
+        a.set_title(f"(a) angle of the |v| = {STAGNANT_SPEED:g} boundary", fontsize=9)
+        a.legend(fontsize=7.5)
+        for v, colour, marker in each_value(vals.tolist()):
+            for sign in (-1, 1):
+                m = (d["value"] == v) & (d["side"] == sign)
+                b.plot(d["x_b"][m], d["y"][m], marker=marker, ls="none", color=colour, ms=3.5,
+                       label=f"{key} = {name.get(v, v)}" if sign < 0 else None)
+                b.plot(d["x_fit"][m], d["y"][m], "-", color=colour, lw=1.0)
+        b.set_xlabel(TEX["x"])
+        b.set_ylabel(TEX["y"])
+        b.set_title("(b) boundary points and fitted lines", fontsize=9)
+        b.legend(fontsize=7)
+        fig.suptitle(f"stagnant zones, {_sweep_title(ds)}", fontsize=9.5)
+        return fig
+
+    return Figure(STAGNANT_COLUMNS, rows, draw)
+
+
+AVALANCHE_COLUMNS = ["value", "avalanches", "clogs", "mean_avalanche_size", "mean_avalanche_size_se",
+                     "mean_avalanche_size_censored", "mean_avalanche_size_censored_se", "discharge_rate",
+                     "discharge_rate_se", "members"]
+
+
+def sweep_avalanche(st: Study, fits: dict, key: str) -> Figure | None:
+    """The mean avalanche size <s> against the value (a clogging study: merged/summary.json's censored mean +- its
+    s.e., and the complete avalanches' mean), log axis; None for a sweep without [clog]."""
+    ds = _sweep_of(st, key)
+    if ds is None or "avalanches" not in ds or not np.isfinite(ds["avalanches"].values.astype(float)).any():
+        return None
+    x, labels = _sweep_x(ds)
+    rows = np.column_stack([x, *(ds[c].values.astype(float) for c in AVALANCHE_COLUMNS[1:])]).tolist()
+    D = sorted({float(v) for v in ds["D"].values if np.isfinite(v)})
+
+    def draw(plt, d):
+        fig, ax = plt.subplots(figsize=(4.8, 3.6))
+        drawn = _series(ax, d["value"], d["mean_avalanche_size_censored"], d["mean_avalanche_size_censored_se"],
+                        colour="k", marker="o", label="censored mean (open avalanches counted)", logy=True)
+        drawn |= _series(ax, d["value"], d["mean_avalanche_size"], d["mean_avalanche_size_se"], colour="tab:red",
+                         marker="s", label="mean of the complete avalanches", logy=True, ls=":")
+        if not drawn:
+            _no_data(ax)
+        if labels and ds[key].dtype.kind not in "fiu":
+            ax.set_xticks(x, labels)
+        ax.set_yscale("log")
+        ax.set_xlabel(key)
+        ax.set_ylabel(r"mean avalanche size $\langle s \rangle$ [grains]")
+        ax.set_title(f"{', '.join(f'D = {v:g}' for v in D)}: {_sweep_title(ds)}", fontsize=8.5)
+        ax.legend(fontsize=7)
+        return fig
+
+    return Figure(AVALANCHE_COLUMNS, rows, draw)
