@@ -13,8 +13,9 @@ placed by linear interpolation in log|v| (a speed that decays exponentially into
 row counts when that first slow bin lies inside the silo, short of the wall's own bin (|x| <= W/2 - w); the
 rows counted are the contiguous run from the lowest one up (the zone attached to the base's corner; above it
 the pile flows down to the wall). The boundary x_b(y) is fitted by least squares with a line, and its angle to the
-horizontal is atan2(1, +-dx_b/dy) (90 degrees: a vertical boundary; above 90: leaning over the orifice). The
-two sides are measured apart; their mean is `angle`. With fewer than MIN_ROWS rows a side has no angle (NaN).
+horizontal is atan2(1, +-dx_b/dy) (90 degrees: a vertical boundary; above 90: leaning over the orifice), and
+its foot is the line's |x| at y = 0 (where the zone meets the base; the orifice edge is at D/2). The two sides are
+measured apart; their means are `angle` and `foot`. With fewer than MIN_ROWS rows a side has neither (NaN).
 """
 
 from __future__ import annotations
@@ -33,13 +34,18 @@ MIN_ROWS = 3  # rows a side needs for a line with a residual
 
 @dataclass(frozen=True)
 class Side:
-    """One side's boundary: its points (x_b, y), the fitted line x = intercept + slope y, and the angle [deg]."""
+    """One side's boundary: its points (x_b, y), the fitted line x = intercept + slope y, the angle [deg] and the
+    foot (|intercept| [d], the line's distance from the centre at the base)."""
 
     x: np.ndarray
     y: np.ndarray
     intercept: float
     slope: float
     angle: float
+
+    @property
+    def foot(self) -> float:
+        return abs(self.intercept)
 
 
 def _crossing(speeds: np.ndarray, xs: np.ndarray, half_width: float, bin_width: float, threshold: float):
@@ -82,14 +88,18 @@ def side_boundary(v: np.ndarray, x: np.ndarray, y: np.ndarray, sign: int, half_w
 
 @dataclass(frozen=True)
 class Angles:
-    """Both sides of one field; angle: their mean [deg]; angle_se: sd / sqrt(n) of the n members' own means
-    (NaN without two members); member_angles: each member's mean (NaN where a side has none)."""
+    """Both sides of one field; angle, foot: the two sides' means [deg], [d]; angle_se, foot_se: sd / sqrt(n) of
+    the n members' own means (NaN without two members); member_angles, member_feet: each member's (NaN where a side
+    has none)."""
 
     left: Side
     right: Side
     angle: float
     angle_se: float
     member_angles: np.ndarray
+    foot: float
+    foot_se: float
+    member_feet: np.ndarray
 
     @property
     def members(self) -> int:
@@ -102,8 +112,9 @@ def field_angles(v: np.ndarray, x: np.ndarray, y: np.ndarray, half_width: float,
     return (side_boundary(v, x, y, -1, half_width, threshold), side_boundary(v, x, y, +1, half_width, threshold))
 
 
-def _mean_angle(sides: tuple[Side, Side]) -> float:
-    return 0.5 * (sides[0].angle + sides[1].angle)
+def _se(values: np.ndarray) -> float:
+    ok = values[np.isfinite(values)]
+    return float(np.std(ok, ddof=1) / math.sqrt(ok.size)) if ok.size > 1 else math.nan
 
 
 def stagnant_angles(run, threshold: float = STAGNANT_SPEED) -> Angles:
@@ -113,10 +124,11 @@ def stagnant_angles(run, threshold: float = STAGNANT_SPEED) -> Angles:
     x, y = v["x"].values.astype(float), v["y"].values.astype(float)
     half_width = 0.5 * float(run.fields.attrs["width"])
     left, right = field_angles(v.values.astype(float), x, y, half_width, threshold)
-    per_member = np.array([])
+    per_member = []
     if run.members is not None and "v" in run.members:
         mv = run.members["v"].transpose("member", "y", "x").values.astype(float)
-        per_member = np.array([_mean_angle(field_angles(m, x, y, half_width, threshold)) for m in mv])
-    ok = per_member[np.isfinite(per_member)]
-    se = float(np.std(ok, ddof=1) / math.sqrt(ok.size)) if ok.size > 1 else math.nan
-    return Angles(left, right, _mean_angle((left, right)), se, per_member)
+        per_member = [field_angles(m, x, y, half_width, threshold) for m in mv]
+    angles = np.array([0.5 * (a.angle + b.angle) for a, b in per_member])
+    feet = np.array([0.5 * (a.foot + b.foot) for a, b in per_member])
+    return Angles(left, right, 0.5 * (left.angle + right.angle), _se(angles), angles,
+                  0.5 * (left.foot + right.foot), _se(feet), feet)

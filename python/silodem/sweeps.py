@@ -17,7 +17,8 @@ and `members` beside it. Data variables:
     discharge_rate, discharge_rate_se, discharge_mass_rate, discharge_mass_rate_se   (key)  merged/summary.json
     member_discharge_rate                                     (key, member)  each member's summary.json
     stagnant_angle, stagnant_angle_se, stagnant_angle_left, stagnant_angle_right   (key)  [deg] silodem.stagnant
-    member_stagnant_angle                                     (key, member)  on each member's own |v|
+    stagnant_foot, stagnant_foot_se                           (key)   [d] where the zones meet the base
+    member_stagnant_angle, member_stagnant_foot               (key, member)  on each member's own |v|
     avalanches, clogs, mean_avalanche_size(_se), mean_avalanche_size_censored(_se), clogging_probability(_se)
                                                               (key)   merged/summary.json ([clog]; else NaN)
     v_o, v_o_se, v_bar_o, v_bar_o_se                          (key, x_bar)   merged/tables/outlet_velocity.csv
@@ -121,14 +122,15 @@ def _case_dataset(case_dir: Path, key: str) -> xr.Dataset:
         ds[k] = ((), _number(s.get(k)))
     rates = [_number(m.get("discharge_rate")) for m in _member_summaries(case_dir)]
     ds["member_discharge_rate"] = (("member",), np.asarray(rates, dtype=float))
+    ds = ds.assign_coords(member=("member", np.arange(len(rates))))  # values with fewer members: NaN beyond theirs
     angles = stagnant_angles(run)
     for name, value in (("stagnant_angle", angles.angle), ("stagnant_angle_se", angles.angle_se),
-                        ("stagnant_angle_left", angles.left.angle), ("stagnant_angle_right", angles.right.angle)):
+                        ("stagnant_angle_left", angles.left.angle), ("stagnant_angle_right", angles.right.angle),
+                        ("stagnant_foot", angles.foot), ("stagnant_foot_se", angles.foot_se)):
         ds[name] = ((), value)
-    if angles.member_angles.size == len(rates):
-        ds["member_stagnant_angle"] = (("member",), angles.member_angles)
-    else:  # a merge without its members' fields
-        ds["member_stagnant_angle"] = (("member",), np.full(len(rates), np.nan))
+    own = angles.member_angles.size == len(rates)  # else a merge without its members' fields
+    for name, values in (("member_stagnant_angle", angles.member_angles), ("member_stagnant_foot", angles.member_feet)):
+        ds[name] = (("member",), values if own else np.full(len(rates), np.nan))
     t = run.tables.get("outlet_velocity")
     if t is not None:
         xb = t["x_bar"].to_numpy(dtype=float)
@@ -191,6 +193,8 @@ def load_sweep(path: os.PathLike | str, key: str) -> xr.Dataset:
     for name in ("stagnant_angle", "stagnant_angle_se", "stagnant_angle_left", "stagnant_angle_right",
                  "member_stagnant_angle"):
         out[name].attrs["units"] = "deg"
+    for name in ("stagnant_foot", "stagnant_foot_se", "member_stagnant_foot"):
+        out[name].attrs["units"] = "d"
     out.attrs = {"key": key, "base": entry["base"], "base_case": entry["base_case"], "study": str(path),
                  "skipped": skipped}
     return out

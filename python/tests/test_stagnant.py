@@ -22,11 +22,12 @@ def boundary(y, angle_deg: float, x0: float) -> np.ndarray:
     return x0 + y / math.tan(math.radians(angle_deg))
 
 
-def exponential_field(left: float, right: float, x0: float = 9.0, decay: float = 2.0) -> np.ndarray:
+def exponential_field(left: float, right: float, x0: float = 9.0, decay: float = 2.0,
+                      x0_right: float | None = None) -> np.ndarray:
     """|v| = STAGNANT_SPEED exp((x_b(y) - |x|) / decay): log|v| linear across the boundary, which is where |v| is
-    the threshold, on each side its own angle."""
+    the threshold, on each side its own angle (and foot: x0, x0_right)."""
     xx, yy = np.meshgrid(X, Y)
-    xb = np.where(xx < 0, boundary(yy, left, x0), boundary(yy, right, x0))
+    xb = np.where(xx < 0, boundary(yy, left, x0), boundary(yy, right, x0 if x0_right is None else x0_right))
     return np.minimum(STAGNANT_SPEED * np.exp((xb - np.abs(xx)) / decay), 5.0)
 
 
@@ -92,3 +93,14 @@ def test_the_members_own_fields_give_the_standard_error():
     one = stagnant_angles(SimpleNamespace(fields=_run(exponential_field(49.0, 53.0), [step_field(50.0)]).fields,
                                           members=None))
     assert math.isnan(one.angle_se) and one.members == 0
+
+
+def test_the_foot_is_where_each_line_meets_the_base():
+    v = exponential_field(50.0, 62.0, x0=9.0, x0_right=12.0)  # the right side's zone starts further out
+    left, right = field_angles(v, X, Y, W / 2)
+    assert left.foot == pytest.approx(9.0, abs=1e-9) and right.foot == pytest.approx(12.0, abs=1e-9)
+    feet = [8.0, 10.0, 11.0]  # each member's mean of its two sides, f - 1 and f + 1
+    a = stagnant_angles(_run(v, [exponential_field(55.0, 55.0, x0=f - 1.0, x0_right=f + 1.0) for f in feet]))
+    assert a.foot == pytest.approx(10.5, abs=1e-9)
+    np.testing.assert_allclose(a.member_feet, feet, atol=1e-9)
+    assert a.foot_se == pytest.approx(np.std(feet, ddof=1) / math.sqrt(3), rel=1e-9)

@@ -179,15 +179,30 @@ def test_the_stagnant_angle_of_each_value_and_its_figure(sweep_study, tmp_path):
         a = stagnant_angles(data.load_run(sweep_study / case / "merged"))
         one = ds.sel({KEY: value})
         np.testing.assert_array_equal([float(one[n]) for n in ("stagnant_angle", "stagnant_angle_se",
-                                                               "stagnant_angle_left", "stagnant_angle_right")],
-                                      [a.angle, a.angle_se, a.left.angle, a.right.angle])
+                                                               "stagnant_angle_left", "stagnant_angle_right",
+                                                               "stagnant_foot", "stagnant_foot_se")],
+                                      [a.angle, a.angle_se, a.left.angle, a.right.angle, a.foot, a.foot_se])
         np.testing.assert_array_equal(one["member_stagnant_angle"].values, a.member_angles)
+        np.testing.assert_array_equal(one["member_stagnant_foot"].values, a.member_feet)
         rows = drawn[drawn["value"] == value]
         assert len(rows) == max(1, a.left.x.size + a.right.x.size)
         np.testing.assert_allclose(rows["angle"].unique(), [a.angle], rtol=1e-9)  # the CSV's 10 digits
+        np.testing.assert_allclose(rows["foot"].unique(), [a.foot], rtol=1e-9)
         right = rows[rows["side"] == 1]
         np.testing.assert_allclose(right["x_b"], a.right.x, rtol=1e-9)
-    assert ds["stagnant_angle"].attrs["units"] == "deg"
+        np.testing.assert_allclose(right["side_foot"].unique(), [a.right.foot], rtol=1e-9)
+    assert ds["stagnant_angle"].attrs["units"] == "deg" and ds["stagnant_foot"].attrs["units"] == "d"
+    assert np.isfinite(ds["stagnant_angle"].values).any()  # the tiny silo's corners hold a zone
+
+
+def test_values_with_different_member_counts_load_side_by_side(sweep_study, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(sweep_study, copy, ignore=shutil.ignore_patterns("piles"))
+    shutil.rmtree(copy / CASES[0.8] / "member-001")  # as a study resumed with more members leaves its values
+    ds = silodem.load_sweep(copy, KEY)
+    assert ds["members"].values.tolist() == [2, 2, 1]
+    np.testing.assert_array_equal(ds["member_discharge_rate"].sel({KEY: 0.8}).values[1:], [np.nan])
+    assert np.isfinite(ds["member_discharge_rate"].sel({KEY: 0.1}).values).all()
 
 
 def test_the_mean_avalanche_size_of_each_value_and_its_figure(sweep_study, tmp_path):

@@ -152,53 +152,67 @@ def _per_value(d: dict, column: str, values, where=None) -> np.ndarray:
     return out
 
 
-STAGNANT_COLUMNS = ["value", "side", "y", "x_b", "x_fit", "side_angle", "angle", "angle_se", "members"]
+STAGNANT_COLUMNS = ["value", "side", "y", "x_b", "x_fit", "side_angle", "side_foot", "angle", "angle_se", "foot",
+                    "foot_se", "members"]
+
+
+def _stagnant_rows(v: float, a) -> list[list[float]]:
+    """One value's CSV rows: a row per boundary point (side -1 left, +1 right), or one row of its means alone."""
+    rows = []
+    means = [a.angle, a.angle_se, a.foot, a.foot_se, a.members]
+    for sign, side in ((-1, a.left), (1, a.right)):
+        fit = side.intercept + side.slope * side.y
+        rows += [[v, sign, yb, xb, xf, side.angle, side.foot, *means] for yb, xb, xf in zip(side.y, side.x, fit)]
+    return rows or [[v, 0, np.nan, np.nan, np.nan, np.nan, np.nan, *means]]
+
+
+def _mean_and_sides(ax, d: dict, vals, column: str, side_column: str) -> None:
+    """The two sides' mean +- s.e. (d[column], d[column + "_se"]) and each side's value against the swept value."""
+    if not _series(ax, vals, _per_value(d, column, vals), _per_value(d, column + "_se", vals), colour="k",
+                   marker="o", label=r"mean of both sides $\pm$ s.e."):
+        _no_data(ax)
+    for sign, colour, marker, what in ((-1, "tab:blue", "<", "left"), (1, "tab:red", ">", "right")):
+        ax.plot(vals, _per_value(d, side_column, vals, d["side"] == sign), marker=marker, ls="none", color=colour,
+                ms=5, label=f"{what} side")
+    ax.legend(fontsize=7)
 
 
 def sweep_stagnant(st: Study, fits: dict, key: str) -> Figure | None:
-    """(a) The stagnant zones' angle (silodem.stagnant: the boundary |v| = STAGNANT_SPEED of the merged field, a
-    line fitted on each side) against the value, the two sides' mean +- s.e. over the members' own fields and each
-    side; (b) the boundary points and fitted lines of each value. CSV: one row per boundary point."""
+    """The stagnant zones (silodem.stagnant: the boundary |v| = STAGNANT_SPEED of the merged field, a line fitted on
+    each side) against the value: (a) the angle, (b) the foot (the line's |x| at the base), each the two sides' mean
+    +- s.e. over the members' own fields and each side; (c) the boundary points and fitted lines of each value.
+    CSV: one row per boundary point."""
     ds = _sweep_of(st, key)
     if ds is None:
         return None
     x, labels = _sweep_x(ds)
     rows = []
     for v, case in zip(x.tolist(), ds["case"].values):
-        a = stagnant_angles(load_run(st.path / str(case) / "merged"))
-        for sign, side in ((-1, a.left), (1, a.right)):
-            fit = side.intercept + side.slope * side.y
-            rows += [[v, sign, yb, xb, xf, side.angle, a.angle, a.angle_se, a.members]
-                     for yb, xb, xf in zip(side.y, side.x, fit)]
-        if not (a.left.x.size or a.right.x.size):  # no boundary at all: the value keeps its (NaN) angle row
-            rows.append([v, 0, np.nan, np.nan, np.nan, np.nan, a.angle, a.angle_se, a.members])
+        rows += _stagnant_rows(v, stagnant_angles(load_run(st.path / str(case) / "merged")))
     name = dict(zip(x.tolist(), labels))
 
     def draw(plt, d):
-        fig, (a, b) = plt.subplots(1, 2, figsize=(9.0, 3.8))
+        fig, (a, b, c) = plt.subplots(1, 3, figsize=(12.6, 3.8))
         vals = np.unique(d["value"])
-        if not _series(a, vals, _per_value(d, "angle", vals), _per_value(d, "angle_se", vals), colour="k",
-                       marker="o", label=r"mean of both sides $\pm$ s.e."):
-            _no_data(a)
-        for sign, colour, marker, what in ((-1, "tab:blue", "<", "left"), (1, "tab:red", ">", "right")):
-            a.plot(vals, _per_value(d, "side_angle", vals, d["side"] == sign), marker=marker, ls="none",
-                   color=colour, ms=5, label=f"{what} side")
-        if labels and ds[key].dtype.kind not in "fiu":
-            a.set_xticks(x, labels)
-        a.set_xlabel(key)
-        a.set_ylabel("stagnant zone angle [deg]")
-        a.set_title(f"(a) angle of the |v| = {STAGNANT_SPEED:g} boundary", fontsize=9)
-        a.legend(fontsize=7.5)
+        _mean_and_sides(a, d, vals, "angle", "side_angle")
+        _mean_and_sides(b, d, vals, "foot", "side_foot")
+        for ax, what, title in ((a, "angle to the horizontal [deg]", f"(a) angle of the |v| = {STAGNANT_SPEED:g} "
+                                 "boundary"), (b, r"foot: $|x|$ at $y = 0$ [d]", "(b) where it meets the base")):
+            if labels and ds[key].dtype.kind not in "fiu":
+                ax.set_xticks(x, labels)
+            ax.set_xlabel(key)
+            ax.set_ylabel(what)
+            ax.set_title(title, fontsize=9)
         for v, colour, marker in each_value(vals.tolist()):
             for sign in (-1, 1):
                 m = (d["value"] == v) & (d["side"] == sign)
-                b.plot(d["x_b"][m], d["y"][m], marker=marker, ls="none", color=colour, ms=3.5,
+                c.plot(d["x_b"][m], d["y"][m], marker=marker, ls="none", color=colour, ms=3.5,
                        label=f"{key} = {name.get(v, v)}" if sign < 0 else None)
-                b.plot(d["x_fit"][m], d["y"][m], "-", color=colour, lw=1.0)
-        b.set_xlabel(TEX["x"])
-        b.set_ylabel(TEX["y"])
-        b.set_title("(b) boundary points and fitted lines", fontsize=9)
-        b.legend(fontsize=7)
+                c.plot(d["x_fit"][m], d["y"][m], "-", color=colour, lw=1.0)
+        c.set_xlabel(TEX["x"])
+        c.set_ylabel(TEX["y"])
+        c.set_title("(c) boundary points and fitted lines", fontsize=9)
+        c.legend(fontsize=7)
         fig.suptitle(f"stagnant zones, {_sweep_title(ds)}", fontsize=9.5)
         return fig
 
