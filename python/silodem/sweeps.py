@@ -20,7 +20,8 @@ and `members` beside it. Data variables:
     stagnant_foot, stagnant_foot_se                           (key)   [d] where the zones meet the base
     member_stagnant_angle, member_stagnant_foot               (key, member)  on each member's own |v|
     avalanches, clogs, mean_avalanche_size(_se), mean_avalanche_size_censored(_se), clogging_probability(_se)
-                                                              (key)   merged/summary.json ([clog]; else NaN)
+                                                              (key)   merged/summary.json ([clog]; else NaN;
+                                                                      clogs: the members' sum)
     v_o, v_o_se, v_bar_o, v_bar_o_se                          (key, x_bar)   merged/tables/outlet_velocity.csv
     centreline_<column> (v, v_se, v_bar, v_bar_se, I, I_se, P, P_se, gammadot, gammadot_se, phi, mu, vy)
                                                               (key, y)       merged/tables/centreline.csv
@@ -120,7 +121,10 @@ def _case_dataset(case_dir: Path, key: str) -> xr.Dataset:
     s = run.summary
     for k in RATE_KEYS + CLOG_KEYS:
         ds[k] = ((), _number(s.get(k)))
-    rates = [_number(m.get("discharge_rate")) for m in _member_summaries(case_dir)]
+    members = _member_summaries(case_dir)
+    if "clogs" not in s and any("clogs" in m for m in members):  # a merge pools avalanches, not clogs: its members'
+        ds["clogs"] = ((), float(sum(_number(m.get("clogs")) for m in members)))
+    rates = [_number(m.get("discharge_rate")) for m in members]
     ds["member_discharge_rate"] = (("member",), np.asarray(rates, dtype=float))
     ds = ds.assign_coords(member=("member", np.arange(len(rates))))  # values with fewer members: NaN beyond theirs
     angles = stagnant_angles(run)

@@ -213,6 +213,10 @@ def test_the_mean_avalanche_size_of_each_value_and_its_figure(sweep_study, tmp_p
     r = figures.render(copy, only=["sweep_avalanche"])  # no [clog]: no avalanche, no figure
     assert r["png"] == [] and r["skipped"] == [f"sweep_avalanche_{KEY}"]
     assert np.isnan(silodem.load_sweep(copy, KEY)["avalanches"].values).all()
+    for k, clogs in enumerate((3, 4)):  # a merge has no "clogs": the loader sums its members'
+        p = copy / CASES[0.1] / f"member-{k:03d}" / "summary.json"
+        p.write_text(json.dumps(dict(json.loads(p.read_text()), clogs=clogs)))
+    assert silodem.load_sweep(copy, KEY)["clogs"].sel({KEY: 0.1}).item() == 7.0
     # A clogging study's merged summary.json keys (docs/ANALYSIS.md "Clogging"), written into each value's merge.
     sizes = {0.1: (12, 40.0, 9.0, 55.0, 14.0), 0.4: (20, 25.0, 5.0, 31.0, 6.0), 0.8: (31, 11.0, 2.0, 13.0, 2.5)}
     for value, case in CASES.items():
