@@ -12,15 +12,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..data import Run, Study, load_run
+from ..stagnant import STAGNANT_SPEED
 from ..sweeps import sweep_keys
 from .kit import Figure
 from .sweeps import _sweep_of
 
 HOPPER_KEY = "silo.hopper_angle"
-# [sqrt(g d)] speed below which a bin counts as stagnant (measured at D = 10, H = 50: the flowing bins move at
-# 0.2-5, the flat base's corners creep at 2e-4-0.05), and the heights [d] over which the stagnant fraction and the
+# The heights [d] over which the stagnant fraction (bins slower than silodem.stagnant's STAGNANT_SPEED) and the
 # slowest bin are taken (the lower 30 d, below the free surface's fast layer)
-STAGNANT_SPEED = 0.1
 LOWER_PART = (0.0, 30.0)
 V_FLOOR = 1e-3  # [sqrt(g d)] the bottom of the log colour scale
 
