@@ -1,15 +1,17 @@
 # Owns: the figures of a study's sweeps over other config keys ([study.sweeps]): the discharge rate, the scaled
-# outlet profile and the centreline against the swept value. Not here: loading a sweep (silodem.sweeps).
+# outlet profile, the centreline, the stagnant zones' angle and (clogging) the mean avalanche size against the swept
+# value. Not here: loading a sweep (silodem.sweeps), measuring the angle (silodem.stagnant).
 """One figure of each family per sweep (figures/__init__.py's PerSweep declarations)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..data import Study
+from ..data import Study, load_run
 from ..errors import MissingFileError
+from ..stagnant import STAGNANT_SPEED, stagnant_angles
 from ..sweeps import load_sweep, sweep_keys
-from .kit import CENTRELINE_TOP, TEX, XBAR, Figure, _no_data, _series, per_value
+from .kit import CENTRELINE_TOP, TEX, XBAR, Figure, _no_data, _series, each_value, per_value
 
 
 def _sweep_keys(st: Study) -> list[str]:
@@ -138,3 +140,115 @@ def sweep_centreline(st: Study, fits: dict, key: str) -> Figure | None:
 
     return Figure(["value", "y", "v", "v_se", "I", "I_se"], rows, draw)
 
+
+
+def _per_value(d: dict, column: str, values, where=None) -> np.ndarray:
+    """d[column] of the first row of each value (and `where`), NaN for a value without such a row."""
+    out = np.full(len(values), np.nan)
+    for i, v in enumerate(values):
+        m = np.flatnonzero((d["value"] == v) & (True if where is None else where))
+        if m.size:
+            out[i] = d[column][m[0]]
+    return out
+
+
+STAGNANT_COLUMNS = ["value", "side", "y", "x_b", "x_fit", "side_angle", "side_foot", "angle", "angle_se", "foot",
+                    "foot_se", "members"]
+
+
+def _stagnant_rows(v: float, a) -> list[list[float]]:
+    """One value's CSV rows: a row per boundary point (side -1 left, +1 right), or one row of its means alone."""
+    rows = []
+    means = [a.angle, a.angle_se, a.foot, a.foot_se, a.members]
+    for sign, side in ((-1, a.left), (1, a.right)):
+        fit = side.intercept + side.slope * side.y
+        rows += [[v, sign, yb, xb, xf, side.angle, side.foot, *means] for yb, xb, xf in zip(side.y, side.x, fit)]
+    return rows or [[v, 0, np.nan, np.nan, np.nan, np.nan, np.nan, *means]]
+
+
+def _mean_and_sides(ax, d: dict, vals, column: str, side_column: str) -> None:
+    """The two sides' mean +- s.e. (d[column], d[column + "_se"]) and each side's value against the swept value."""
+    if not _series(ax, vals, _per_value(d, column, vals), _per_value(d, column + "_se", vals), colour="k",
+                   marker="o", label=r"mean of both sides $\pm$ s.e."):
+        _no_data(ax)
+    for sign, colour, marker, what in ((-1, "tab:blue", "<", "left"), (1, "tab:red", ">", "right")):
+        ax.plot(vals, _per_value(d, side_column, vals, d["side"] == sign), marker=marker, ls="none", color=colour,
+                ms=5, label=f"{what} side")
+    ax.legend(fontsize=7)
+
+
+def sweep_stagnant(st: Study, fits: dict, key: str) -> Figure | None:
+    """The stagnant zones (silodem.stagnant: the boundary |v| = STAGNANT_SPEED of the merged field, a line fitted on
+    each side) against the value: (a) the angle, (b) the foot (the line's |x| at the base), each the two sides' mean
+    +- s.e. over the members' own fields and each side; (c) the boundary points and fitted lines of each value.
+    CSV: one row per boundary point."""
+    ds = _sweep_of(st, key)
+    if ds is None:
+        return None
+    x, labels = _sweep_x(ds)
+    rows = []
+    for v, case in zip(x.tolist(), ds["case"].values):
+        rows += _stagnant_rows(v, stagnant_angles(load_run(st.path / str(case) / "merged")))
+    name = dict(zip(x.tolist(), labels))
+
+    def draw(plt, d):
+        fig, (a, b, c) = plt.subplots(1, 3, figsize=(12.6, 3.8))
+        vals = np.unique(d["value"])
+        _mean_and_sides(a, d, vals, "angle", "side_angle")
+        _mean_and_sides(b, d, vals, "foot", "side_foot")
+        for ax, what, title in ((a, "angle to the horizontal [deg]", f"(a) angle of the |v| = {STAGNANT_SPEED:g} "
+                                 "boundary"), (b, r"foot: $|x|$ at $y = 0$ [d]", "(b) where it meets the base")):
+            if labels and ds[key].dtype.kind not in "fiu":
+                ax.set_xticks(x, labels)
+            ax.set_xlabel(key)
+            ax.set_ylabel(what)
+            ax.set_title(title, fontsize=9)
+        for v, colour, marker in each_value(vals.tolist()):
+            for sign in (-1, 1):
+                m = (d["value"] == v) & (d["side"] == sign)
+                c.plot(d["x_b"][m], d["y"][m], marker=marker, ls="none", color=colour, ms=3.5,
+                       label=f"{key} = {name.get(v, v)}" if sign < 0 else None)
+                c.plot(d["x_fit"][m], d["y"][m], "-", color=colour, lw=1.0)
+        c.set_xlabel(TEX["x"])
+        c.set_ylabel(TEX["y"])
+        c.set_title("(c) boundary points and fitted lines", fontsize=9)
+        c.legend(fontsize=7)
+        fig.suptitle(f"stagnant zones, {_sweep_title(ds)}", fontsize=9.5)
+        return fig
+
+    return Figure(STAGNANT_COLUMNS, rows, draw)
+
+
+AVALANCHE_COLUMNS = ["value", "avalanches", "clogs", "mean_avalanche_size", "mean_avalanche_size_se",
+                     "mean_avalanche_size_censored", "mean_avalanche_size_censored_se", "discharge_rate",
+                     "discharge_rate_se", "members"]
+
+
+def sweep_avalanche(st: Study, fits: dict, key: str) -> Figure | None:
+    """The mean avalanche size <s> against the value (a clogging study: merged/summary.json's censored mean +- its
+    s.e., and the complete avalanches' mean), log axis; None for a sweep without [clog]."""
+    ds = _sweep_of(st, key)
+    if ds is None or "avalanches" not in ds or not np.isfinite(ds["avalanches"].values.astype(float)).any():
+        return None
+    x, labels = _sweep_x(ds)
+    rows = np.column_stack([x, *(ds[c].values.astype(float) for c in AVALANCHE_COLUMNS[1:])]).tolist()
+    D = sorted({float(v) for v in ds["D"].values if np.isfinite(v)})
+
+    def draw(plt, d):
+        fig, ax = plt.subplots(figsize=(4.8, 3.6))
+        drawn = _series(ax, d["value"], d["mean_avalanche_size_censored"], d["mean_avalanche_size_censored_se"],
+                        colour="k", marker="o", label="censored mean (open avalanches counted)", logy=True)
+        drawn |= _series(ax, d["value"], d["mean_avalanche_size"], d["mean_avalanche_size_se"], colour="tab:red",
+                         marker="s", label="mean of the complete avalanches", logy=True, ls=":")
+        if not drawn:
+            _no_data(ax)
+        if labels and ds[key].dtype.kind not in "fiu":
+            ax.set_xticks(x, labels)
+        ax.set_yscale("log")
+        ax.set_xlabel(key)
+        ax.set_ylabel(r"mean avalanche size $\langle s \rangle$ [grains]")
+        ax.set_title(f"{', '.join(f'D = {v:g}' for v in D)}: {_sweep_title(ds)}", fontsize=8.5)
+        ax.legend(fontsize=7)
+        return fig
+
+    return Figure(AVALANCHE_COLUMNS, rows, draw)
