@@ -137,7 +137,8 @@ const std::vector<KeySpec>& config_detail::key_table() {
       {"clog.ke_threshold", &SimConfig::clog_ke_threshold, 1e-12, 1e3, "rho g d^3",
        "the region is at rest when the mean translational kinetic energy per grain in it is below this"},
       {"clog.region", &SimConfig::clog_region, 0.0, 1e3, "d",
-       "the region watched and kicked: grain centres within D/2 + this of the orifice centre, above y = -d_max"},
+       "the region watched and kicked: grain centres within D/2 + this of the orifice centre, above y = -d_max (when "
+       "none is, within this beyond the grain nearest the orifice centre)"},
       {"clog.kick_speed", &SimConfig::clog_kick_speed, 1e-6, 1e3, "sqrt(g d)",
        "the unclogging kick: each region grain gets a random velocity (the run's RNG) uniform in the disk of this "
        "radius"},

@@ -23,23 +23,29 @@ class ClogDetector {
   int64_t window_steps() const { return window_steps_; }
 
   // The grains of the region: centre within D/2 + clog.region of the orifice centre (0, 0), above y = -d_max.
-  bool in_region(double x, double y) const { return y > y_floor_ && x * x + y * y < radius_sq_; }
+  bool in_region(double x, double y) const { return in_disk(x, y, radius_sq_); }
+  // The region watched and kicked now: that disk, or, when no grain is in it (an arch standing higher, on
+  // columns of grains beside the orifice, as rolling resistance builds), the disk reaching clog.region beyond
+  // the grain nearest the orifice centre, so the arch is the region. Its squared radius.
+  double region_radius_sq(const ParticleArrays& p) const;
 
  private:
-  // Mean translational kinetic energy per grain of the region (a grain spinning in place is at rest), and its grain count (0: the region is empty, never "at rest").
+  bool in_disk(double x, double y, double r_sq) const { return y > y_floor_ && x * x + y * y < r_sq; }
+  // Mean translational kinetic energy per grain of the region (a grain spinning in place is at rest), and its
+  // grain count (0: no grain at all above the floor, never "at rest").
   struct RegionEnergy {
     double mean_ke;
     int64_t grains;
   };
-  RegionEnergy region_energy(const ParticleArrays& p) const;
+  RegionEnergy region_energy(const ParticleArrays& p, double r_sq) const;
   // The speed of a clog's kick number `kick` (1 the first): kick_speed * kick_growth^(kick-1), at most kick_max.
   double kick_speed(int64_t kick) const;
-  void kick(Simulation& sim, double speed) const;
+  void kick(Simulation& sim, double speed, double r_sq) const;
   // Moves every grain of the region to the top (Simulation::reinsert_at_top); returns how many.
-  int64_t remove_region(Simulation& sim) const;
+  int64_t remove_region(Simulation& sim, double r_sq) const;
 
   int64_t window_steps_;
-  double ke_threshold_, radius_sq_, y_floor_, kick_speed_, kick_growth_, kick_max_;
+  double ke_threshold_, radius_sq_, reach_, y_floor_, kick_speed_, kick_growth_, kick_max_;
   int64_t max_kicks_;
 };
 

@@ -126,6 +126,52 @@ TEST(ClogDetector, DeclaresAClogAfterTheWindowAtRestAndKicksTheRegion) {
   EXPECT_EQ(twin.particles().vx, sim.particles().vx);
 }
 
+// An arch standing above an empty region (rolling resistance builds them on columns beside the orifice): the
+// three grains of resting_arch lifted by `lift`, and one grain higher up, out of the arch's reach.
+Simulation lifted_arch(double lift) {
+  SimConfig cfg = clog_silo(2.0);
+  cfg.time_gravity = 0.0;
+  cfg.particles_count = 4;
+  ParticleArrays p;
+  p.add(-1.0, 0.6 + lift, 1.0, 1.0, 0);
+  p.add(0.0, 0.9 + lift, 1.0, 1.0, 1);
+  p.add(1.0, 0.6 + lift, 1.0, 1.0, 2);
+  p.add(0.0, 0.9 + lift + 3.0, 1.0, 1.0, 3);
+  Simulation sim(cfg, p);
+  sim.open_orifice();
+  return sim;
+}
+
+TEST(ClogDetector, AnArchAboveAnEmptyRegionIsAClogAndTheRegionReachesIt) {
+  Simulation sim = lifted_arch(2.5);  // the nearest centre at ~3.2 from the orifice, beyond D/2 + clog.region = 2
+  const ClogDetector det(sim.config());
+  for (std::size_t i = 0; i < sim.particles().size(); ++i)
+    ASSERT_FALSE(det.in_region(sim.particles().x[i], sim.particles().y[i])) << "the watched disk is empty";
+  // Reaches clog.region beyond the nearest grain: the arch (centres 3.2 and 3.4 away), not the grain above it.
+  const double reach = std::sqrt(det.region_radius_sq(sim.particles()));
+  EXPECT_NEAR(reach, std::hypot(1.0, 3.1) + sim.config().clog_region, 1e-12);
+  ClogState st;
+  for (int64_t k = 0; k < det.window_steps() + 10 && !st.clogged(); ++k) {
+    sim.step();
+    det.after_step(sim, st);
+  }
+  ASSERT_TRUE(st.clogged()) << "an arch at rest with no exit for the window is a clog wherever it stands";
+  EXPECT_EQ(st.clogs[0].arch_grains, 3);
+  EXPECT_EQ(sim.step_count(), det.window_steps());
+  const ParticleArrays& p = sim.particles();
+  EXPECT_GT(std::hypot(p.vx[0], p.vy[0]) + std::hypot(p.vx[1], p.vy[1]) + std::hypot(p.vx[2], p.vy[2]), 0.0)
+      << "the kick reached the arch";
+  EXPECT_EQ(p.vx[3], 0.0) << "the grain above the arch is not kicked";
+  EXPECT_EQ(p.vy[3], 0.0);
+}
+
+TEST(ClogDetector, AGrainInTheWatchedDiskKeepsItTheRegion) {
+  Simulation sim = resting_arch(0.0);
+  const ClogDetector det(sim.config());
+  const SimConfig& cfg = sim.config();
+  EXPECT_EQ(det.region_radius_sq(sim.particles()), std::pow(0.5 * cfg.silo_orifice_width + cfg.clog_region, 2));
+}
+
 // Steps the resting arch until `det` declares its clog (and kicks it), then stops the grains: the kick did not
 // break the arch and it is at rest again, as damping would leave it.
 ClogState declared_and_kicked_in_vain(Simulation& sim, const ClogDetector& det) {
