@@ -66,6 +66,11 @@ TEST(Ensemble, ResumesAfterSigkillWithoutRecomputingAndMatchesAnUninterruptedRun
   ::kill(-pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
+  // waitpid reaps the shell only: the ensemble process it started may still be dying (and holding the folder's
+  // lock) on a loaded machine. Wait until no process of the group is left, as a user's rerun after a crash would.
+  const auto gone_by = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (::kill(-pid, 0) == 0 && std::chrono::steady_clock::now() < gone_by)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::map<int, fs::file_time_type> finished;
   for (int k = 0; k < kRuns; ++k)
     if (member_finished(dir, k)) finished[k] = fs::last_write_time(dir / member_name(k) / "summary.json");
