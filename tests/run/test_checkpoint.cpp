@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -424,6 +425,11 @@ int wait_status(pid_t pid) {
   return -1;
 }
 
+int elapsed_ms(std::chrono::steady_clock::time_point t0) {
+  return static_cast<int>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0).count());
+}
+
 std::string summary_hash(const fs::path& dir) { return read_json(dir / "summary.json")["state_hash"]; }
 
 // Every file a reader can see in the run dir is whole: the checkpoint decodes, JSON parses.
@@ -443,13 +449,16 @@ class CliCrashSafety : public ::testing::Test {
   void SetUp() override {
     base_ = test::fresh_dir("crash");
     config_ = write_config(base_, std::string(kSmallSilo) + "checkpoint_every = 2000\n").string();
+    const auto t0 = std::chrono::steady_clock::now();
     const auto r = test::run_silodem("run " + config_ + " --out " + (base_ / "full").string());
+    whole_ms_ = elapsed_ms(t0);
     ASSERT_EQ(r.status, 0) << r.output;
     reference_ = summary_hash(base_ / "full");
   }
   void TearDown() override { fs::remove_all(base_); }
   fs::path base_;
   std::string config_, reference_;
+  int whole_ms_ = 0;  // how long the uninterrupted run took
 };
 
 TEST_F(CliCrashSafety, SigtermWritesACheckpointAndExitsThenResumeIsBitwise) {
@@ -472,33 +481,82 @@ TEST_F(CliCrashSafety, SigtermWritesACheckpointAndExitsThenResumeIsBitwise) {
   EXPECT_EQ(summary_hash(dir), reference_);
 }
 
-// The unit-test share of the kill loop (tests/run/kill_loop.sh runs many more): SIGKILL at random moments,
-// resume from whatever checkpoint is there (or start over), until the run completes.
-TEST_F(CliCrashSafety, RandomSigkillsThenResumeGiveTheUninterruptedHash) {
-  const fs::path dir = base_ / "kill";
-  std::mt19937 gen(12345);  // fixed: the test is reproducible
-  std::uniform_int_distribution<int> delay_ms(50, 400);
+// SIGKILLs dir's run (config, or its checkpoint once there is one) at random moments (seeded: reproducible), up to
+// 0.8 of `whole_ms` (how long the uninterrupted run took: so most land, on a fast or a loaded machine), resuming
+// each time, until it completes. Returns how many SIGKILLs landed; fails if a run exits otherwise.
+int kill_and_resume_until_done(const std::string& config, const fs::path& dir, const fs::path& log, unsigned seed,
+                               int whole_ms) {
+  std::mt19937 gen(seed);
+  std::uniform_int_distribution<int> delay_ms(std::max(1, whole_ms / 20), std::max(2, whole_ms * 4 / 5));
   int kills = 0, attempts = 0;
   bool done = false;
   constexpr int kKills = 4, kMaxAttempts = 30;
   while (!done && attempts++ < kMaxAttempts) {
     std::vector<std::string> args = fs::exists(dir / kCheckpointFileName)
                                         ? std::vector<std::string>{"run", "--resume", dir.string()}
-                                        : std::vector<std::string>{"run", config_, "--out", dir.string()};
-    const pid_t pid = spawn_silodem(args, base_ / "kill.log");
+                                        : std::vector<std::string>{"run", config, "--out", dir.string()};
+    const pid_t pid = spawn_silodem(args, log);
     if (kills < kKills) {
       std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(gen)));
-      if (::kill(pid, SIGKILL) == 0) ++kills;
+      ::kill(pid, SIGKILL);  // counted below only if it landed before the run finished
     }
     const int status = wait_status(pid);
     expect_no_torn_files(dir);
-    if (status == 0) done = true;
-    else ASSERT_EQ(status, 128 + SIGKILL) << read_file(base_ / "kill.log");
+    if (status == 0) {
+      done = true;
+    } else if (status == 128 + SIGKILL) {
+      ++kills;
+    } else {
+      ADD_FAILURE() << "exit status " << status << ": " << read_file(log);
+      break;
+    }
   }
-  ASSERT_TRUE(done);
+  EXPECT_TRUE(done) << "the run never completed";
+  return kills;
+}
+
+// The unit-test share of the kill loop (tests/run/kill_loop.sh runs many more): SIGKILL at random moments,
+// resume from whatever checkpoint is there (or start over), until the run completes.
+TEST_F(CliCrashSafety, RandomSigkillsThenResumeGiveTheUninterruptedHash) {
+  const fs::path dir = base_ / "kill";
+  const int kills = kill_and_resume_until_done(config_, dir, base_ / "kill.log", 12345, whole_ms_);
   EXPECT_GE(kills, 1);
   EXPECT_EQ(summary_hash(dir), reference_) << "after " << kills << " SIGKILLs";
 }
+
+// The kill test with the tangential spring (k_t = 2/7 k_n) on the fast tier, whose shear displacements live by
+// list entry inside the kernel's pipeline: each resume restores them from the checkpoint (by grain ids) onto a
+// fresh list, and the run ends bitwise the uninterrupted one. avx2_fast runs on every x86-64 CPU with AVX2;
+// avx512_fast is skipped where AVX-512 is missing.
+class FastSpringKill : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FastSpringKill, RandomSigkillsThenResumeGiveTheUninterruptedHash) {
+  const std::string kernel = GetParam();
+  if (!kernel_supported(test::kernel_named(kernel))) GTEST_SKIP() << kernel << " needs an ISA this CPU lacks";
+  const fs::path base = test::fresh_dir("kill_fast_spring_" + kernel);
+  std::string text = kSmallSilo;
+  const std::string from = "kernel = \"scalar\"";
+  text.replace(text.find(from), from.size(), "kernel = \"" + kernel + "\"");
+  char k_t[64];
+  std::snprintf(k_t, sizeof k_t, "%.17g", 2.0 / 7.0 * SimConfig{}.contact_k_n);
+  const std::string config =
+      write_config(base, text + "checkpoint_every = 2000\n[contact]\nk_t = " + k_t + "\n").string();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = test::run_silodem("run " + config + " --out " + (base / "full").string());
+  const int whole_ms = elapsed_ms(t0);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json full = read_json(base / "full" / "summary.json");
+  ASSERT_EQ(full["kernel"], kernel) << "the run must be on the kernel under test";
+  ASSERT_GT(full["exits_recorded"].get<int64_t>(), 0) << "the test silo must drain while recording";
+  const fs::path dir = base / "kill";
+  const int kills = kill_and_resume_until_done(config, dir, base / "kill.log", 2718, whole_ms);
+  EXPECT_GE(kills, 1);
+  EXPECT_EQ(summary_hash(dir), full["state_hash"].get<std::string>()) << "after " << kills << " SIGKILLs";
+  fs::remove_all(base);
+}
+
+INSTANTIATE_TEST_SUITE_P(WithSpring, FastSpringKill, ::testing::Values("avx2_fast", "avx512_fast"),
+                         [](const auto& info) { return info.param; });
 
 // The reproduction: silo_tiny with a frame every 2000 steps, stopped half way through the recording
 // and resumed: the same snapshots.pvd, binary .vtp frames and walls.vtp, byte for byte, named after the step
