@@ -55,7 +55,8 @@ inline __m256d load4(const double* base, const uint32_t* idx) {
 }
 
 // kCarryRadii: also store r_i and r_j of each contact (the fast tier's force pass reads them there).
-// kHistory: also zero the shear displacement of each candidate that does not touch (as compact.cpp's pass).
+// kHistory: also zero the shear displacement of each candidate that does not touch (as compact.cpp's pass), at its
+// list entry: k, or in.entry[k] over the pruned inner list (pair_pipeline.hpp's zero_springs).
 template <bool kCarryRadii, bool kHistory = false>
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
   // locals, so the stores below cannot be taken to alias the inputs
@@ -95,7 +96,9 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
                      _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(vi), perm_ix)));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(cj + nc),
                      _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(vj), perm_ix)));
-    const __m128i vk = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), lane);  // list entries k..k+3
+    __m128i vk = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), lane);  // list entries k..k+3
+    if constexpr (kHistory)
+      if (in.entry) vk = _mm_maskload_epi32(reinterpret_cast<const int*>(in.entry + k), valid);
     _mm_storeu_si128(reinterpret_cast<__m128i*>(ck + nc),
                      _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(vk), perm_ix)));
     _mm256_storeu_pd(bdx + nc, compress_pd(dx, perm_pd));
@@ -107,8 +110,12 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
     }
     if constexpr (kHistory) {
       const __m256i parted = _mm256_andnot_si256(_mm256_castpd_si256(touch_v), _mm256_cvtepi32_epi64(valid));
-      _mm256_maskstore_pd(in.shear_x + k, parted, _mm256_setzero_pd());
-      _mm256_maskstore_pd(in.shear_y + k, parted, _mm256_setzero_pd());
+      if (in.entry) {
+        zero_springs(in, k, static_cast<uint32_t>(_mm256_movemask_pd(_mm256_castsi256_pd(parted))));
+      } else {
+        _mm256_maskstore_pd(in.shear_x + k, parted, _mm256_setzero_pd());
+        _mm256_maskstore_pd(in.shear_y + k, parted, _mm256_setzero_pd());
+      }
     }
     nc += static_cast<uint32_t>(__builtin_popcount(static_cast<unsigned>(touch)));
   }
@@ -176,6 +183,17 @@ void compute_pruned(ParticleArrays& p, const NeighborList& nl, const ContactPara
   run_pair_pipeline(p, nl, cp, log, threads, scratch,
                     PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
                                /*carry_radii=*/true, /*prune=*/true});
+}
+
+// The spring law over the pruned inner list: avx*_fast's spring stages, the distance stage following each
+// candidate's outer entry (the two passes: the fused one has no spring).
+void compute_pruned_spring(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
+                           std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
+  const PairShear shear{state.shear_x, state.shear_y, state.dt};
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<true, true>, &fast_contact_forces<Wide, true>, /*pair_damping=*/true,
+                               /*carry_radii=*/true, /*prune=*/true},
+                    &shear);
 }
 
 }  // namespace dem::kernels::avx2

@@ -58,7 +58,8 @@ inline void load_i_side(const double* x, const double* y, const double* r, uint3
 }
 
 // kCarryRadii: also store r_i and r_j of each contact (the fast tier's force pass reads them there).
-// kHistory: also zero the shear displacement of each candidate that does not touch (as compact.cpp's pass).
+// kHistory: also zero the shear displacement of each candidate that does not touch (as compact.cpp's pass), at its
+// list entry: k, or in.entry[k] over the pruned inner list (pair_pipeline.hpp's zero_springs).
 template <bool kCarryRadii, bool kHistory = false>
 uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b) {
   // locals, so the stores below cannot be taken to alias the inputs
@@ -86,7 +87,9 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
     const __mmask8 touch = _mm512_mask_cmp_pd_mask(valid, rsq, _mm512_mul_pd(rsum, rsum), _CMP_LT_OQ);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(ci + nc), _mm256_maskz_compress_epi32(touch, vi));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(cj + nc), _mm256_maskz_compress_epi32(touch, vj));
-    const __m256i vk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);  // list entries k..k+7
+    __m256i vk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);  // list entries k..k+7
+    if constexpr (kHistory)
+      if (in.entry) vk = _mm256_maskz_loadu_epi32(valid, in.entry + k);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(ck + nc), _mm256_maskz_compress_epi32(touch, vk));
     _mm512_storeu_pd(bdx + nc, _mm512_maskz_compress_pd(touch, dx));
     _mm512_storeu_pd(bdy + nc, _mm512_maskz_compress_pd(touch, dy));
@@ -97,8 +100,12 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
     }
     if constexpr (kHistory) {
       const __mmask8 parted = static_cast<__mmask8>(valid & ~touch);
-      _mm512_mask_storeu_pd(in.shear_x + k, parted, _mm512_setzero_pd());
-      _mm512_mask_storeu_pd(in.shear_y + k, parted, _mm512_setzero_pd());
+      if (in.entry) {
+        zero_springs(in, k, parted);
+      } else {
+        _mm512_mask_storeu_pd(in.shear_x + k, parted, _mm512_setzero_pd());
+        _mm512_mask_storeu_pd(in.shear_y + k, parted, _mm512_setzero_pd());
+      }
     }
     nc += static_cast<uint32_t>(__builtin_popcount(touch));
   }
@@ -222,6 +229,17 @@ void compute_pruned(ParticleArrays& p, const NeighborList& nl, const ContactPara
   run_pair_pipeline(p, nl, cp, log, threads, scratch,
                     PairStages{&find_contacts<true>, &fast_contact_forces<Wide>, /*pair_damping=*/true,
                                /*carry_radii=*/true, /*prune=*/true, &find_and_force});
+}
+
+// The spring law over the pruned inner list: avx*_fast's spring stages, the distance stage following each
+// candidate's outer entry (the two passes: the fused one has no spring).
+void compute_pruned_spring(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
+                           std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
+  const PairShear shear{state.shear_x, state.shear_y, state.dt};
+  run_pair_pipeline(p, nl, cp, log, threads, scratch,
+                    PairStages{&find_contacts<true, true>, &fast_contact_forces<Wide, true>, /*pair_damping=*/true,
+                               /*carry_radii=*/true, /*prune=*/true},
+                    &shear);
 }
 
 }  // namespace dem::kernels::SILODEM_AVX512_NS

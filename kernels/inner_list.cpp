@@ -38,7 +38,7 @@ bool moved_too_far(const InnerList& inner, const ParticleArrays& p) {
 
 void prune(InnerList& inner, const ParticleArrays& p, const NeighborList& nl, const uint32_t* pair_i,
            const double* eta_n, uint32_t (*find)(const PairInputs&, uint32_t, uint32_t, ContactBlock&),
-           ContactBlock block) {
+           ContactBlock block, const PairShear* shear) {
   const uint32_t n = static_cast<uint32_t>(p.size());
   const uint32_t npairs = static_cast<uint32_t>(nl.neighbors.size());
   inner.reach.resize(n);
@@ -47,12 +47,15 @@ void prune(InnerList& inner, const ParticleArrays& p, const NeighborList& nl, co
   inner.y_at_prune.assign(p.y.begin(), p.y.end());
   inner.pair_i.clear();
   inner.pair_j.clear();
+  inner.outer.clear();
   inner.eta.clear();
-  const PairInputs in{p.x.data(), p.y.data(), inner.reach.data(), pair_i, nl.neighbors.data(), n, nullptr, nullptr};
+  const PairInputs in{p.x.data(), p.y.data(), inner.reach.data(), pair_i, nl.neighbors.data(), n,
+                      shear ? shear->x : nullptr, shear ? shear->y : nullptr};
   for (uint32_t kb = 0; kb < npairs; kb += kBlockPairs) {
     const uint32_t nc = find(in, kb, std::min(kb + kBlockPairs, npairs), block);
     inner.pair_i.insert(inner.pair_i.end(), block.ci, block.ci + nc);
     inner.pair_j.insert(inner.pair_j.end(), block.cj, block.cj + nc);
+    inner.outer.insert(inner.outer.end(), block.ck, block.ck + nc);
     if (eta_n)
       for (uint32_t c = 0; c < nc; ++c) inner.eta.push_back(eta_n[block.ck[c]]);
   }
@@ -67,9 +70,10 @@ void prune(InnerList& inner, const ParticleArrays& p, const NeighborList& nl, co
 
 void refresh_inner_list(InnerList& inner, const ParticleArrays& p, const NeighborList& nl, const uint32_t* pair_i,
                         const double* eta_n, const InnerList::Key& key,
-                        uint32_t (*find)(const PairInputs&, uint32_t, uint32_t, ContactBlock&), ContactBlock block) {
+                        uint32_t (*find)(const PairInputs&, uint32_t, uint32_t, ContactBlock&), ContactBlock block,
+                        const PairShear* shear) {
   if (inner.key == key && !moved_too_far(inner, p)) return;
-  prune(inner, p, nl, pair_i, eta_n, find, block);
+  prune(inner, p, nl, pair_i, eta_n, find, block, shear);
   inner.key = key;
 }
 

@@ -36,6 +36,7 @@ struct InnerList {
     int64_t build = -1;
     std::size_t grains = 0;
     double k_n = 0.0, beta = 0.0;
+    const double* shear = nullptr;  // the springs (by outer entry) the prune zeroed outside the inner list, or null
     bool operator==(const Key&) const = default;
   };
   Key key;
@@ -43,16 +44,20 @@ struct InnerList {
   AlignedVector<double> reach;                   // r + kInnerGap / 2 by grain: the prune's "radius"
   std::vector<uint32_t> offsets;                 // CSR rows: entries of grain i are [offsets[i], offsets[i+1])
   AlignedVector<uint32_t> pair_i, pair_j;        // the kept entries, in outer-list order
+  AlignedVector<uint32_t> outer;                 // the outer list entry of each kept one
   AlignedVector<double> eta;                     // the outer eta_n of each kept entry (empty without pair damping)
   int64_t prunes = 0;                            // prunes so far (benchmarks report it)
 };
 
 // Prunes `inner` again from the outer list (nl, its rows pair_i, eta_n by outer entry or null) when its key is not
 // `key` or a grain moved more than gap/2 - slack since its last prune. find: the kernel's distance stage (run over
-// the outer list with reach for radius, it keeps the entries within the gap); block: scratch for it.
+// the outer list with reach for radius, it keeps the entries within the gap); block: scratch for it. shear: with
+// contact history, the springs by outer entry (key.shear), which find zeroes for every entry it leaves out: none of
+// them touches before the next prune, so each stays zero as the outer traversal would keep it.
 void refresh_inner_list(InnerList& inner, const ParticleArrays& p, const NeighborList& nl, const uint32_t* pair_i,
                         const double* eta_n, const InnerList::Key& key,
-                        uint32_t (*find)(const PairInputs&, uint32_t, uint32_t, ContactBlock&), ContactBlock block);
+                        uint32_t (*find)(const PairInputs&, uint32_t, uint32_t, ContactBlock&), ContactBlock block,
+                        const PairShear* shear = nullptr);
 
 // How often the pipeline kept in `scratch` pruned its inner list (tests and benchmarks).
 int64_t inner_list_prunes(KernelScratch& scratch);

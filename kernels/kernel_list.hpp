@@ -15,7 +15,7 @@ template <ContactLaw kLaw>
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
              KernelScratch&);
 }  // namespace compact
-namespace avx2 {  // the viscous law; compute_fast_spring: avx*_fast's spring law (contact.k_t > 0)
+namespace avx2 {  // the viscous law; compute_*_spring: avx*_fast's and avx*_pruned's spring law (k_t > 0)
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
              KernelScratch&);
 void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
@@ -24,8 +24,10 @@ void compute_fast_spring(ParticleArrays&, const NeighborList&, const ContactPara
                          std::vector<PairContact>*, int, KernelScratch&);
 void compute_pruned(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
                     int, KernelScratch&);
+void compute_pruned_spring(ParticleArrays&, const NeighborList&, const ContactParams&, PairState,
+                           std::vector<PairContact>*, int, KernelScratch&);
 }  // namespace avx2
-namespace avx512 {  // the viscous law; compute_fast_spring: avx*_fast's spring law (contact.k_t > 0)
+namespace avx512 {  // the viscous law; compute_*_spring: avx*_fast's and avx*_pruned's spring law (k_t > 0)
 void compute(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*, int,
              KernelScratch&);
 void compute_fast(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
@@ -34,5 +36,7 @@ void compute_fast_spring(ParticleArrays&, const NeighborList&, const ContactPara
                          std::vector<PairContact>*, int, KernelScratch&);
 void compute_pruned(ParticleArrays&, const NeighborList&, const ContactParams&, PairState, std::vector<PairContact>*,
                     int, KernelScratch&);
+void compute_pruned_spring(ParticleArrays&, const NeighborList&, const ContactParams&, PairState,
+                           std::vector<PairContact>*, int, KernelScratch&);
 }  // namespace avx512
 }  // namespace dem::kernels

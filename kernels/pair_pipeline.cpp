@@ -185,16 +185,19 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
     }
     eta_n = mem.pair_eta.data();
   }
-  // The pruned traversal (no contact history: its stages zero parted pairs by outer entry) runs the same stages over
-  // the inner list: the same contacts in the same order (inner_list.hpp). Rows and threads stay the outer list's.
+  // The pruned traversal runs the same stages over the inner list: the same contacts in the same order
+  // (inner_list.hpp). Rows and threads stay the outer list's. With contact history the stages see each candidate's
+  // outer entry (PairInputs::entry): contacts keep it as ck, so the springs and eta_n stay by outer entry.
   const uint32_t* offsets = nl.offsets.data();
-  if (stages.prune && !shear) {
-    const InnerList::Key key{nl.neighbors.data(), npairs, nl.builds, n, cp.k_n, cp.beta_p};
-    refresh_inner_list(mem.inner, p, nl, pair_i, eta_n, key, stages.find_contacts, mem.at(0).block());
+  if (stages.prune) {
+    const InnerList::Key key{nl.neighbors.data(), npairs, nl.builds, n, cp.k_n, cp.beta_p, shear_x};
+    refresh_inner_list(mem.inner, p, nl, pair_i, shear ? nullptr : eta_n, key, stages.find_contacts,
+                       mem.at(0).block(), shear);
     in.pair_i = mem.inner.pair_i.data();
     in.pair_j = mem.inner.pair_j.data();
     offsets = mem.inner.offsets.data();
-    if (eta_n) eta_n = mem.inner.eta.data();
+    if (shear) in.entry = mem.inner.outer.data();
+    else if (eta_n) eta_n = mem.inner.eta.data();
   }
   const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data(), eta_n, n,
                         shear_x, shear_y, shear ? shear->dt : 0.0};

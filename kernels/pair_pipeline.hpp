@@ -28,6 +28,9 @@ struct PairInputs {
   const uint32_t *pair_i, *pair_j;
   uint32_t n;
   double *shear_x, *shear_y;  // with contact history: PairShear's, by list entry (a stage zeroes a parted pair's)
+  // With contact history over the pruned inner list: the outer list entry of each candidate, which the stage writes
+  // as ck and zeroes the shear of (the springs and eta_n stay by outer entry). Null: each candidate k is entry k.
+  const uint32_t* entry = nullptr;
 };
 
 // What the force pass reads, by grain index; eta_n by list entry: normal_damping() of each listed pair with
@@ -53,6 +56,19 @@ struct ContactBlock {
   double *ri, *rj;
 };
 
+// Zeroes the springs of the candidates k + l, l the set bits of `lanes`, at their outer entries in.entry[k + l]
+// (a distance stage over the pruned inner list with contact history; a few lanes a vector, so one by one).
+// Internal linkage: each ISA file keeps its own copy (one built with AVX-512 flags must not serve an AVX2 CPU).
+namespace {
+inline void zero_springs(const PairInputs& in, uint32_t k, uint32_t lanes) {
+  for (; lanes != 0; lanes &= lanes - 1) {
+    const uint32_t e = in.entry[k + static_cast<uint32_t>(__builtin_ctz(lanes))];
+    in.shear_x[e] = 0.0;
+    in.shear_y[e] = 0.0;
+  }
+}
+}  // namespace
+
 struct PairStages {
   // Writes every candidate k in [k0, k1) with rsq < (r_i + r_j)^2 densely to b, in k order; returns the count.
   uint32_t (*find_contacts)(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBlock& b);
@@ -65,7 +81,8 @@ struct PairStages {
   // The distance pass writes ContactBlock::ri, rj and the force pass reads them there (padding: radius 0.5).
   bool carry_radii = false;
   // Run both passes over the inner list of inner_list.hpp (pruned from the outer list every few steps) instead of
-  // the whole outer list: bitwise the same contacts, forces and log. Ignored with contact history.
+  // the whole outer list: bitwise the same contacts, forces, springs and log. With contact history the distance
+  // stage must follow PairInputs::entry (the prune zeroes the springs of the entries it leaves out).
   bool prune = false;
   // Optional: both passes in one (distance, mask, force in registers), used in place of the two above for the
   // block's candidates; writes ci, cj, fx, fy, ti, tj of each touching one densely in k order, returns the count.

@@ -37,13 +37,15 @@ constexpr KernelInfo kKernels[] = {
                     "steps, distance and force fused (bitwise avx512_fast); OpenMP",
      .required_isa = isa::kAvx512,
      .tier = KernelTier::kFast,
-     .laws = {.viscous = &kernels::avx512::compute_pruned}},
+     .laws = {.viscous = &kernels::avx512::compute_pruned,
+              .spring = &kernels::avx512::compute_pruned_spring}},
     {.name = "avx2_pruned",
      .description = "fast tier, AVX2: avx2_fast's stages over an inner list pruned to a 0.05 d gap every few steps "
                     "(bitwise avx2_fast); OpenMP",
      .required_isa = isa::kAvx2Fma,
      .tier = KernelTier::kFast,
-     .laws = {.viscous = &kernels::avx2::compute_pruned}},
+     .laws = {.viscous = &kernels::avx2::compute_pruned,
+              .spring = &kernels::avx2::compute_pruned_spring}},
     {.name = "avx512",
      .description = "reference tier, AVX-512: 8-wide distance pass + vcompress to dense contacts, 8-wide forces; "
                     "OpenMP",

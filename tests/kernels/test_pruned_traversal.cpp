@@ -1,6 +1,7 @@
 // Owns: the pruned traversal's oracle (kernels/inner_list.hpp): every *_pruned kernel is bitwise its unpruned twin
 // (*_fast: the same stages over the whole outer list) while the grains move and the inner list is pruned again, and
-// over a flowing silo with exits and list rebuilds, at 1-3 threads. A missed or extra contact changes the bits.
+// over a flowing silo with exits and list rebuilds, at 1-3 threads, with the viscous law and with the tangential
+// spring (k_t = 2/7 k_n: the springs bitwise too). A missed or extra contact, or a stale spring, changes the bits.
 // Not here: the per-grain bound against the scalar kernel (test_fast_tier.cpp takes every fast row), resumes
 // (tests/run's BitwiseResume takes every registered kernel).
 #include <gtest/gtest.h>
@@ -40,14 +41,28 @@ void expect_same_forces(const ParticleArrays& a, const ParticleArrays& b, const 
   EXPECT_EQ(differ, 0u) << where;
 }
 
-class PrunedTraversal : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+// A case: the pruned kernel, the thread count, and whether the law is the spring (k_t = 2/7 k_n) or the viscous one.
+class PrunedTraversal : public ::testing::TestWithParam<std::tuple<std::string, int, bool>> {};
+
+SimConfig law_config(bool spring) {
+  SimConfig cfg;
+  if (spring) cfg.contact_k_t = 2.0 / 7.0 * cfg.contact_k_n;
+  return cfg;
+}
+
+// One kernel's springs by outer list entry (empty for the viscous law), kept across the steps as a run keeps them.
+struct Springs {
+  std::vector<double> x, y;
+  Springs(bool spring, std::size_t entries) : x(spring ? entries : 0, 0.0), y(spring ? entries : 0, 0.0) {}
+  PairState state(double dt) { return x.empty() ? PairState{} : PairState{x.data(), y.data(), dt}; }
+};
 
 // A dense packing whose grains drift with their random velocities (0.9 of them moving, up to 1.4 sqrt(g d)) by up
 // to 0.002 d a step for 45 steps: 0.09 d in all, inside the outer list's skin/2 = 0.1 (the list stays valid, as the
 // test asserts), 3.6 gaps of the inner list, so it is pruned again several times while hundreds of contacts form
-// and open. Each step both kernels evaluate the forces, each with its own kept scratch.
+// and open. Each step both kernels evaluate the forces, each with its own kept scratch (and springs).
 TEST_P(PrunedTraversal, BitwiseItsTwinWhileTheGrainsMove) {
-  const auto [name, threads] = GetParam();
+  const auto [name, threads, spring] = GetParam();
   const KernelInfo& k = test::kernel_named(name);
   if (!kernel_supported(k)) GTEST_SKIP() << name << " is not supported on this CPU";
   const KernelInfo& twin = twin_of(k);
@@ -55,10 +70,12 @@ TEST_P(PrunedTraversal, BitwiseItsTwinWhileTheGrainsMove) {
   NeighborList nl;
   CellGrid grid;
   build_neighbor_list(dp.p, dp.g, 1.1, 0.2, nl, grid);
-  const ContactParams cp = make_contact_params(SimConfig{});
+  const ContactParams cp = make_contact_params(law_config(spring));
+  const ContactLaw law = spring ? ContactLaw::kSpring : ContactLaw::kViscous;
   KernelScratch kept, kept_twin;
   constexpr double kDt = 0.002 / 1.42;  // [sqrt(d/g)] the fastest grain moves 0.002 d a step
-  std::size_t first_contacts = 0, changed = 0;
+  Springs springs(spring, nl.neighbors.size()), springs_twin(spring, nl.neighbors.size());
+  std::size_t first_contacts = 0, changed = 0, loaded = 0;
   std::vector<PairContact> log, log_twin;
   for (int s = 0; s < 45; ++s) {
     ASSERT_FALSE(nl.needs_rebuild(dp.p)) << "step " << s << ": the outer list must stay valid";
@@ -67,9 +84,15 @@ TEST_P(PrunedTraversal, BitwiseItsTwinWhileTheGrainsMove) {
     reset_forces(b, 1.0);
     log.clear();
     log_twin.clear();
-    k.fn(ContactLaw::kViscous)(a, nl, cp, PairState{}, &log, threads, kept);
-    twin.fn(ContactLaw::kViscous)(b, nl, cp, PairState{}, &log_twin, threads, kept_twin);
+    k.fn(law)(a, nl, cp, springs.state(kDt), &log, threads, kept);
+    twin.fn(law)(b, nl, cp, springs_twin.state(kDt), &log_twin, threads, kept_twin);
     expect_same_forces(a, b, name + " step " + std::to_string(s));
+    std::size_t springs_differ = 0;
+    for (std::size_t e = 0; e < springs.x.size(); ++e) {
+      springs_differ += springs.x[e] != springs_twin.x[e] || springs.y[e] != springs_twin.y[e];
+      loaded += springs.x[e] != 0.0;
+    }
+    EXPECT_EQ(springs_differ, 0u) << name << " step " << s << ": springs by outer entry";
     ASSERT_EQ(log.size(), log_twin.size()) << "step " << s;
     for (std::size_t c = 0; c < log.size(); ++c) {
       ASSERT_EQ(log[c].i, log_twin[c].i) << "step " << s;
@@ -84,19 +107,21 @@ TEST_P(PrunedTraversal, BitwiseItsTwinWhileTheGrainsMove) {
   }
   EXPECT_GE(kernels::inner_list_prunes(kept), 4) << "the inner list was pruned again as the grains moved";
   EXPECT_GT(changed, 100u) << "contacts formed or opened while the grains moved";
+  if (spring) EXPECT_GT(loaded, 1000u) << "springs were loaded";
 }
 
 // The whole step on a draining silo (configs/silo_tiny.toml, its fill by the scalar kernel): 26 000 steps with exits,
 // re-insertions and list rebuilds on the pruned kernel and on its twin, from one state: every array bitwise equal.
 // (Its ~1200 candidates never fork the pipeline: one thread count is enough.)
 TEST_P(PrunedTraversal, BitwiseItsTwinOverAFlowingSilo) {
-  const auto [name, threads] = GetParam();
+  const auto [name, threads, spring] = GetParam();
   const KernelInfo& k = test::kernel_named(name);
   if (!kernel_supported(k)) GTEST_SKIP() << name << " is not supported on this CPU";
   if (threads != 1) GTEST_SKIP() << "the tiny silo runs on one thread";
   SimConfig cfg = load_config(test::source_path("configs/silo_tiny.toml"));
   cfg.run_kernel = "scalar";
   cfg.run_threads = threads;
+  if (spring) cfg.contact_k_t = 2.0 / 7.0 * cfg.contact_k_n;
   Simulation filled(cfg);
   settle_fill(filled, /*quiet=*/true);
   filled.open_orifice();
@@ -119,17 +144,26 @@ TEST_P(PrunedTraversal, BitwiseItsTwinOverAFlowingSilo) {
               pa.omega[i] != pb.omega[i];
   EXPECT_EQ(differ, 0u);
   expect_same_forces(pa, pb, name + " after 26000 steps");
+  const ContactHistoryState ha = a.contact_history(), hb = b.contact_history();
+  ASSERT_EQ(ha.pairs.size(), hb.pairs.size());
+  if (spring) EXPECT_GT(ha.pairs.size(), 50u) << "the springs left in the drained silo (94 here)";
+  std::size_t springs_differ = 0;
+  for (std::size_t e = 0; e < ha.pairs.size(); ++e)
+    springs_differ += ha.pairs[e].key != hb.pairs[e].key || ha.pairs[e].x != hb.pairs[e].x || ha.pairs[e].y != hb.pairs[e].y;
+  EXPECT_EQ(springs_differ, 0u);
 }
 
-std::vector<std::tuple<std::string, int>> cases() {
-  std::vector<std::tuple<std::string, int>> out;
+std::vector<std::tuple<std::string, int, bool>> cases() {
+  std::vector<std::tuple<std::string, int, bool>> out;
   for (const auto& name : pruned_kernels())
-    for (int t : {1, 2, 3}) out.emplace_back(name, t);
+    for (bool spring : {false, true})
+      for (int t : {1, 2, 3}) out.emplace_back(name, t, spring);
   return out;
 }
 
 INSTANTIATE_TEST_SUITE_P(PrunedKernels, PrunedTraversal, ::testing::ValuesIn(cases()), [](const auto& info) {
-  return std::get<0>(info.param) + "_T" + std::to_string(std::get<1>(info.param));
+  return std::get<0>(info.param) + "_T" + std::to_string(std::get<1>(info.param)) +
+         (std::get<2>(info.param) ? "_spring" : "");
 });
 
 }  // namespace
