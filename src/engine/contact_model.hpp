@@ -60,10 +60,17 @@ inline double normal_damping(double m_eff, double beta, const ContactParams& p) 
   return 2.0 * beta * std::sqrt(m_eff * p.k_n);
 }
 
-// The whole force law for one contact. nx, ny: unit normal from j to i. vrx, vry: v_i - v_j.
-// w_sum = omega_i r_i + omega_j r_j. m_eff: reduced mass. beta, mu: per contact kind.
-inline ContactForce contact_force(double delta, double nx, double ny, double vrx, double vry, double w_sum,
-                                  double m_eff, double beta, double mu, const ContactParams& p) {
+// What both laws below share: the contact point's relative velocity split along the normal, the normal damping, and
+// the normal force (spring-dashpot, clipped at 0 where contact.clip_normal asks). Always inlined, so each law
+// compiles to the instructions it had with these lines written out (callgrind counted a plain inline helper 0.85 %
+// more instructions in compact's k_t = 0 loop: a784949).
+struct NormalPart {
+  double vtx, vty;  // tangential relative velocity of the contact point
+  double eta_n;     // normal damping coefficient of this pair
+  double f_n;       // signed normal force magnitude
+};
+[[gnu::always_inline]] inline NormalPart normal_part(double delta, double nx, double ny, double vrx, double vry,
+                                                     double w_sum, double m_eff, double beta, const ContactParams& p) {
   // contact-point relative velocity
   const double ux = vrx + w_sum * ny;
   const double uy = vry - w_sum * nx;
@@ -71,16 +78,22 @@ inline ContactForce contact_force(double delta, double nx, double ny, double vrx
   const double eta_n = normal_damping(m_eff, beta, p);
   double f_n = p.k_n * delta - eta_n * vn;
   if (p.clip_normal && f_n < 0.0) f_n = 0.0;
-  const double vtx = ux - vn * nx;
-  const double vty = uy - vn * ny;
-  const double vt = std::sqrt(vtx * vtx + vty * vty);
+  return {ux - vn * nx, uy - vn * ny, eta_n, f_n};
+}
+
+// The whole force law for one contact. nx, ny: unit normal from j to i. vrx, vry: v_i - v_j.
+// w_sum = omega_i r_i + omega_j r_j. m_eff: reduced mass. beta, mu: per contact kind.
+inline ContactForce contact_force(double delta, double nx, double ny, double vrx, double vry, double w_sum,
+                                  double m_eff, double beta, double mu, const ContactParams& p) {
+  const NormalPart c = normal_part(delta, nx, ny, vrx, vry, w_sum, m_eff, beta, p);
+  const double vt = std::sqrt(c.vtx * c.vtx + c.vty * c.vty);
   double ftx = 0.0, fty = 0.0;
   if (vt > 0.0) {
-    const double ft = std::min(p.eta_t_ratio * eta_n * vt, mu * std::fabs(f_n));
-    ftx = -ft * vtx / vt;
-    fty = -ft * vty / vt;
+    const double ft = std::min(p.eta_t_ratio * c.eta_n * vt, mu * std::fabs(c.f_n));
+    ftx = -ft * c.vtx / vt;
+    fty = -ft * c.vty / vt;
   }
-  return {f_n * nx + ftx, f_n * ny + fty, nx * fty - ny * ftx, f_n};
+  return {c.f_n * nx + ftx, c.f_n * ny + fty, nx * fty - ny * ftx, c.f_n};
 }
 
 // The law with the tangential spring (k_t > 0; the header's second law). Arguments as contact_force; xi_x, xi_y:
@@ -88,34 +101,27 @@ inline ContactForce contact_force(double delta, double nx, double ny, double vrx
 inline ContactForce contact_force_history(double delta, double nx, double ny, double vrx, double vry, double w_sum,
                                           double m_eff, double beta, double mu, const ContactParams& p, double dt,
                                           double& xi_x, double& xi_y) {
-  const double ux = vrx + w_sum * ny;
-  const double uy = vry - w_sum * nx;
-  const double vn = ux * nx + uy * ny;
-  const double eta_n = normal_damping(m_eff, beta, p);
-  double f_n = p.k_n * delta - eta_n * vn;
-  if (p.clip_normal && f_n < 0.0) f_n = 0.0;
-  const double vtx = ux - vn * nx;
-  const double vty = uy - vn * ny;
-  double sx = xi_x + vtx * dt;
-  double sy = xi_y + vty * dt;
+  const NormalPart c = normal_part(delta, nx, ny, vrx, vry, w_sum, m_eff, beta, p);
+  double sx = xi_x + c.vtx * dt;
+  double sy = xi_y + c.vty * dt;
   const double sn = sx * nx + sy * ny;
   sx -= sn * nx;
   sy -= sn * ny;
-  const double eta_t = p.eta_t_ratio * eta_n;
-  double ftx = -(p.k_t * sx + eta_t * vtx);
-  double fty = -(p.k_t * sy + eta_t * vty);
+  const double eta_t = p.eta_t_ratio * c.eta_n;
+  double ftx = -(p.k_t * sx + eta_t * c.vtx);
+  double fty = -(p.k_t * sy + eta_t * c.vty);
   const double ft = std::sqrt(ftx * ftx + fty * fty);
-  const double cap = mu * std::fabs(f_n);
+  const double cap = mu * std::fabs(c.f_n);
   if (ft > cap) {  // sliding: the force on the cone, the spring stretched just so far
     const double scale = cap / ft;
     ftx *= scale;
     fty *= scale;
-    sx = -(ftx + eta_t * vtx) / p.k_t;
-    sy = -(fty + eta_t * vty) / p.k_t;
+    sx = -(ftx + eta_t * c.vtx) / p.k_t;
+    sy = -(fty + eta_t * c.vty) / p.k_t;
   }
   xi_x = sx;
   xi_y = sy;
-  return {f_n * nx + ftx, f_n * ny + fty, nx * fty - ny * ftx, f_n};
+  return {c.f_n * nx + ftx, c.f_n * ny + fty, nx * fty - ny * ftx, c.f_n};
 }
 
 // The rolling resistance of one contact (the header's third part): returns the torque on i, R_eff F_r (j gets
