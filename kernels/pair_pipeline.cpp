@@ -67,11 +67,25 @@ void accumulate(const ContactBlock& b, uint32_t nc, uint32_t i1, double* __restr
   }
 }
 
-// Pairs of grains [i0, i1) (rows `offsets` of the list in `in`): distance pass, force pass, accumulation of
+// What every call hands the row passes: the grains, the rows to traverse, the law, both passes' inputs, the stages.
+struct RowJob {
+  ParticleArrays& p;
+  const uint32_t* offsets;
+  const ContactParams& cp;
+  const PairInputs& in;
+  const ForceInputs& fin;
+  const PairStages& stages;
+};
+
+// Pairs of grains [i0, i1) (rows job.offsets of the list in job.in): distance pass, force pass, accumulation of
 // everything that lands in [i0, i1).
-void process_rows(ParticleArrays& p, const uint32_t* offsets, const ContactParams& cp, const PairInputs& in,
-                  const ForceInputs& fin, const PairStages& stages, uint32_t i0, uint32_t i1, bool want_log,
-                  Scratch& s) {
+void process_rows(const RowJob& job, uint32_t i0, uint32_t i1, bool want_log, Scratch& s) {
+  ParticleArrays& p = job.p;
+  const uint32_t* offsets = job.offsets;
+  const ContactParams& cp = job.cp;
+  const PairInputs& in = job.in;
+  const ForceInputs& fin = job.fin;
+  const PairStages& stages = job.stages;
   s.spill.clear();
   s.log.clear();
   ContactBlock b = s.block();
@@ -157,81 +171,82 @@ namespace dem::kernels {
 
 int64_t inner_list_prunes(KernelScratch& scratch) { return scratch.pipeline().inner.prunes; }
 
-void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
-                       std::vector<PairContact>* log, int max_threads, KernelScratch& scratch_owner,
-                       const PairStages& stages, const PairShear* shear) {
-  PipelineScratch& mem = scratch_owner.pipeline();
-  const uint32_t n = static_cast<uint32_t>(p.size());
-  const uint32_t npairs = static_cast<uint32_t>(nl.neighbors.size());
-  if (n == 0 || npairs == 0) return;
-  const uint32_t* pair_i = nl.pair_i.data();
-  if (nl.pair_i.size() != npairs) {  // a list built elsewhere (tests): derive the rows here
-    mem.pair_i.resize(npairs);
-    for (uint32_t i = 0; i < n; ++i)
-      for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) mem.pair_i[k] = i;
-    pair_i = mem.pair_i.data();
-  }
-  double* shear_x = shear ? shear->x : nullptr;
-  double* shear_y = shear ? shear->y : nullptr;
-  PairInputs in{p.x.data(), p.y.data(), p.radius.data(), pair_i, nl.neighbors.data(), n, shear_x, shear_y};
-  const double* eta_n = nullptr;
-  if (stages.pair_damping) {
-    const PipelineScratch::DampingKey key{nl.neighbors.data(), npairs, nl.builds, cp.k_n, cp.beta_p};
-    if (!(mem.eta_key == key)) {
-      mem.pair_eta.resize(npairs);
-      for (uint32_t k = 0; k < npairs; ++k)
-        mem.pair_eta[k] = normal_damping(reduced_mass(p.mass[pair_i[k]], p.mass[nl.neighbors[k]]), cp.beta_p, cp);
-      mem.eta_key = key;
-    }
-    eta_n = mem.pair_eta.data();
-  }
-  // The pruned traversal runs the same stages over the inner list: the same contacts in the same order
-  // (inner_list.hpp). Rows and threads stay the outer list's. With contact history the stages see each candidate's
-  // outer entry (PairInputs::entry): contacts keep it as ck, so the springs and eta_n stay by outer entry.
-  const uint32_t* offsets = nl.offsets.data();
-  if (stages.prune) {
-    const InnerList::Key key{nl.neighbors.data(), npairs, nl.builds, n, cp.k_n, cp.beta_p, shear_x};
-    refresh_inner_list(mem.inner, p, nl, pair_i, shear ? nullptr : eta_n, key, stages.find_contacts,
-                       mem.at(0).block(), shear);
-    in.pair_i = mem.inner.pair_i.data();
-    in.pair_j = mem.inner.pair_j.data();
-    offsets = mem.inner.offsets.data();
-    if (shear) in.entry = mem.inner.outer.data();
-    else if (eta_n) eta_n = mem.inner.eta.data();
-  }
-  const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data(), eta_n, n,
-                        shear_x, shear_y, shear ? shear->dt : 0.0};
-  const bool want_log = log != nullptr;
+namespace {
 
-  const int threads = std::clamp(static_cast<int>(npairs / kMinPairsPerThread), 1, std::max(1, max_threads));
-  if (threads == 1) {
-    Scratch& s = mem.at(0);
-    process_rows(p, offsets, cp, in, fin, stages, 0, n, want_log, s);
-    if (want_log) log->insert(log->end(), s.log.begin(), s.log.end());
-    return;
+// The CSR row of each candidate: the list's own, or (a list built elsewhere: tests) derived here into mem.
+const uint32_t* candidate_rows(const NeighborList& nl, uint32_t n, PipelineScratch& mem) {
+  const uint32_t npairs = static_cast<uint32_t>(nl.neighbors.size());
+  if (nl.pair_i.size() == npairs) return nl.pair_i.data();
+  mem.pair_i.resize(npairs);
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) mem.pair_i[k] = i;
+  return mem.pair_i.data();
+}
+
+// normal_damping() of each list entry (PairStages::pair_damping), computed again only when the list or law changed.
+const double* pair_damping_by_entry(const ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
+                                    const uint32_t* pair_i, PipelineScratch& mem) {
+  const uint32_t npairs = static_cast<uint32_t>(nl.neighbors.size());
+  const PipelineScratch::DampingKey key{nl.neighbors.data(), npairs, nl.builds, cp.k_n, cp.beta_p};
+  if (!(mem.eta_key == key)) {
+    mem.pair_eta.resize(npairs);
+    for (uint32_t k = 0; k < npairs; ++k)
+      mem.pair_eta[k] = normal_damping(reduced_mass(p.mass[pair_i[k]], p.mass[nl.neighbors[k]]), cp.beta_p, cp);
+    mem.eta_key = key;
   }
-  // thread t owns grains [bounds[t], bounds[t+1]): equal shares of candidates, cut at row starts
+  return mem.pair_eta.data();
+}
+
+// Points `in` (and eta_n) at the inner list of the pruned traversal, pruned again if due; returns its rows. The same
+// stages then see the same contacts in the same order (inner_list.hpp); rows and threads stay the outer list's. With
+// contact history the stages see each candidate's outer entry (PairInputs::entry): contacts keep it as ck, so the
+// springs and eta_n stay by outer entry.
+const uint32_t* use_inner_list(const ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
+                               const PairStages& stages, const PairShear* shear, PipelineScratch& mem, PairInputs& in,
+                               const double*& eta_n) {
+  const InnerList::Key key{nl.neighbors.data(), nl.neighbors.size(), nl.builds, p.size(), cp.k_n, cp.beta_p,
+                           in.shear_x};
+  refresh_inner_list(mem.inner, p, nl, in.pair_i, shear ? nullptr : eta_n, key, stages.find_contacts,
+                     mem.at(0).block(), shear);
+  in.pair_i = mem.inner.pair_i.data();
+  in.pair_j = mem.inner.pair_j.data();
+  if (shear) in.entry = mem.inner.outer.data();
+  else if (eta_n) eta_n = mem.inner.eta.data();
+  return mem.inner.offsets.data();
+}
+
+// Thread t owns grains [bounds[t], bounds[t+1]): equal shares of the outer list's candidates, cut at row starts.
+std::vector<uint32_t> thread_bounds(const NeighborList& nl, uint32_t n, int threads) {
+  const uint64_t npairs = nl.neighbors.size();
   std::vector<uint32_t> bounds(threads + 1);
   for (int t = 0; t <= threads; ++t) {
-    const uint64_t target = static_cast<uint64_t>(npairs) * static_cast<uint64_t>(t) / static_cast<uint64_t>(threads);
+    const uint64_t target = npairs * static_cast<uint64_t>(t) / static_cast<uint64_t>(threads);
     bounds[t] = t == threads ? n
                              : static_cast<uint32_t>(std::lower_bound(nl.offsets.begin(), nl.offsets.begin() + n,
                                                                       static_cast<uint32_t>(target)) -
                                                      nl.offsets.begin());
   }
+  return bounds;
+}
+
+// The rows split over `threads` OpenMP threads, then (after a barrier, in thread order) the spilled j-sides, the
+// branch counters and the log.
+void process_rows_threaded(const RowJob& job, uint32_t n, const NeighborList& nl, int threads, PipelineScratch& mem,
+                           std::vector<PairContact>* log) {
+  const std::vector<uint32_t> bounds = thread_bounds(nl, n, threads);
   mem.at(threads - 1);  // every thread's Scratch exists before the region (no resize inside it)
   std::vector<Scratch>& scratch = mem.threads;
+  const bool want_log = log != nullptr;
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num();
-    Scratch& s = scratch[t];
-    process_rows(p, offsets, cp, in, fin, stages, bounds[t], bounds[t + 1], want_log, s);
+    process_rows(job, bounds[t], bounds[t + 1], want_log, scratch[t]);
 #pragma omp barrier
 #pragma omp single
     {
       uint64_t spills = 0;
       for (int u = 0; u < threads; ++u) {
-        apply_spills(p, scratch[u]);
+        apply_spills(job.p, scratch[u]);
         spills += scratch[u].spill.size();
       }
       branch_stats::record(branch_stats::Branch::kPairsThreaded, omp_get_num_threads());
@@ -240,6 +255,34 @@ void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactP
         for (int u = 0; u < threads; ++u) log->insert(log->end(), scratch[u].log.begin(), scratch[u].log.end());
     }
   }
+}
+
+}  // namespace
+
+void run_pair_pipeline(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp,
+                       std::vector<PairContact>* log, int max_threads, KernelScratch& scratch_owner,
+                       const PairStages& stages, const PairShear* shear) {
+  PipelineScratch& mem = scratch_owner.pipeline();
+  const uint32_t n = static_cast<uint32_t>(p.size());
+  const uint32_t npairs = static_cast<uint32_t>(nl.neighbors.size());
+  if (n == 0 || npairs == 0) return;
+  double* shear_x = shear ? shear->x : nullptr;
+  double* shear_y = shear ? shear->y : nullptr;
+  PairInputs in{p.x.data(), p.y.data(), p.radius.data(), candidate_rows(nl, n, mem), nl.neighbors.data(), n,
+                shear_x, shear_y};
+  const double* eta_n = stages.pair_damping ? pair_damping_by_entry(p, nl, cp, in.pair_i, mem) : nullptr;
+  const uint32_t* offsets = stages.prune ? use_inner_list(p, nl, cp, stages, shear, mem, in, eta_n) : nl.offsets.data();
+  const ForceInputs fin{p.vx.data(), p.vy.data(), p.omega.data(), p.radius.data(), p.mass.data(), eta_n, n,
+                        shear_x, shear_y, shear ? shear->dt : 0.0};
+  const RowJob job{p, offsets, cp, in, fin, stages};
+  const int threads = std::clamp(static_cast<int>(npairs / kMinPairsPerThread), 1, std::max(1, max_threads));
+  if (threads > 1) {
+    process_rows_threaded(job, n, nl, threads, mem, log);
+    return;
+  }
+  Scratch& s = mem.at(0);
+  process_rows(job, 0, n, log != nullptr, s);
+  if (log) log->insert(log->end(), s.log.begin(), s.log.end());
 }
 
 }  // namespace dem::kernels
