@@ -34,7 +34,7 @@ constexpr KernelInfo kKernels[] = {
               .spring = &kernels::avx2::compute_fast_spring}},
     {.name = "avx512_pruned",
      .description = "fast tier, AVX-512: avx512_fast's stages over an inner list pruned to a 0.05 d gap every few "
-                    "steps, distance and force fused (bitwise avx512_fast); OpenMP",
+                    "steps, distance and force fused (the spring law: two passes; bitwise avx512_fast); OpenMP",
      .required_isa = isa::kAvx512,
      .tier = KernelTier::kFast,
      .laws = {.viscous = &kernels::avx512::compute_pruned,
