@@ -11,6 +11,8 @@
 // force pass sees the same contacts in the same order: forces, sums and the log are bitwise those of the outer
 // traversal at every thread count (the pipeline cuts the threads' rows by the outer list), whatever the prune
 // schedule. Hence a resumed run needs none of it in the checkpoint: a fresh scratch prunes at its first call.
+// With contact history the springs stay by outer entry (PairInputs::entry), so the same holds for them: the prune
+// zeroes those it leaves out, which the outer traversal would zero too (they do not touch).
 #pragma once
 #include <cstdint>
 #include <vector>
