@@ -54,6 +54,18 @@ inline __m256d load4(const double* base, const uint32_t* idx) {
   return _mm256_insertf128_pd(_mm256_castpd128_pd256(lo), hi, 1);
 }
 
+// The springs of the candidates k..k+3 that are valid but do not touch: zeroed (a parted contact forgets its
+// shear), by the outer entry over an inner list (zero_springs), else by a masked store.
+[[gnu::always_inline]] inline void forget_parted(const PairInputs& in, uint32_t k, __m256d touch_v, __m128i valid) {
+  const __m256i parted = _mm256_andnot_si256(_mm256_castpd_si256(touch_v), _mm256_cvtepi32_epi64(valid));
+  if (in.entry) {
+    zero_springs(in, k, static_cast<uint32_t>(_mm256_movemask_pd(_mm256_castsi256_pd(parted))));
+  } else {
+    _mm256_maskstore_pd(in.shear_x + k, parted, _mm256_setzero_pd());
+    _mm256_maskstore_pd(in.shear_y + k, parted, _mm256_setzero_pd());
+  }
+}
+
 // kCarryRadii: also store r_i and r_j of each contact (the fast tier's force pass reads them there).
 // kHistory: also zero the shear displacement of each candidate that does not touch (as compact.cpp's pass), at its
 // list entry: k, or in.entry[k] over the pruned inner list (pair_pipeline.hpp's zero_springs).
@@ -108,15 +120,7 @@ uint32_t find_contacts(const PairInputs& in, uint32_t k0, uint32_t k1, ContactBl
       _mm256_storeu_pd(b.ri + nc, compress_pd(ri, perm_pd));
       _mm256_storeu_pd(b.rj + nc, compress_pd(rj, perm_pd));
     }
-    if constexpr (kHistory) {
-      const __m256i parted = _mm256_andnot_si256(_mm256_castpd_si256(touch_v), _mm256_cvtepi32_epi64(valid));
-      if (in.entry) {
-        zero_springs(in, k, static_cast<uint32_t>(_mm256_movemask_pd(_mm256_castsi256_pd(parted))));
-      } else {
-        _mm256_maskstore_pd(in.shear_x + k, parted, _mm256_setzero_pd());
-        _mm256_maskstore_pd(in.shear_y + k, parted, _mm256_setzero_pd());
-      }
-    }
+    if constexpr (kHistory) forget_parted(in, k, touch_v, valid);
     nc += static_cast<uint32_t>(__builtin_popcount(static_cast<unsigned>(touch)));
   }
   return nc;
