@@ -40,12 +40,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .data import load_run, read_json
+from .data import _member_dirs, load_run, read_json
 from .errors import CorruptFileError, MissingFileError
 from .stagnant import stagnant_angles
 
 _SWEEP_DIR_RE = re.compile(r"sweep-([a-z_]+\.[a-z_0-9]+)-(.+)")
-_MEMBER_RE = re.compile(r"member-(\d+)")
 RATE_KEYS = ("discharge_rate", "discharge_rate_se", "discharge_mass_rate", "discharge_mass_rate_se")
 CLOG_KEYS = ("avalanches", "clogs", "mean_avalanche_size", "mean_avalanche_size_se", "mean_avalanche_size_censored",
              "mean_avalanche_size_censored_se", "clogging_probability", "clogging_probability_se")
@@ -101,12 +100,7 @@ def sweep_keys(path: os.PathLike | str) -> list[str]:
 
 
 def _member_summaries(case_dir: Path) -> list[dict]:
-    found = []
-    for p in case_dir.iterdir():
-        m = _MEMBER_RE.fullmatch(p.name)
-        if m and p.is_dir() and (p / "summary.json").exists():
-            found.append((int(m.group(1)), p))
-    return [read_json(p / "summary.json") for _, p in sorted(found)]
+    return [read_json(p / "summary.json") for p in _member_dirs(case_dir)]
 
 
 def _number(v) -> float:
