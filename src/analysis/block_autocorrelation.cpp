@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "core/csv.hpp"
@@ -91,11 +93,18 @@ nlohmann::json map_summary(const FieldMap& f, double threshold) {
 }  // namespace
 
 double lag1_autocorrelation(std::span<const double> values, std::span<const BlockPlace> places) {
+  if (values.size() != places.size())
+    throw std::invalid_argument("lag1_autocorrelation: " + std::to_string(values.size()) + " values for " +
+                                std::to_string(places.size()) + " blocks");
   return lag1(values, consecutive_pairs(places));
 }
 
 BlockAutocorrelation block_autocorrelation(const BinGrid& grid, const std::vector<MemberFields>& blocks,
                                            std::span<const double> rates, std::span<const BlockPlace> places) {
+  if (blocks.size() != places.size() || rates.size() != places.size())
+    throw std::invalid_argument("block_autocorrelation: " + std::to_string(blocks.size()) + " blocks' fields and " +
+                                std::to_string(rates.size()) + " rates for " + std::to_string(places.size()) +
+                                " blocks");
   const double threshold = 2.0 / std::sqrt(static_cast<double>(blocks.size()));
   const Pairs pairs = consecutive_pairs(places);
   const FieldMap v = per_bin(blocks, &MemberFields::v, pairs, grid.size(), threshold);

@@ -204,8 +204,11 @@ TEST(BlockAutocorrelation, Lag1OfAHandComputedPairOfChains) {
   const std::vector<double> trend = {1, 2, 3, 4, 1, 2, 3, 4};
   const std::vector<BlockPlace> trend_at = {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {1, 0}, {1, 1}, {1, 2}, {1, 3}};
   EXPECT_DOUBLE_EQ(analysis::lag1_autocorrelation(trend, trend_at), 0.25);
-  EXPECT_TRUE(std::isnan(analysis::lag1_autocorrelation(std::vector<double>{1, NAN, 2, 3}, trend_at)));
-  EXPECT_TRUE(std::isnan(analysis::lag1_autocorrelation(std::vector<double>{2, 2, 2, 2}, trend_at)));
+  const std::vector<BlockPlace> one_chain = {{0, 0}, {0, 1}, {0, 2}, {0, 3}};
+  EXPECT_TRUE(std::isnan(analysis::lag1_autocorrelation(std::vector<double>{1, NAN, 2, 3}, one_chain)));
+  EXPECT_TRUE(std::isnan(analysis::lag1_autocorrelation(std::vector<double>{2, 2, 2, 2}, one_chain)));
+  EXPECT_THROW(analysis::lag1_autocorrelation(std::vector<double>{1, 2, 3}, trend_at), std::invalid_argument)
+      << "a value per block";
   const std::vector<BlockPlace> one_block_each = {{0, 0}, {1, 0}, {2, 0}};
   EXPECT_TRUE(std::isnan(analysis::lag1_autocorrelation(std::vector<double>{1, 2, 3}, one_block_each)));
 }
