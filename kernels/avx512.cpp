@@ -214,14 +214,21 @@ void compute_fast(ParticleArrays& p, const NeighborList& nl, const ContactParams
                                /*carry_radii=*/true});
 }
 
-// The spring law (contact.k_t > 0): the same passes, the shear displacements by list entry (PairState).
-void compute_fast_spring(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
-                         std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
+// The spring law (contact.k_t > 0): the fast passes, the shear displacements by list entry (PairState), over
+// the outer list or (`prune`) the pruned inner list, the distance stage then following each candidate's outer entry
+// (two passes: the fused one has no spring).
+static void run_fast_spring(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
+                            std::vector<PairContact>* log, int threads, KernelScratch& scratch, bool prune) {
   const PairShear shear{state.shear_x, state.shear_y, state.dt};
   run_pair_pipeline(p, nl, cp, log, threads, scratch,
                     PairStages{&find_contacts<true, true>, &fast_contact_forces<Wide, true>, /*pair_damping=*/true,
-                               /*carry_radii=*/true},
+                               /*carry_radii=*/true, prune},
                     &shear);
+}
+
+void compute_fast_spring(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
+                         std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
+  run_fast_spring(p, nl, cp, state, log, threads, scratch, /*prune=*/false);
 }
 
 void compute_pruned(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState /*state*/,
@@ -231,15 +238,9 @@ void compute_pruned(ParticleArrays& p, const NeighborList& nl, const ContactPara
                                /*carry_radii=*/true, /*prune=*/true, &find_and_force});
 }
 
-// The spring law over the pruned inner list: avx*_fast's spring stages, the distance stage following each
-// candidate's outer entry (the two passes: the fused one has no spring).
 void compute_pruned_spring(ParticleArrays& p, const NeighborList& nl, const ContactParams& cp, PairState state,
                            std::vector<PairContact>* log, int threads, KernelScratch& scratch) {
-  const PairShear shear{state.shear_x, state.shear_y, state.dt};
-  run_pair_pipeline(p, nl, cp, log, threads, scratch,
-                    PairStages{&find_contacts<true, true>, &fast_contact_forces<Wide, true>, /*pair_damping=*/true,
-                               /*carry_radii=*/true, /*prune=*/true},
-                    &shear);
+  run_fast_spring(p, nl, cp, state, log, threads, scratch, /*prune=*/true);
 }
 
 }  // namespace dem::kernels::SILODEM_AVX512_NS
